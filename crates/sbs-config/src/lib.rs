@@ -1,0 +1,478 @@
+//! Vehicle description files for steer-by-switch.
+//!
+//! A vehicle file is TOML; its keys are declared in [`schema`] with unit and allowed
+//! values. [`parse_vehicle`] checks every key (unknown keys with the nearest valid
+//! one, types, missing keys, non-physical values) and reports the file, line,
+//! column, key and what was expected. The built-in default vehicle is the paper's
+//! Massey-Ferguson 135, shipped as `vehicles/mf135.toml` and compiled in.
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod schema;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+pub use error::ConfigError;
+use schema::{FieldSpec, Kind};
+
+/// One value of a vehicle file, in the units of its key.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// A number.
+    Number(f64),
+    /// A string (also a choice).
+    Text(String),
+    /// A boolean.
+    Bool(bool),
+}
+
+/// A validated vehicle description: a value for every key of the [`schema`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vehicle {
+    values: BTreeMap<&'static str, Value>,
+}
+
+/// Built-in vehicles: (name, file text).
+pub const BUILTIN_VEHICLES: &[(&str, &str)] = &[("mf135", include_str!("../../../vehicles/mf135.toml"))];
+
+/// Name of the built-in default vehicle.
+pub const DEFAULT_VEHICLE: &str = "mf135";
+
+impl Vehicle {
+    /// The built-in default vehicle (the paper's Massey-Ferguson 135).
+    pub fn builtin_default() -> Vehicle {
+        Self::builtin(DEFAULT_VEHICLE).expect("the built-in default vehicle is valid (tested)")
+    }
+
+    /// A built-in vehicle by name.
+    pub fn builtin(name: &str) -> Result<Vehicle, ConfigError> {
+        match BUILTIN_VEHICLES.iter().find(|(n, _)| *n == name) {
+            Some((n, text)) => parse_vehicle(text, &format!("<built-in {n}>"), None),
+            None => Err(ConfigError::new(name, "no such built-in vehicle")
+                .expected(format!("a file path or one of: {}", builtin_names().join(", ")))),
+        }
+    }
+
+    /// Load from a file path, or a built-in name when no such file exists.
+    pub fn load(path_or_name: &str) -> Result<Vehicle, ConfigError> {
+        let path = Path::new(path_or_name);
+        if path.exists() || BUILTIN_VEHICLES.iter().all(|(n, _)| *n != path_or_name) {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| ConfigError::new(path_or_name, format!("cannot read the vehicle file: {e}")))?;
+            parse_vehicle(&text, path_or_name, Some(&Self::builtin_default()))
+        } else {
+            Self::builtin(path_or_name)
+        }
+    }
+
+    /// The vehicle's name.
+    pub fn name(&self) -> &str {
+        self.text("name")
+    }
+
+    /// The number at `key`. Panics if the schema has no such numeric key: callers name
+    /// keys from the schema, and tests cover every such call.
+    pub fn number(&self, key: &str) -> f64 {
+        match self.values.get(key) {
+            Some(Value::Number(x)) => *x,
+            other => panic!("vehicle key {key} is not a number in the schema: {other:?}"),
+        }
+    }
+
+    /// The string at `key` (text or choice). Panics like [`Vehicle::number`].
+    pub fn text(&self, key: &str) -> &str {
+        match self.values.get(key) {
+            Some(Value::Text(s)) => s,
+            other => panic!("vehicle key {key} is not text in the schema: {other:?}"),
+        }
+    }
+
+    /// The boolean at `key`. Panics like [`Vehicle::number`].
+    pub fn flag(&self, key: &str) -> bool {
+        match self.values.get(key) {
+            Some(Value::Bool(b)) => *b,
+            other => panic!("vehicle key {key} is not a boolean in the schema: {other:?}"),
+        }
+    }
+
+    /// The value at `key`, if the schema has it.
+    pub fn get(&self, key: &str) -> Option<&Value> {
+        self.values.get(key)
+    }
+
+    /// Set a numeric key (for sweeps), checking the key and its range. `origin` names
+    /// where the value comes from in error messages (e.g. `--sweep`).
+    pub fn set_number(&mut self, key: &str, value: f64, origin: &str) -> Result<(), ConfigError> {
+        let spec = schema::field(key).ok_or_else(|| unknown_key(origin, key))?;
+        let Kind::Number(range) = spec.kind else {
+            return Err(
+                ConfigError::new(origin, "this key is not numeric and cannot be swept")
+                    .key(key)
+                    .expected(spec.expected()),
+            );
+        };
+        if !range.contains(value) {
+            return Err(ConfigError::new(origin, format!("value {value} is out of range"))
+                .key(key)
+                .expected(range.describe(spec.unit)));
+        }
+        self.values.insert(spec.key, Value::Number(value));
+        Ok(())
+    }
+
+    /// The analysis parameters in SI units.
+    pub fn core_params(&self) -> sbs_core::params::VehicleParams {
+        use sbs_core::params::*;
+        let n = |k: &str| self.number(k);
+        VehicleParams {
+            axle: Axle {
+                load_n: n("axle.load_n"),
+                tyre_width_m: n("axle.tyre_width_m"),
+                kingpin_offset_m: n("axle.kingpin_offset_m"),
+                tyre_road_friction: n("axle.tyre_road_friction"),
+                kingpin_arm_m: n("axle.kingpin_arm_m"),
+                steered_mass_kg: n("axle.steered_mass_kg"),
+                rack_friction: n("axle.rack_friction"),
+            },
+            manoeuvre: Manoeuvre {
+                wheel_angle_rad: n("manoeuvre.wheel_angle_deg").to_radians(),
+                turn_time_s: n("manoeuvre.turn_time_s"),
+            },
+            mechanical: Mechanical {
+                pinion_radius_m: n("mechanical.pinion_radius_m"),
+                steering_wheel_radius_m: n("mechanical.steering_wheel_radius_m"),
+                steering_wheel_mass_kg: n("mechanical.steering_wheel_mass_kg"),
+                column_mass_kg: n("mechanical.column_mass_kg"),
+                column_radius_m: n("mechanical.column_radius_m"),
+            },
+            power_steering: PowerSteering {
+                torsion_bar_stiffness_nm_per_rad: n("power_steering.torsion_bar_stiffness_nm_per_rad"),
+                torsion_bar_twist_rad: n("power_steering.torsion_bar_twist_rad"),
+                lock_to_lock_turns: n("power_steering.lock_to_lock_turns"),
+            },
+            switch_lever: SwitchLever {
+                lever_radius_m: n("switch_lever.lever_radius_m"),
+                lever_travel_m: n("switch_lever.lever_travel_m"),
+                lever_mass_kg: n("switch_lever.lever_mass_kg"),
+                lever_diameter_m: n("switch_lever.lever_diameter_m"),
+                lever_length_m: n("switch_lever.lever_length_m"),
+                switch_spring_n_per_m: n("switch_lever.switch_spring_n_per_m"),
+                press_time_s: n("switch_lever.press_time_s"),
+            },
+        }
+    }
+
+    /// The description as TOML, every key with its unit and meaning as a comment.
+    /// The output is a valid vehicle file that loads back to the same vehicle.
+    pub fn to_toml(&self) -> String {
+        let mut out = String::from("# steer-by-switch vehicle description (sbs vehicle show)\n");
+        for f in schema::fields().filter(|f| f.section().is_empty()) {
+            push_line(&mut out, f, &self.values[f.key]);
+        }
+        for s in schema::sections() {
+            out.push_str(&format!("\n[{}]  # {}\n", s.name, s.doc));
+            for f in schema::fields().filter(|f| f.section() == s.name) {
+                push_line(&mut out, f, &self.values[f.key]);
+            }
+        }
+        out
+    }
+}
+
+fn push_line(out: &mut String, f: &FieldSpec, v: &Value) {
+    let value = match v {
+        // `{:?}` prints the shortest text that reads back to the same f64, with a `.0` on integers.
+        Value::Number(x) => format!("{x:?}"),
+        Value::Text(s) => toml_edit::Value::from(s.as_str()).to_string().trim().to_string(),
+        Value::Bool(b) => b.to_string(),
+    };
+    let unit = if f.unit.is_empty() {
+        String::new()
+    } else {
+        format!(" [{}]", f.unit)
+    };
+    out.push_str(&format!("{} = {}  # {}{}\n", f.name(), value, f.doc, unit));
+}
+
+/// Names of the built-in vehicles.
+pub fn builtin_names() -> Vec<&'static str> {
+    BUILTIN_VEHICLES.iter().map(|(n, _)| *n).collect()
+}
+
+fn unknown_key(file: &str, key: &str) -> ConfigError {
+    let e = ConfigError::new(file, "unknown key").key(key);
+    match error::nearest(key, schema::fields().map(|f| f.key)) {
+        Some(near) => e.expected(format!("a valid key; did you mean `{near}`?")),
+        None => e.expected("a valid key (see `sbs vehicle show` for all keys)"),
+    }
+}
+
+/// Parse and validate a vehicle file. `file` names it in errors. Optional sections
+/// the file leaves out are taken from `defaults` (when given).
+pub fn parse_vehicle(text: &str, file: &str, defaults: Option<&Vehicle>) -> Result<Vehicle, ConfigError> {
+    let doc = toml_edit::ImDocument::parse(text).map_err(|e| {
+        ConfigError::new(file, format!("invalid TOML: {}", e.message().trim())).at_span(text, e.span())
+    })?;
+    let root = doc.as_table();
+    let mut values = BTreeMap::new();
+
+    for (name, item) in root.iter() {
+        let key_span = root.get_key_value(name).and_then(|(k, _)| k.span());
+        if let Some(spec) = schema::field(name).filter(|f| f.section().is_empty()) {
+            values.insert(spec.key, read_value(spec, item, text, file)?);
+        } else if schema::section(name).is_some() {
+            let table = item.as_table_like().ok_or_else(|| {
+                ConfigError::new(file, "expected a table")
+                    .key(name)
+                    .expected(format!("a [{name}] section"))
+                    .at_span(text, item.span().or(key_span.clone()))
+            })?;
+            for (sub, sub_item) in table.iter() {
+                let dotted = format!("{name}.{sub}");
+                let sub_span = table.get_key_value(sub).and_then(|(k, _)| k.span());
+                match schema::field(&dotted) {
+                    Some(spec) => {
+                        values.insert(spec.key, read_value(spec, sub_item, text, file)?);
+                    }
+                    None => return Err(unknown_in_section(file, name, sub).at_span(text, sub_span)),
+                }
+            }
+        } else {
+            return Err(unknown_key(file, name).at_span(text, key_span));
+        }
+    }
+
+    for f in schema::fields() {
+        if values.contains_key(f.key) {
+            continue;
+        }
+        let section = f.section();
+        let section_present = !section.is_empty() && root.contains_key(section);
+        let optional = schema::section(section).is_some_and(|s| s.optional);
+        match defaults {
+            Some(d) if optional && !section_present => {
+                values.insert(f.key, d.values[f.key].clone());
+            }
+            _ => {
+                let span = if section_present {
+                    root.get(section).and_then(|i| i.span())
+                } else {
+                    None
+                };
+                let where_ = if section.is_empty() {
+                    "at the top of the file".to_string()
+                } else if section_present {
+                    format!("in [{section}]")
+                } else {
+                    format!("in a [{section}] section (the section is missing)")
+                };
+                return Err(ConfigError::new(file, format!("missing key {where_}"))
+                    .key(f.key)
+                    .expected(f.expected())
+                    .at(text, span.map_or(text.len(), |s| s.start)));
+            }
+        }
+    }
+    Ok(Vehicle { values })
+}
+
+fn unknown_in_section(file: &str, section: &str, sub: &str) -> ConfigError {
+    let names = schema::fields()
+        .filter(|f| f.section() == section)
+        .map(|f| f.name());
+    let e = ConfigError::new(file, "unknown key").key(format!("{section}.{sub}"));
+    match error::nearest(sub, names) {
+        Some(near) => e.expected(format!("a valid key of [{section}]; did you mean `{near}`?")),
+        None => e.expected(format!("a valid key of [{section}] (see `sbs vehicle show`)")),
+    }
+}
+
+fn read_value(
+    spec: &FieldSpec,
+    item: &toml_edit::Item,
+    text: &str,
+    file: &str,
+) -> Result<Value, ConfigError> {
+    let err = |msg: String| {
+        ConfigError::new(file, msg)
+            .key(spec.key)
+            .expected(spec.expected())
+            .at_span(text, item.span())
+    };
+    let value = item.as_value();
+    match spec.kind {
+        Kind::Number(range) => {
+            let x = match value {
+                Some(toml_edit::Value::Float(f)) => *f.value(),
+                Some(toml_edit::Value::Integer(i)) => *i.value() as f64,
+                _ => return Err(err(format!("wrong type: found {}", type_name(item)))),
+            };
+            if range.contains(x) {
+                Ok(Value::Number(x))
+            } else {
+                Err(err(format!("value {x} is out of range")))
+            }
+        }
+        Kind::Text => match value.and_then(|v| v.as_str()) {
+            Some(s) => Ok(Value::Text(s.to_string())),
+            None => Err(err(format!("wrong type: found {}", type_name(item)))),
+        },
+        Kind::Bool => match value.and_then(|v| v.as_bool()) {
+            Some(b) => Ok(Value::Bool(b)),
+            None => Err(err(format!("wrong type: found {}", type_name(item)))),
+        },
+        Kind::Choice(options) => match value.and_then(|v| v.as_str()) {
+            Some(s) if options.contains(&s) => Ok(Value::Text(s.to_string())),
+            Some(s) => Err(err(format!("`{s}` is not a valid choice"))),
+            None => Err(err(format!("wrong type: found {}", type_name(item)))),
+        },
+    }
+}
+
+fn type_name(item: &toml_edit::Item) -> &'static str {
+    match item {
+        toml_edit::Item::None => "nothing",
+        toml_edit::Item::Table(_) => "a table",
+        toml_edit::Item::ArrayOfTables(_) => "an array of tables",
+        toml_edit::Item::Value(v) => match v {
+            toml_edit::Value::String(_) => "a string",
+            toml_edit::Value::Integer(_) => "an integer",
+            toml_edit::Value::Float(_) => "a float",
+            toml_edit::Value::Boolean(_) => "a boolean",
+            toml_edit::Value::Datetime(_) => "a date-time",
+            toml_edit::Value::Array(_) => "an array",
+            toml_edit::Value::InlineTable(_) => "an inline table",
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sbs_core::params::VehicleParams;
+
+    const MF: &str = include_str!("../../../vehicles/mf135.toml");
+
+    #[test]
+    fn builtin_default_is_the_papers_tractor_as_in_the_core() {
+        let v = Vehicle::builtin_default();
+        assert_eq!(v.name(), "Massey-Ferguson 135 (paper)");
+        let p = v.core_params();
+        let c = VehicleParams::MF135;
+        // degrees → radians may differ in the last bit from the core constant's own expression
+        assert!((p.manoeuvre.wheel_angle_rad - c.manoeuvre.wheel_angle_rad).abs() < 1e-15);
+        let mut p2 = p;
+        p2.manoeuvre.wheel_angle_rad = c.manoeuvre.wheel_angle_rad;
+        assert_eq!(p2, c);
+    }
+
+    #[test]
+    fn show_output_loads_back_to_the_same_vehicle() {
+        let v = Vehicle::builtin_default();
+        let text = v.to_toml();
+        let back = parse_vehicle(&text, "shown", None).unwrap();
+        assert_eq!(back, v);
+    }
+
+    fn err_of(text: &str) -> ConfigError {
+        parse_vehicle(text, "t.toml", None).unwrap_err()
+    }
+
+    #[test]
+    fn unknown_key_names_line_column_and_nearest() {
+        let text = MF.replace("load_n = 9813.3", "lod_n = 9813.3");
+        let e = err_of(&text);
+        let line = text.lines().position(|l| l.starts_with("lod_n")).unwrap() + 1;
+        assert_eq!((e.line, e.column), (Some(line), Some(1)));
+        assert_eq!(e.key.as_deref(), Some("axle.lod_n"));
+        assert!(e.expected.unwrap().contains("`load_n`"));
+    }
+
+    #[test]
+    fn wrong_type_is_reported_at_the_value() {
+        let text = MF.replace("load_n = 9813.3", "load_n = \"heavy\"");
+        let e = err_of(&text);
+        assert!(e.message.contains("wrong type: found a string"), "{e}");
+        assert_eq!(e.column, Some(10));
+        assert_eq!(e.key.as_deref(), Some("axle.load_n"));
+    }
+
+    #[test]
+    fn missing_key_names_its_section() {
+        let text = MF.replace("kingpin_arm_m = 0.155      # r_K\n", "");
+        let e = err_of(&text);
+        assert_eq!(e.key.as_deref(), Some("axle.kingpin_arm_m"));
+        assert!(e.message.contains("missing key in [axle]"), "{e}");
+        assert!(e.line.is_some());
+    }
+
+    #[test]
+    fn non_physical_values_are_rejected_with_their_range() {
+        for (from, to, key, expected) in [
+            (
+                "steered_mass_kg = 40.0",
+                "steered_mass_kg = 0.0",
+                "axle.steered_mass_kg",
+                "> 0 kg",
+            ),
+            (
+                "tyre_road_friction = 0.7",
+                "tyre_road_friction = 2.5",
+                "axle.tyre_road_friction",
+                "0 ≤ x ≤ 2",
+            ),
+            (
+                "wheel_angle_deg = 60.0",
+                "wheel_angle_deg = 90.0",
+                "manoeuvre.wheel_angle_deg",
+                "0 < x < 90 deg",
+            ),
+            (
+                "turn_time_s = 1.0",
+                "turn_time_s = -1.0",
+                "manoeuvre.turn_time_s",
+                "> 0 s",
+            ),
+            (
+                "switch_spring_n_per_m = 1000.0",
+                "switch_spring_n_per_m = nan",
+                "switch_lever.switch_spring_n_per_m",
+                "> 0",
+            ),
+        ] {
+            let e = err_of(&MF.replace(from, to));
+            assert_eq!(e.key.as_deref(), Some(key));
+            assert!(e.expected.as_deref().unwrap().contains(expected), "{e}");
+        }
+    }
+
+    #[test]
+    fn integers_are_accepted_for_numbers() {
+        let v = parse_vehicle(
+            &MF.replace("steered_mass_kg = 40.0", "steered_mass_kg = 40"),
+            "t",
+            None,
+        )
+        .unwrap();
+        assert_eq!(v.number("axle.steered_mass_kg"), 40.0);
+    }
+
+    #[test]
+    fn syntax_error_has_a_location() {
+        let e = err_of("name = \"x\"\n[axle\n");
+        assert_eq!(e.line, Some(2));
+        assert!(e.message.starts_with("invalid TOML"));
+    }
+
+    #[test]
+    fn set_number_checks_key_and_range() {
+        let mut v = Vehicle::builtin_default();
+        v.set_number("axle.load_n", 2000.0, "--sweep").unwrap();
+        assert_eq!(v.core_params().axle.load_n, 2000.0);
+        let e = v.set_number("axle.lod_n", 1.0, "--sweep").unwrap_err();
+        assert!(e.expected.unwrap().contains("axle.load_n"));
+        assert!(v.set_number("axle.load_n", -1.0, "--sweep").is_err());
+        assert!(v.set_number("name", 1.0, "--sweep").is_err());
+    }
+}

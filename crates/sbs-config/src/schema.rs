@@ -1,0 +1,358 @@
+//! The vehicle file's schema: every key declared once, with its unit, meaning and
+//! allowed values. Loading, validation, `sbs vehicle show`, sweeps and the error
+//! messages all read this one table, so a new key is one entry here.
+//!
+//! To add a section (a later issue's `[hydraulics]`, say): write a `&[SectionSpec]`
+//! and a `&[FieldSpec]` in a module of this crate and add them to [`SECTION_GROUPS`]
+//! and [`FIELD_GROUPS`].
+
+/// What values a key takes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    /// A finite number in the range [`Range`] allows (integers are accepted too).
+    Number(Range),
+    /// A string.
+    Text,
+    /// `true` or `false`.
+    Bool,
+    /// One string out of a list.
+    Choice(&'static [&'static str]),
+}
+
+/// An interval of allowed numbers; each end open or closed, `None` for unbounded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Lower end and whether it is included.
+    pub min: Option<(f64, bool)>,
+    /// Upper end and whether it is included.
+    pub max: Option<(f64, bool)>,
+}
+
+impl Range {
+    /// x > 0: masses, lengths, times, stiffnesses.
+    pub const POSITIVE: Range = Range {
+        min: Some((0.0, false)),
+        max: None,
+    };
+    /// x ≥ 0.
+    pub const NON_NEGATIVE: Range = Range {
+        min: Some((0.0, true)),
+        max: None,
+    };
+    /// 0 ≤ x ≤ 2: friction coefficients.
+    pub const FRICTION: Range = Range {
+        min: Some((0.0, true)),
+        max: Some((2.0, true)),
+    };
+
+    /// min < x < max.
+    pub const fn open(min: f64, max: f64) -> Range {
+        Range {
+            min: Some((min, false)),
+            max: Some((max, false)),
+        }
+    }
+
+    /// min ≤ x ≤ max.
+    pub const fn closed(min: f64, max: f64) -> Range {
+        Range {
+            min: Some((min, true)),
+            max: Some((max, true)),
+        }
+    }
+
+    /// Whether `x` is finite and in the range.
+    pub fn contains(&self, x: f64) -> bool {
+        if !x.is_finite() {
+            return false;
+        }
+        let above = match self.min {
+            Some((m, true)) => x >= m,
+            Some((m, false)) => x > m,
+            None => true,
+        };
+        let below = match self.max {
+            Some((m, true)) => x <= m,
+            Some((m, false)) => x < m,
+            None => true,
+        };
+        above && below
+    }
+
+    /// Human-readable form: `> 0`, `0 ≤ x ≤ 2`, `0 < x < 90`.
+    pub fn describe(&self, unit: &str) -> String {
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        let lo = |(m, inc): (f64, bool)| format!("{m}{} ", if inc { " ≤" } else { " <" });
+        let hi = |(m, inc): (f64, bool)| format!("{} {m}", if inc { "≤" } else { "<" });
+        match (self.min, self.max) {
+            (Some(a), Some(b)) => format!("a finite number {}x {}{unit}", lo(a), hi(b)),
+            (Some((m, inc)), None) => format!("a finite number {} {m}{unit}", if inc { "≥" } else { ">" }),
+            (None, Some((m, inc))) => format!("a finite number {} {m}{unit}", if inc { "≤" } else { "<" }),
+            (None, None) => "a finite number".to_string(),
+        }
+    }
+}
+
+/// One key of the vehicle file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FieldSpec {
+    /// Dotted key, `section.key` (or just `key` at the top level).
+    pub key: &'static str,
+    /// Unit as shown to users (`N`, `m`, `deg`), empty for dimensionless.
+    pub unit: &'static str,
+    /// What it is, with the paper's symbol and source; printed as a comment by `sbs vehicle show`.
+    pub doc: &'static str,
+    /// What values it takes.
+    pub kind: Kind,
+}
+
+impl FieldSpec {
+    /// The section part of the key (`axle` of `axle.load_n`), or `""` at the top level.
+    pub fn section(&self) -> &'static str {
+        self.key.rsplit_once('.').map_or("", |(s, _)| s)
+    }
+
+    /// The key inside its section (`load_n` of `axle.load_n`).
+    pub fn name(&self) -> &'static str {
+        self.key.rsplit_once('.').map_or(self.key, |(_, n)| n)
+    }
+
+    /// What a value must look like, for error messages.
+    pub fn expected(&self) -> String {
+        match self.kind {
+            Kind::Number(r) => r.describe(self.unit),
+            Kind::Text => "a string".to_string(),
+            Kind::Bool => "true or false".to_string(),
+            Kind::Choice(options) => format!("one of {}", options.join(", ")),
+        }
+    }
+}
+
+/// A `[section]` of the vehicle file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SectionSpec {
+    /// Table name.
+    pub name: &'static str,
+    /// What it describes.
+    pub doc: &'static str,
+    /// Whether a file may leave the whole section out; its keys then take the built-in
+    /// default vehicle's values. A section that is present must be complete.
+    pub optional: bool,
+}
+
+const fn num(key: &'static str, unit: &'static str, range: Range, doc: &'static str) -> FieldSpec {
+    FieldSpec {
+        key,
+        unit,
+        doc,
+        kind: Kind::Number(range),
+    }
+}
+
+/// Sections of the steering-effort analysis (paper NUMERICAL ANALYSES).
+pub const CORE_SECTIONS: &[SectionSpec] = &[
+    SectionSpec {
+        name: "axle",
+        doc: "steered axle and its load (paper Eqs 1-3)",
+        optional: false,
+    },
+    SectionSpec {
+        name: "manoeuvre",
+        doc: "the turn analysed",
+        optional: false,
+    },
+    SectionSpec {
+        name: "mechanical",
+        doc: "rack-and-pinion steering (paper Eqs 3-9)",
+        optional: false,
+    },
+    SectionSpec {
+        name: "power_steering",
+        doc: "hydraulic power steering (paper Eqs 10-12)",
+        optional: false,
+    },
+    SectionSpec {
+        name: "switch_lever",
+        doc: "steer-by-switch lever and push button (paper Eqs 13-18)",
+        optional: false,
+    },
+];
+
+/// Keys of the steering-effort analysis. Ranges: what is physical (masses, lengths,
+/// times and stiffnesses > 0; friction coefficients 0–2; the turn 0°–90°).
+pub const CORE_FIELDS: &[FieldSpec] = &[
+    FieldSpec {
+        key: "name",
+        unit: "",
+        doc: "vehicle name, shown in tables and reports",
+        kind: Kind::Text,
+    },
+    num(
+        "axle.load_n",
+        "N",
+        Range::POSITIVE,
+        "W, weight on the steered axle",
+    ),
+    num("axle.tyre_width_m", "m", Range::POSITIVE, "B, tyre width"),
+    num(
+        "axle.kingpin_offset_m",
+        "m",
+        Range::NON_NEGATIVE,
+        "E, kingpin offset",
+    ),
+    num(
+        "axle.tyre_road_friction",
+        "",
+        Range::FRICTION,
+        "u, tyre-road friction coefficient",
+    ),
+    num("axle.kingpin_arm_m", "m", Range::POSITIVE, "r_K, kingpin arm"),
+    num(
+        "axle.steered_mass_kg",
+        "kg",
+        Range::POSITIVE,
+        "m_K (tie rod, kingpin arms, wheels)",
+    ),
+    num(
+        "axle.rack_friction",
+        "",
+        Range::FRICTION,
+        "u_K, pinion-rack friction coefficient",
+    ),
+    num(
+        "manoeuvre.wheel_angle_deg",
+        "deg",
+        Range::open(0.0, 90.0),
+        "θ_W, a turn to the left or right",
+    ),
+    num(
+        "manoeuvre.turn_time_s",
+        "s",
+        Range::POSITIVE,
+        "t_W, time of the turn",
+    ),
+    num("mechanical.pinion_radius_m", "m", Range::POSITIVE, "r_P"),
+    num("mechanical.steering_wheel_radius_m", "m", Range::POSITIVE, "r_S"),
+    num(
+        "mechanical.steering_wheel_mass_kg",
+        "kg",
+        Range::POSITIVE,
+        "m_S (a ring, I = m·r²)",
+    ),
+    num(
+        "mechanical.column_mass_kg",
+        "kg",
+        Range::POSITIVE,
+        "m_C (a solid cylinder, I = ½·m·r²)",
+    ),
+    num("mechanical.column_radius_m", "m", Range::POSITIVE, "r_C"),
+    num(
+        "power_steering.torsion_bar_stiffness_nm_per_rad",
+        "N·m/rad",
+        Range::POSITIVE,
+        "K_v (Proca and Keyhani)",
+    ),
+    num(
+        "power_steering.torsion_bar_twist_rad",
+        "rad",
+        Range::closed(0.0, 0.5),
+        "Δθ, torsion-bar twist",
+    ),
+    num(
+        "power_steering.lock_to_lock_turns",
+        "",
+        Range::POSITIVE,
+        "steering-wheel turns, hard left to hard right",
+    ),
+    num("switch_lever.lever_radius_m", "m", Range::POSITIVE, "r_l"),
+    num(
+        "switch_lever.lever_travel_m",
+        "m",
+        Range::POSITIVE,
+        "maximum displacement at the switch",
+    ),
+    num("switch_lever.lever_mass_kg", "kg", Range::POSITIVE, "lever mass"),
+    num("switch_lever.lever_diameter_m", "m", Range::POSITIVE, "D"),
+    num(
+        "switch_lever.lever_length_m",
+        "m",
+        Range::POSITIVE,
+        "not printed in the paper; 0.2 m gives its I_l = 0.0004 kg·m²",
+    ),
+    num(
+        "switch_lever.switch_spring_n_per_m",
+        "N/m",
+        Range::POSITIVE,
+        "K, push-button spring",
+    ),
+    num(
+        "switch_lever.press_time_s",
+        "s",
+        Range::POSITIVE,
+        "time to press the switch through its travel",
+    ),
+];
+
+/// Every group of sections, in file order.
+pub const SECTION_GROUPS: &[&[SectionSpec]] = &[CORE_SECTIONS];
+
+/// Every group of keys, in file order.
+pub const FIELD_GROUPS: &[&[FieldSpec]] = &[CORE_FIELDS];
+
+/// Every section.
+pub fn sections() -> impl Iterator<Item = &'static SectionSpec> {
+    SECTION_GROUPS.iter().flat_map(|g| g.iter())
+}
+
+/// Every key.
+pub fn fields() -> impl Iterator<Item = &'static FieldSpec> {
+    FIELD_GROUPS.iter().flat_map(|g| g.iter())
+}
+
+/// The key `dotted`, if it exists.
+pub fn field(dotted: &str) -> Option<&'static FieldSpec> {
+    fields().find(|f| f.key == dotted)
+}
+
+/// The section `name`, if it exists.
+pub fn section(name: &str) -> Option<&'static SectionSpec> {
+    sections().find(|s| s.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_key_belongs_to_a_declared_section_and_is_unique() {
+        let mut seen = std::collections::BTreeSet::new();
+        for f in fields() {
+            assert!(seen.insert(f.key), "duplicate key {}", f.key);
+            assert!(
+                f.section().is_empty() || section(f.section()).is_some(),
+                "{} has no section",
+                f.key
+            );
+        }
+    }
+
+    #[test]
+    fn ranges_accept_and_reject_at_their_ends() {
+        assert!(!Range::POSITIVE.contains(0.0));
+        assert!(Range::POSITIVE.contains(1e-9));
+        assert!(Range::FRICTION.contains(0.0) && Range::FRICTION.contains(2.0));
+        assert!(!Range::FRICTION.contains(2.01));
+        assert!(!Range::open(0.0, 90.0).contains(90.0));
+        assert!(!Range::POSITIVE.contains(f64::INFINITY));
+        assert!(!Range::POSITIVE.contains(f64::NAN));
+        assert_eq!(
+            Range::open(0.0, 90.0).describe("deg"),
+            "a finite number 0 < x < 90 deg"
+        );
+        assert_eq!(Range::POSITIVE.describe("kg"), "a finite number > 0 kg");
+    }
+}

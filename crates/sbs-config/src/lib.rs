@@ -239,7 +239,7 @@ pub fn parse_vehicle(text: &str, file: &str, defaults: Option<&Vehicle>) -> Resu
                 }
             }
         } else {
-            return Err(unknown_key(file, name).at_span(text, key_span));
+            return Err(unknown_top_level(file, name).at_span(text, key_span));
         }
     }
 
@@ -275,6 +275,17 @@ pub fn parse_vehicle(text: &str, file: &str, defaults: Option<&Vehicle>) -> Resu
         }
     }
     Ok(Vehicle { values })
+}
+
+fn unknown_top_level(file: &str, name: &str) -> ConfigError {
+    let candidates = schema::sections()
+        .map(|s| s.name)
+        .chain(schema::fields().filter(|f| f.section().is_empty()).map(|f| f.key));
+    let e = ConfigError::new(file, "unknown key or section").key(name);
+    match error::nearest(name, candidates) {
+        Some(near) => e.expected(format!("a valid key or [section]; did you mean `{near}`?")),
+        None => e.expected("a valid key or [section] (see `sbs vehicle show`)"),
+    }
 }
 
 fn unknown_in_section(file: &str, section: &str, sub: &str) -> ConfigError {

@@ -272,7 +272,7 @@ mod tests {
         // 9813.3 · 0.7 · sqrt(0.15²/8 + 0.02²) = 6869.31 · sqrt(0.0032125)
         let by_hand = 6869.31 * 0.003_212_5_f64.sqrt();
         assert!(close(kingpin_torque_nm(&MF), by_hand, 1e-12));
-        assert!(close(by_hand, 389.3426, 1e-5));
+        assert!(close(by_hand, 389.345_07, 1e-7));
     }
 
     #[test]

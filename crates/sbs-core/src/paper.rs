@@ -23,7 +23,7 @@ pub struct PaperValue {
 pub enum Note {
     /// θ̇_W = π/3 rad/s = 1.0472 is printed rounded to 1.04.
     RoundedWheelRate,
-    /// T_W = 388.37 N·m does not follow from Eq 1 with the printed inputs (389.34 N·m).
+    /// T_W = 388.37 N·m does not follow from Eq 1 with the printed inputs (389.35 N·m).
     KingpinTorque,
     /// I_s printed rounded to 0.092 kg·m² (exact 0.092574).
     RoundedWheelInertia,
@@ -57,7 +57,7 @@ impl Note {
                 "the paper rounds θ̇_W = θ_W/t_W = π/3 = 1.0472 rad/s to 1.04 (−0.69 %); every rate, acceleration and power after it inherits the rounding"
             }
             Note::KingpinTorque => {
-                "Eq 1 with the printed W, u, B, E gives 389.34 N·m; the printed 388.37 N·m does not follow (F_W = 388.37/0.155 inherits it)"
+                "Eq 1 with the printed W, u, B, E gives 389.35 N·m; the printed 388.37 N·m does not follow (F_W = 388.37/0.155 inherits it)"
             }
             Note::RoundedWheelInertia => "I_s is printed rounded to 0.092 kg·m² (exact 0.092574)",
             Note::MechanicalTorqueOmitsInertia => {

@@ -15,6 +15,18 @@ use std::sync::Once;
 /// DejaVu Sans (Bitstream Vera licence, see `assets/fonts/DejaVu-LICENSE.txt`).
 static FONT_TTF: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 
+/// Line colours: distinct on white and for the common colour-vision deficiencies
+/// (Okabe–Ito palette, without its yellow).
+const PALETTE: [RGBColor; 7] = [
+    RGBColor(213, 94, 0),
+    RGBColor(0, 114, 178),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(86, 180, 233),
+    RGBColor(230, 159, 0),
+    RGBColor(0, 0, 0),
+];
+
 /// Image size in pixels (PNG) and user units (SVG).
 pub const SIZE: (u32, u32) = (960, 600);
 
@@ -110,6 +122,8 @@ impl Chart {
 
     /// Render as an SVG document.
     pub fn to_svg(&self) -> Result<String, PlotError> {
+        // text layout measures glyphs even for SVG output
+        register_bundled_font();
         let mut svg = String::new();
         {
             let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
@@ -181,7 +195,7 @@ impl Chart {
         let ((x0, x1), (y0, y1)) = self.bounds();
         let mut builder = ChartBuilder::on(root);
         builder
-            .caption(&self.title, ("sans-serif", 24))
+            .caption(&self.title, ("sans-serif", 20))
             .margin(16)
             .x_label_area_size(48)
             .y_label_area_size(80);
@@ -230,7 +244,7 @@ where
     X: Ranged<ValueType = f64>,
     Y: Ranged<ValueType = f64>,
 {
-    let color = Palette99::pick(index).to_rgba();
+    let color = PALETTE[index % PALETTE.len()];
     let style = ShapeStyle::from(color).stroke_width(2);
     let points = if s.stroke == Stroke::Step {
         steps(&points)

@@ -1,0 +1,181 @@
+//! `sbs`: the steer-by-switch command line.
+//!
+//! With no arguments it runs the main job on the built-in default vehicle (the paper's
+//! Massey-Ferguson 135). Exit codes: 0 success, 1 failure while running, 2 bad input.
+
+mod analysis;
+mod exit;
+mod figures;
+mod output;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use sbs_config::Vehicle;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "sbs",
+    version,
+    about = "steer-by-switch: steering-effort analysis, circuits, hydraulics and simulation of the paper's system",
+    long_about = "steer-by-switch: steering-effort analysis, circuits, hydraulics and simulation of the paper's \
+                  system.\n\nWith no command, runs the main job on the built-in default vehicle (the paper's \
+                  Massey-Ferguson 135): prints the analysis and writes the figures under out/."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The steering-effort analysis (paper Eqs 1-18): mechanical, power steering, steer-by-switch.
+    Analyze {
+        /// Vehicle file (TOML) or built-in name; default: the paper's tractor.
+        #[arg(long, value_name = "FILE")]
+        vehicle: Option<String>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = analysis::Format::Text)]
+        format: analysis::Format,
+        /// Vary one numeric key: KEY=FROM:TO:COUNT, e.g. axle.load_n=2000:20000:10.
+        #[arg(long, value_name = "KEY=FROM:TO:COUNT")]
+        sweep: Option<String>,
+    },
+    /// Vehicle descriptions.
+    #[command(subcommand)]
+    Vehicle(VehicleCommand),
+    /// Figures.
+    #[command(subcommand)]
+    Plot(PlotCommand),
+}
+
+#[derive(Subcommand)]
+enum VehicleCommand {
+    /// Print the effective vehicle description as TOML (a valid input file).
+    Show {
+        /// Vehicle file (TOML) or built-in name; default: the paper's tractor.
+        #[arg(long, value_name = "FILE")]
+        vehicle: Option<String>,
+    },
+    /// List the built-in vehicles.
+    List,
+}
+
+#[derive(Subcommand)]
+enum PlotCommand {
+    /// The paper's Figures 15-21 redrawn, as SVG and PNG.
+    Analysis {
+        /// Vehicle file (TOML) or built-in name; default: the paper's tractor.
+        #[arg(long, value_name = "FILE")]
+        vehicle: Option<String>,
+        /// Output directory.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(exit::code_for(&e))
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        None => main_job(),
+        Some(Command::Analyze {
+            vehicle,
+            format,
+            sweep,
+        }) => analyze_cmd(vehicle.as_deref(), format, sweep.as_deref()),
+        Some(Command::Vehicle(VehicleCommand::Show { vehicle })) => {
+            print!("{}", load_vehicle(vehicle.as_deref())?.to_toml());
+            Ok(())
+        }
+        Some(Command::Vehicle(VehicleCommand::List)) => {
+            for name in sbs_config::builtin_names() {
+                println!("{name}\t{}", Vehicle::builtin(name)?.name());
+            }
+            Ok(())
+        }
+        Some(Command::Plot(PlotCommand::Analysis { vehicle, out })) => {
+            let v = load_vehicle(vehicle.as_deref())?;
+            for path in write_analysis_figures(&v, &out)? {
+                println!("{}", path.display());
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Load `--vehicle` (path or built-in name), or the default vehicle.
+fn load_vehicle(arg: Option<&str>) -> anyhow::Result<Vehicle> {
+    match arg {
+        None => Ok(Vehicle::builtin_default()),
+        Some(a) => Vehicle::load(a).map_err(|e| exit::InputError::from(e).into()),
+    }
+}
+
+fn analyze_cmd(vehicle: Option<&str>, format: analysis::Format, sweep: Option<&str>) -> anyhow::Result<()> {
+    use analysis::Format;
+    let v = load_vehicle(vehicle)?;
+    let out = match sweep {
+        None => {
+            let a = sbs_core::effort::analyze(&v.core_params());
+            match format {
+                Format::Text => analysis::text(&v, &a),
+                Format::Json => format!("{:#}\n", analysis::json(&v, &a)),
+                Format::Csv => analysis::csv(&v, &a),
+            }
+        }
+        Some(arg) => {
+            let sweep = analysis::sweep_or_error(arg, &v)?;
+            let results = analysis::run_sweep(&v, &sweep);
+            match format {
+                Format::Text => analysis::sweep_text(&sweep, &results),
+                Format::Json => format!("{:#}\n", analysis::sweep_json(&sweep, &results)),
+                Format::Csv => analysis::sweep_csv(&sweep, &results),
+            }
+        }
+    };
+    print!("{out}");
+    Ok(())
+}
+
+/// Render every analysis figure first, then write each as SVG and PNG atomically.
+fn write_analysis_figures(v: &Vehicle, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let mut rendered = vec![];
+    for f in figures::analysis_figures(v.name(), &v.core_params()) {
+        let svg = f.chart.to_svg().with_context(|| format!("figure {}", f.stem))?;
+        let png = f.chart.to_png().with_context(|| format!("figure {}", f.stem))?;
+        rendered.push((dir.join(format!("{}.svg", f.stem)), svg.into_bytes()));
+        rendered.push((dir.join(format!("{}.png", f.stem)), png));
+    }
+    let mut paths = vec![];
+    for (path, bytes) in rendered {
+        output::write_atomic(&path, &bytes)?;
+        paths.push(path);
+    }
+    Ok(paths)
+}
+
+/// The main job on the default vehicle: the analysis table and the figures under `out/`.
+fn main_job() -> anyhow::Result<()> {
+    let v = Vehicle::builtin_default();
+    let a = sbs_core::effort::analyze(&v.core_params());
+    print!("{}", analysis::text(&v, &a));
+    let out = Path::new("out");
+    let paths = write_analysis_figures(&v, &out.join("figures"))?;
+    println!(
+        "\nWrote {} figure files under {}",
+        paths.len(),
+        out.join("figures").display()
+    );
+    Ok(())
+}

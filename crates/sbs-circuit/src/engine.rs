@@ -1,0 +1,920 @@
+//! The circuit engine: nodal analysis of the switched network, diode states by
+//! iteration, and the discrete/continuous element dynamics advanced by
+//! [`Circuit::step`].
+//!
+//! ## Model
+//! Every element is a conductance between two nodes (a closed contact, a coil,
+//! a wire), a Norton source (a supply with its internal resistance) or a
+//! piecewise-linear diode (forward drop + on-resistance when conducting,
+//! absent when blocking). Open contacts, blown fuses and blocking diodes are
+//! removed from the network; every node is tied to ground by
+//! [`LEAK_CONDUCTANCE_S`] so a subnet cut off by open switches has a
+//! well-defined voltage (0 V) and the matrix is never singular.
+//!
+//! The network is re-solved only when a discrete state changes (a contact, a
+//! diode, a supply or a fuse); between changes the solution is reused.
+//! Time never comes from a clock: the caller passes `dt_s` to
+//! [`Circuit::step`].
+
+use nalgebra::{DMatrix, DVector};
+use thiserror::Error;
+
+use crate::netlist::{ContactKind, ElementKind, LoadKind, Netlist, SupplyKind};
+
+/// Conductance tying every node to ground, S (1 GΩ). Small enough to carry
+/// < 25 nA at 24 V (invisible in every output), large enough to keep the
+/// nodal matrix regular when open contacts leave a node floating, so an open
+/// switch never yields a NaN.
+pub const LEAK_CONDUCTANCE_S: f64 = 1e-9;
+
+/// Tolerance on a diode's current below which a conducting diode is taken to
+/// be reverse-biased, A.
+const DIODE_CURRENT_EPS_A: f64 = 1e-9;
+/// Tolerance on a blocking diode's voltage above its forward drop, V.
+const DIODE_VOLTAGE_EPS_V: f64 = 1e-9;
+/// Slack on timer comparisons, s (timers are sums of `dt`s).
+const TIME_EPS_S: f64 = 1e-9;
+
+/// Handle to an element, for lookups off the hot path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ElementId(pub usize);
+
+/// Handle to an actuator (button plunger or lever).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ActuatorId(pub usize);
+
+/// Errors of the name-based API.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+pub enum CircuitError {
+    /// No element has that name.
+    #[error("unknown element `{0}`")]
+    UnknownElement(String),
+    /// No actuator has that name.
+    #[error("unknown actuator `{0}`")]
+    UnknownActuator(String),
+    /// The element exists but is of another kind.
+    #[error("element `{name}` is not a {expected}")]
+    WrongKind {
+        /// Element name.
+        name: String,
+        /// What the call needed.
+        expected: &'static str,
+    },
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Branch {
+    a: usize,
+    b: usize,
+    g: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Switch {
+    br: Branch,
+    closed: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct DiodeRt {
+    a: usize,
+    b: usize,
+    g_on: f64,
+    vf: f64,
+    on: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct SourceRt {
+    plus: usize,
+    minus: usize,
+    g: f64,
+    v: f64,
+    on: bool,
+}
+
+#[derive(Debug, Clone)]
+enum ElemRt {
+    Supply {
+        src: usize,
+    },
+    Fuse {
+        sw: usize,
+        rating_a: f64,
+        i2t_a2s: f64,
+        heat_a2s: f64,
+        blown: bool,
+    },
+    Wire {
+        st: usize,
+    },
+    Button {
+        /// (switch index, actuation travel mm, kind)
+        contacts: Vec<(usize, f64, ContactKind)>,
+        sign: f64,
+        travel_mm: f64,
+    },
+    Diode {
+        d: usize,
+    },
+    Contactor {
+        coil: usize,
+        pickup_v: f64,
+        dropout_v: f64,
+        pickup_delay_s: f64,
+        dropout_delay_s: f64,
+        on: bool,
+        timer_s: f64,
+        contacts: Vec<(usize, ContactKind)>,
+    },
+    Sensor {
+        sw: usize,
+        position_mm: f64,
+        half_window_mm: f64,
+        response_s: f64,
+        /// Pending contact state and the time left until it applies.
+        pending: Option<(bool, f64)>,
+    },
+    Load {
+        st: usize,
+        tau_s: f64,
+        current_a: f64,
+    },
+}
+
+/// A running circuit.
+#[derive(Debug, Clone)]
+pub struct Circuit {
+    netlist: Netlist,
+    g_base: DMatrix<f64>,
+    work: DMatrix<f64>,
+    rhs: DVector<f64>,
+    v: DVector<f64>,
+    statics: Vec<Branch>,
+    switches: Vec<Switch>,
+    diodes: Vec<DiodeRt>,
+    sources: Vec<SourceRt>,
+    rt: Vec<ElemRt>,
+    /// buttons (element indices) per actuator
+    actuator_buttons: Vec<Vec<usize>>,
+    actuator_travel_mm: Vec<f64>,
+    target_mm: f64,
+    time_s: f64,
+    dirty: bool,
+    solves: u64,
+    unconverged: u64,
+    failed: u64,
+}
+
+fn stamp(m: &mut DMatrix<f64>, a: usize, b: usize, g: f64) {
+    if a > 0 {
+        m[(a - 1, a - 1)] += g;
+    }
+    if b > 0 {
+        m[(b - 1, b - 1)] += g;
+    }
+    if a > 0 && b > 0 {
+        m[(a - 1, b - 1)] -= g;
+        m[(b - 1, a - 1)] -= g;
+    }
+}
+
+fn inject(rhs: &mut DVector<f64>, node: usize, i: f64) {
+    if node > 0 {
+        rhs[node - 1] += i;
+    }
+}
+
+fn volt(v: &DVector<f64>, node: usize) -> f64 {
+    if node == 0 {
+        0.0
+    } else {
+        v[node - 1]
+    }
+}
+
+fn contact_closed(kind: ContactKind, actuated: bool) -> bool {
+    match kind {
+        ContactKind::NormallyOpen => actuated,
+        ContactKind::NormallyClosed => !actuated,
+    }
+}
+
+impl Circuit {
+    /// Build a circuit in its rest state: supplies on, fuses intact,
+    /// contactors released, every actuator at 0 mm, target at the centre
+    /// (0 mm). The network is solved once.
+    pub fn from_netlist(netlist: &Netlist) -> Circuit {
+        let n = netlist.nodes.len() - 1;
+        let omega = netlist.elements.iter().find_map(|e| match &e.kind {
+            ElementKind::Supply(s) => match s.kind {
+                SupplyKind::Ac { frequency_hz } => Some(2.0 * std::f64::consts::PI * frequency_hz),
+                SupplyKind::Dc => None,
+            },
+            _ => None,
+        });
+        // Coil conductance: 1/R on DC, 1/|Z| = 1/sqrt(R² + (ωL)²) on AC.
+        let coil_g = |r: f64, l: f64| match omega {
+            None => 1.0 / r,
+            Some(w) => 1.0 / (r * r + (w * l) * (w * l)).sqrt(),
+        };
+        let mut statics = Vec::new();
+        let mut switches = Vec::new();
+        let mut diodes = Vec::new();
+        let mut sources = Vec::new();
+        let mut rt = Vec::new();
+        let mut actuator_buttons = vec![Vec::new(); netlist.actuators.len()];
+        for (idx, e) in netlist.elements.iter().enumerate() {
+            let r = match &e.kind {
+                ElementKind::Supply(s) => {
+                    sources.push(SourceRt {
+                        plus: s.plus.0,
+                        minus: s.minus.0,
+                        g: 1.0 / s.internal_resistance_ohm,
+                        v: s.voltage_v,
+                        on: true,
+                    });
+                    ElemRt::Supply {
+                        src: sources.len() - 1,
+                    }
+                }
+                ElementKind::Fuse(f) => {
+                    switches.push(Switch {
+                        br: Branch {
+                            a: f.from.0,
+                            b: f.to.0,
+                            g: 1.0 / f.resistance_ohm,
+                        },
+                        closed: true,
+                    });
+                    ElemRt::Fuse {
+                        sw: switches.len() - 1,
+                        rating_a: f.rating_a,
+                        i2t_a2s: f.melting_i2t_a2s,
+                        heat_a2s: 0.0,
+                        blown: false,
+                    }
+                }
+                ElementKind::Wire(w) => {
+                    statics.push(Branch {
+                        a: w.from.0,
+                        b: w.to.0,
+                        g: 1.0 / w.resistance_ohm,
+                    });
+                    ElemRt::Wire {
+                        st: statics.len() - 1,
+                    }
+                }
+                ElementKind::Button(b) => {
+                    actuator_buttons[b.actuator].push(idx);
+                    let contacts = b
+                        .contacts
+                        .iter()
+                        .map(|c| {
+                            switches.push(Switch {
+                                br: Branch {
+                                    a: c.contact.from.0,
+                                    b: c.contact.to.0,
+                                    g: 1.0 / c.contact.resistance_ohm,
+                                },
+                                closed: contact_closed(c.contact.kind, false),
+                            });
+                            (switches.len() - 1, c.at_mm, c.contact.kind)
+                        })
+                        .collect();
+                    ElemRt::Button {
+                        contacts,
+                        sign: b.sign,
+                        travel_mm: b.travel_mm,
+                    }
+                }
+                ElementKind::Diode(d) => {
+                    diodes.push(DiodeRt {
+                        a: d.anode.0,
+                        b: d.cathode.0,
+                        g_on: 1.0 / d.on_resistance_ohm,
+                        vf: d.forward_drop_v,
+                        on: false,
+                    });
+                    ElemRt::Diode { d: diodes.len() - 1 }
+                }
+                ElementKind::Contactor(c) => {
+                    statics.push(Branch {
+                        a: c.a1.0,
+                        b: c.a2.0,
+                        g: coil_g(c.coil_resistance_ohm, c.coil_inductance_h),
+                    });
+                    let coil = statics.len() - 1;
+                    let contacts = c
+                        .contacts
+                        .iter()
+                        .map(|k| {
+                            switches.push(Switch {
+                                br: Branch {
+                                    a: k.from.0,
+                                    b: k.to.0,
+                                    g: 1.0 / k.resistance_ohm,
+                                },
+                                closed: contact_closed(k.kind, false),
+                            });
+                            (switches.len() - 1, k.kind)
+                        })
+                        .collect();
+                    ElemRt::Contactor {
+                        coil,
+                        pickup_v: c.pickup_fraction * c.rated_voltage_v,
+                        dropout_v: c.dropout_fraction * c.rated_voltage_v,
+                        pickup_delay_s: c.pickup_delay_s,
+                        dropout_delay_s: c.dropout_delay_s,
+                        on: false,
+                        timer_s: 0.0,
+                        contacts,
+                    }
+                }
+                ElementKind::Sensor(s) => {
+                    let in_front = s.position_mm.abs() <= s.window_mm / 2.0;
+                    switches.push(Switch {
+                        br: Branch {
+                            a: s.from.0,
+                            b: s.to.0,
+                            g: 1.0 / s.resistance_ohm,
+                        },
+                        closed: !in_front,
+                    });
+                    ElemRt::Sensor {
+                        sw: switches.len() - 1,
+                        position_mm: s.position_mm,
+                        half_window_mm: s.window_mm / 2.0,
+                        response_s: s.response_s,
+                        pending: None,
+                    }
+                }
+                ElementKind::Load(l) => {
+                    statics.push(Branch {
+                        a: l.from.0,
+                        b: l.to.0,
+                        g: coil_g(l.resistance_ohm, l.inductance_h),
+                    });
+                    ElemRt::Load {
+                        st: statics.len() - 1,
+                        tau_s: l.inductance_h / l.resistance_ohm,
+                        current_a: 0.0,
+                    }
+                }
+            };
+            rt.push(r);
+        }
+        let mut g_base = DMatrix::zeros(n, n);
+        for i in 0..n {
+            g_base[(i, i)] = LEAK_CONDUCTANCE_S;
+        }
+        for b in &statics {
+            stamp(&mut g_base, b.a, b.b, b.g);
+        }
+        let mut c = Circuit {
+            netlist: netlist.clone(),
+            work: g_base.clone(),
+            g_base,
+            rhs: DVector::zeros(n),
+            v: DVector::zeros(n),
+            statics,
+            switches,
+            diodes,
+            sources,
+            rt,
+            actuator_buttons,
+            actuator_travel_mm: vec![0.0; netlist.actuators.len()],
+            target_mm: 0.0,
+            time_s: 0.0,
+            dirty: true,
+            solves: 0,
+            unconverged: 0,
+            failed: 0,
+        };
+        c.settle();
+        c
+    }
+
+    /// The netlist this circuit was built from.
+    pub fn netlist(&self) -> &Netlist {
+        &self.netlist
+    }
+
+    /// Simulated time, s (sum of the `dt_s` passed to [`Circuit::step`]).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Number of nodal solves so far (each diode iteration counts as one).
+    pub fn solve_count(&self) -> u64 {
+        self.solves
+    }
+
+    /// Solves whose diode states did not settle within the iteration limit
+    /// (should stay 0; a non-zero value means an ill-posed diode network).
+    pub fn unconverged_count(&self) -> u64 {
+        self.unconverged
+    }
+
+    /// Solves that produced a non-finite voltage and were replaced by 0 V
+    /// (should stay 0; reported rather than panicking).
+    pub fn failed_solve_count(&self) -> u64 {
+        self.failed
+    }
+
+    /// Look up an element by name.
+    pub fn element(&self, name: &str) -> Option<ElementId> {
+        self.netlist.element_index(name).map(ElementId)
+    }
+
+    /// Look up an actuator by name.
+    pub fn actuator(&self, name: &str) -> Option<ActuatorId> {
+        self.netlist.actuator_index(name).map(ActuatorId)
+    }
+
+    fn element_or_err(&self, name: &str) -> Result<ElementId, CircuitError> {
+        self.element(name)
+            .ok_or_else(|| CircuitError::UnknownElement(name.to_string()))
+    }
+
+    // ------------------------------------------------------------------ inputs
+
+    /// Set an actuator's travel, mm (clamped to its range). A button's
+    /// contacts switch at their `at_mm`; the Fig 7 lever presses the button
+    /// with `sign = 1` for positive travel and the one with `sign = -1` for
+    /// negative travel.
+    pub fn set_actuator_travel(&mut self, id: ActuatorId, travel_mm: f64) {
+        let a = &self.netlist.actuators[id.0];
+        let t = if travel_mm.is_finite() {
+            travel_mm.clamp(a.min_mm, a.max_mm)
+        } else {
+            0.0
+        };
+        self.actuator_travel_mm[id.0] = t;
+        for &bi in &self.actuator_buttons[id.0] {
+            if let ElemRt::Button {
+                contacts,
+                sign,
+                travel_mm,
+            } = &self.rt[bi]
+            {
+                let pressed = (sign * t).clamp(0.0, *travel_mm);
+                for &(sw, at, kind) in contacts {
+                    let closed = contact_closed(kind, pressed >= at - 1e-9);
+                    if self.switches[sw].closed != closed {
+                        self.switches[sw].closed = closed;
+                        self.dirty = true;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Set an actuator's travel by name, mm.
+    pub fn set_actuator_travel_mm(&mut self, name: &str, travel_mm: f64) -> Result<(), CircuitError> {
+        let id = self
+            .actuator(name)
+            .ok_or_else(|| CircuitError::UnknownActuator(name.to_string()))?;
+        self.set_actuator_travel(id, travel_mm);
+        Ok(())
+    }
+
+    /// Present travel of an actuator, mm.
+    pub fn actuator_travel_mm(&self, id: ActuatorId) -> f64 {
+        self.actuator_travel_mm[id.0]
+    }
+
+    /// Set the target ring position along the cylinder, mm from centre,
+    /// + = left. Each photo sensor's contact follows after its response time.
+    pub fn set_target_position_mm(&mut self, mm: f64) {
+        self.target_mm = mm;
+        for i in 0..self.rt.len() {
+            if let ElemRt::Sensor {
+                sw,
+                position_mm,
+                half_window_mm,
+                response_s,
+                pending,
+            } = &mut self.rt[i]
+            {
+                let want_closed = (mm - *position_mm).abs() > *half_window_mm;
+                let sw = *sw;
+                if want_closed == self.switches[sw].closed {
+                    // Back where the contact already is: a blip shorter than
+                    // the response time never reaches the output.
+                    *pending = None;
+                } else if *response_s <= 0.0 {
+                    *pending = None;
+                    self.switches[sw].closed = want_closed;
+                    self.dirty = true;
+                } else if pending.map(|p| p.0) != Some(want_closed) {
+                    *pending = Some((want_closed, *response_s));
+                }
+            }
+        }
+    }
+
+    /// Present target ring position, mm.
+    pub fn target_position_mm(&self) -> f64 {
+        self.target_mm
+    }
+
+    /// Switch one supply on or off.
+    pub fn set_supply_by_id(&mut self, id: ElementId, on: bool) -> Result<(), CircuitError> {
+        match self.rt.get(id.0) {
+            Some(ElemRt::Supply { src }) => {
+                let s = &mut self.sources[*src];
+                if s.on != on {
+                    s.on = on;
+                    self.dirty = true;
+                }
+                Ok(())
+            }
+            _ => Err(CircuitError::WrongKind {
+                name: self.name_of(id).to_string(),
+                expected: "supply",
+            }),
+        }
+    }
+
+    /// Switch a supply on or off by name; `"all"` switches every supply.
+    pub fn set_supply(&mut self, name: &str, on: bool) -> Result<(), CircuitError> {
+        if name == "all" {
+            self.set_all_supplies(on);
+            return Ok(());
+        }
+        let id = self.element_or_err(name)?;
+        self.set_supply_by_id(id, on)
+    }
+
+    /// Switch every supply on or off.
+    pub fn set_all_supplies(&mut self, on: bool) {
+        for s in &mut self.sources {
+            if s.on != on {
+                s.on = on;
+                self.dirty = true;
+            }
+        }
+    }
+
+    /// Replace a blown fuse (it is intact and cold again).
+    pub fn replace_fuse(&mut self, name: &str) -> Result<(), CircuitError> {
+        let id = self.element_or_err(name)?;
+        match &mut self.rt[id.0] {
+            ElemRt::Fuse {
+                sw, heat_a2s, blown, ..
+            } => {
+                *heat_a2s = 0.0;
+                *blown = false;
+                self.switches[*sw].closed = true;
+                self.dirty = true;
+                Ok(())
+            }
+            _ => Err(CircuitError::WrongKind {
+                name: name.to_string(),
+                expected: "fuse",
+            }),
+        }
+    }
+
+    // ------------------------------------------------------------------ time
+
+    /// Re-solve the network now if a discrete state changed since the last
+    /// solve. Called by [`Circuit::step`]; call it after changing inputs to
+    /// read outputs at the present instant.
+    pub fn settle(&mut self) {
+        if self.dirty {
+            self.solve();
+        }
+    }
+
+    /// Advance by `dt_s` seconds. The present solution is taken to hold over
+    /// the step: fuses heat, coil currents follow their L/R lag, contactor and
+    /// sensor timers run; contacts that complete their transition switch at
+    /// the end of the step and the network is re-solved if anything changed.
+    /// A non-positive or non-finite `dt_s` does nothing.
+    pub fn step(&mut self, dt_s: f64) {
+        if !(dt_s > 0.0 && dt_s.is_finite()) {
+            return;
+        }
+        self.settle();
+        for i in 0..self.rt.len() {
+            match &mut self.rt[i] {
+                ElemRt::Fuse {
+                    sw,
+                    rating_a,
+                    i2t_a2s,
+                    heat_a2s,
+                    blown,
+                } => {
+                    if !*blown {
+                        let b = self.switches[*sw].br;
+                        let cur = b.g * (volt(&self.v, b.a) - volt(&self.v, b.b));
+                        *heat_a2s = (*heat_a2s + (cur * cur - *rating_a * *rating_a) * dt_s).max(0.0);
+                        if *heat_a2s >= *i2t_a2s {
+                            *blown = true;
+                            self.switches[*sw].closed = false;
+                            self.dirty = true;
+                        }
+                    }
+                }
+                ElemRt::Load { st, tau_s, current_a } => {
+                    if *tau_s > 0.0 {
+                        let b = self.statics[*st];
+                        let target = b.g * (volt(&self.v, b.a) - volt(&self.v, b.b));
+                        *current_a += (target - *current_a) * (1.0 - (-dt_s / *tau_s).exp());
+                    }
+                }
+                ElemRt::Contactor {
+                    coil,
+                    pickup_v,
+                    dropout_v,
+                    pickup_delay_s,
+                    dropout_delay_s,
+                    on,
+                    timer_s,
+                    contacts,
+                } => {
+                    let b = self.statics[*coil];
+                    let u = (volt(&self.v, b.a) - volt(&self.v, b.b)).abs();
+                    let (cond, delay) = if *on {
+                        (u < *dropout_v, *dropout_delay_s)
+                    } else {
+                        (u >= *pickup_v, *pickup_delay_s)
+                    };
+                    if cond {
+                        *timer_s += dt_s;
+                        if *timer_s >= delay - TIME_EPS_S {
+                            *on = !*on;
+                            *timer_s = 0.0;
+                            for &(sw, kind) in contacts.iter() {
+                                self.switches[sw].closed = contact_closed(kind, *on);
+                            }
+                            self.dirty = true;
+                        }
+                    } else {
+                        *timer_s = 0.0;
+                    }
+                }
+                ElemRt::Sensor { sw, pending, .. } => {
+                    if let Some((state, left)) = pending {
+                        *left -= dt_s;
+                        if *left <= TIME_EPS_S {
+                            self.switches[*sw].closed = *state;
+                            *pending = None;
+                            self.dirty = true;
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        self.time_s += dt_s;
+        self.settle();
+    }
+
+    fn solve(&mut self) {
+        let max_iter = 2 * self.diodes.len() + 4;
+        let mut converged = false;
+        for _ in 0..max_iter {
+            self.work.copy_from(&self.g_base);
+            self.rhs.fill(0.0);
+            for s in &self.switches {
+                if s.closed {
+                    stamp(&mut self.work, s.br.a, s.br.b, s.br.g);
+                }
+            }
+            for s in &self.sources {
+                if s.on {
+                    stamp(&mut self.work, s.plus, s.minus, s.g);
+                    inject(&mut self.rhs, s.plus, s.g * s.v);
+                    inject(&mut self.rhs, s.minus, -s.g * s.v);
+                }
+            }
+            for d in &self.diodes {
+                if d.on {
+                    stamp(&mut self.work, d.a, d.b, d.g_on);
+                    inject(&mut self.rhs, d.a, d.g_on * d.vf);
+                    inject(&mut self.rhs, d.b, -d.g_on * d.vf);
+                }
+            }
+            self.solves += 1;
+            self.v.copy_from(&self.rhs);
+            let ok = self.work.clone().lu().solve_mut(&mut self.v);
+            if !ok || self.v.iter().any(|x| !x.is_finite()) {
+                self.failed += 1;
+                self.v.fill(0.0);
+                converged = true;
+                break;
+            }
+            let mut changed = false;
+            let v = &self.v;
+            for d in self.diodes.iter_mut() {
+                let vd = volt(v, d.a) - volt(v, d.b);
+                if d.on {
+                    if d.g_on * (vd - d.vf) < -DIODE_CURRENT_EPS_A {
+                        d.on = false;
+                        changed = true;
+                    }
+                } else if vd > d.vf + DIODE_VOLTAGE_EPS_V {
+                    d.on = true;
+                    changed = true;
+                }
+            }
+            if !changed {
+                converged = true;
+                break;
+            }
+        }
+        if !converged {
+            self.unconverged += 1;
+        }
+        self.dirty = false;
+    }
+
+    // ------------------------------------------------------------------ outputs
+
+    fn name_of(&self, id: ElementId) -> &str {
+        self.netlist.elements.get(id.0).map_or("?", |e| e.name.as_str())
+    }
+
+    fn branch_current(&self, b: Branch) -> f64 {
+        b.g * (volt(&self.v, b.a) - volt(&self.v, b.b))
+    }
+
+    /// Current through an element, A, in its from→to (anode→cathode,
+    /// A1→A2) direction; for a supply, the current it delivers out of its
+    /// plus terminal; for a contactor, its coil current; for a solenoid,
+    /// motor or lamp with inductance, the lagged coil current. `None` for a
+    /// button (it has several contacts) or an unknown handle.
+    pub fn current_a(&self, id: ElementId) -> Option<f64> {
+        Some(match self.rt.get(id.0)? {
+            ElemRt::Supply { src } => {
+                let s = self.sources[*src];
+                if s.on {
+                    s.g * (s.v - (volt(&self.v, s.plus) - volt(&self.v, s.minus)))
+                } else {
+                    0.0
+                }
+            }
+            ElemRt::Fuse { sw, .. } => {
+                let s = self.switches[*sw];
+                if s.closed {
+                    self.branch_current(s.br)
+                } else {
+                    0.0
+                }
+            }
+            ElemRt::Wire { st } => self.branch_current(self.statics[*st]),
+            ElemRt::Button { .. } => return None,
+            ElemRt::Diode { d } => {
+                let d = self.diodes[*d];
+                if d.on {
+                    d.g_on * (volt(&self.v, d.a) - volt(&self.v, d.b) - d.vf)
+                } else {
+                    0.0
+                }
+            }
+            ElemRt::Contactor { coil, .. } => self.branch_current(self.statics[*coil]),
+            ElemRt::Sensor { sw, .. } => {
+                let s = self.switches[*sw];
+                if s.closed {
+                    self.branch_current(s.br)
+                } else {
+                    0.0
+                }
+            }
+            ElemRt::Load { st, tau_s, current_a } => {
+                if *tau_s > 0.0 {
+                    *current_a
+                } else {
+                    self.branch_current(self.statics[*st])
+                }
+            }
+        })
+    }
+
+    /// Coil current by name, A (contactor coil, solenoid, motor, lamp);
+    /// `None` for an unknown name or an element that has no coil.
+    pub fn coil_current_a(&self, name: &str) -> Option<f64> {
+        let id = self.element(name)?;
+        if self.is_coil_like(id) {
+            self.current_a(id)
+        } else {
+            None
+        }
+    }
+
+    /// True for elements whose current is a CSV output: contactor coils,
+    /// solenoids, motors, lamps.
+    pub fn is_coil_like(&self, id: ElementId) -> bool {
+        matches!(
+            self.rt.get(id.0),
+            Some(ElemRt::Contactor { .. } | ElemRt::Load { .. })
+        )
+    }
+
+    /// True when the element is a contactor.
+    pub fn is_contactor(&self, id: ElementId) -> bool {
+        matches!(self.rt.get(id.0), Some(ElemRt::Contactor { .. }))
+    }
+
+    /// True when the element is a fuse.
+    pub fn is_fuse(&self, id: ElementId) -> bool {
+        matches!(self.rt.get(id.0), Some(ElemRt::Fuse { .. }))
+    }
+
+    /// Whether a contactor has picked up (its contacts are actuated).
+    pub fn contactor_on_by_id(&self, id: ElementId) -> bool {
+        matches!(self.rt.get(id.0), Some(ElemRt::Contactor { on: true, .. }))
+    }
+
+    /// Whether the contactor called `name` has picked up.
+    pub fn contactor_on(&self, name: &str) -> Result<bool, CircuitError> {
+        let id = self.element_or_err(name)?;
+        if self.is_contactor(id) {
+            Ok(self.contactor_on_by_id(id))
+        } else {
+            Err(CircuitError::WrongKind {
+                name: name.to_string(),
+                expected: "contactor",
+            })
+        }
+    }
+
+    /// Whether a fuse has blown.
+    pub fn fuse_blown_by_id(&self, id: ElementId) -> bool {
+        matches!(self.rt.get(id.0), Some(ElemRt::Fuse { blown: true, .. }))
+    }
+
+    /// Whether the fuse called `name` has blown.
+    pub fn fuse_blown(&self, name: &str) -> Result<bool, CircuitError> {
+        let id = self.element_or_err(name)?;
+        if self.is_fuse(id) {
+            Ok(self.fuse_blown_by_id(id))
+        } else {
+            Err(CircuitError::WrongKind {
+                name: name.to_string(),
+                expected: "fuse",
+            })
+        }
+    }
+
+    /// State of a contact: `"b1.1-2"`, `"C1.13-14"` (element `.` label), or
+    /// a sensor's name (`"P3"`). `Some(true)` when closed.
+    pub fn contact_closed(&self, name: &str) -> Option<bool> {
+        let (elem, label) = match name.split_once('.') {
+            Some((e, l)) => (e, Some(l)),
+            None => (name, None),
+        };
+        let id = self.element(elem)?;
+        let e = &self.netlist.elements[id.0];
+        match (&self.rt[id.0], label, &e.kind) {
+            (ElemRt::Sensor { sw, .. }, None, _) => Some(self.switches[*sw].closed),
+            (ElemRt::Button { contacts, .. }, Some(l), ElementKind::Button(b)) => {
+                let k = b.contacts.iter().position(|c| c.contact.label == l)?;
+                Some(self.switches[contacts[k].0].closed)
+            }
+            (ElemRt::Contactor { contacts, .. }, Some(l), ElementKind::Contactor(c)) => {
+                let k = c.contacts.iter().position(|c| c.label == l)?;
+                Some(self.switches[contacts[k].0].closed)
+            }
+            _ => None,
+        }
+    }
+
+    /// Voltage of a node against ground, V (rms on AC).
+    pub fn node_voltage_v(&self, node: &str) -> Option<f64> {
+        let i = self.netlist.nodes.iter().position(|n| n == node)?;
+        Some(volt(&self.v, i))
+    }
+
+    /// Element ids in netlist order.
+    pub fn element_ids(&self) -> impl Iterator<Item = ElementId> {
+        (0..self.rt.len()).map(ElementId)
+    }
+
+    /// Name of an element.
+    pub fn element_name(&self, id: ElementId) -> &str {
+        self.name_of(id)
+    }
+
+    /// Short kind word of an element (`supply`, `fuse`, `wire`, `button`,
+    /// `diode`, `contactor`, `sensor`, `solenoid`, `motor`, `lamp`).
+    pub fn element_kind(&self, id: ElementId) -> &'static str {
+        match &self.netlist.elements[id.0].kind {
+            ElementKind::Supply(_) => "supply",
+            ElementKind::Fuse(_) => "fuse",
+            ElementKind::Wire(_) => "wire",
+            ElementKind::Button(_) => "button",
+            ElementKind::Diode(_) => "diode",
+            ElementKind::Contactor(_) => "contactor",
+            ElementKind::Sensor(_) => "sensor",
+            ElementKind::Load(l) => match l.kind {
+                LoadKind::Solenoid => "solenoid",
+                LoadKind::Motor => "motor",
+                LoadKind::Lamp => "lamp",
+            },
+        }
+    }
+}

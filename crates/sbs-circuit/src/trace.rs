@@ -1,0 +1,333 @@
+//! Event timelines and traces: run a circuit alone, with its actuators,
+//! target position and supplies driven by an events file instead of the
+//! hydraulics, and record coil currents and contactor states.
+//!
+//! Events file (TOML):
+//! ```toml
+//! [[event]]
+//! t_s = 0.0
+//! set = { b1 = 10.0 }        # actuator travel, mm
+//! [[event]]
+//! t_s = 0.2
+//! set = { target_mm = 20.0 } # target ring position, mm from centre, + = left
+//! [[event]]
+//! t_s = 0.5
+//! set = { supply = false }   # every supply; or a supply's name, e.g. V = false
+//! ```
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use serde::Deserialize;
+use thiserror::Error;
+use toml::Spanned;
+
+use crate::engine::{ActuatorId, Circuit, ElementId};
+use crate::error::{Locator, SourceError};
+
+/// Most steps one trace may take (keeps the CSV under a few hundred MB).
+pub const MAX_TRACE_STEPS: u64 = 2_000_000;
+
+/// One input change.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Actuator travel, mm.
+    Travel(ActuatorId, f64),
+    /// Target ring position, mm from centre, + = left.
+    Target(f64),
+    /// Every supply on/off.
+    AllSupplies(bool),
+    /// One supply on/off.
+    Supply(ElementId, bool),
+}
+
+/// Input changes at one instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    /// Time, s, from the start of the trace.
+    pub t_s: f64,
+    /// What changes.
+    pub actions: Vec<Action>,
+}
+
+/// A validated, time-ordered timeline.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Events {
+    /// Events in non-decreasing time order.
+    pub events: Vec<Event>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEvents {
+    #[serde(default)]
+    event: Vec<RawEvent>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEvent {
+    t_s: Spanned<f64>,
+    set: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+}
+
+impl Events {
+    /// Parse an events file against `circuit` (names and travel ranges are
+    /// checked). `file` is used in error messages.
+    pub fn parse(src: &str, file: &str, circuit: &Circuit) -> Result<Events, SourceError> {
+        let loc = Locator { src, file };
+        let raw: RawEvents = toml::from_str(src).map_err(|e| loc.from_toml(&e))?;
+        let mut events = Vec::new();
+        let mut last = 0.0_f64;
+        for ev in raw.event {
+            let t = *ev.t_s.get_ref();
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(loc.at(
+                    ev.t_s.span().start,
+                    format!("event key `t_s`: expected a finite time ≥ 0 s, got {t}"),
+                ));
+            }
+            if t < last {
+                return Err(loc.at(
+                    ev.t_s.span().start,
+                    format!("event key `t_s`: events must be in time order; {t} s comes after {last} s"),
+                ));
+            }
+            last = t;
+            let mut actions = Vec::new();
+            for (k, v) in &ev.set {
+                let key = k.get_ref().as_str();
+                let at = v.span().start;
+                let number = |what: &str| -> Result<f64, SourceError> {
+                    let x = match v.get_ref() {
+                        toml::Value::Float(f) => *f,
+                        toml::Value::Integer(i) => *i as f64,
+                        other => {
+                            return Err(loc.at(
+                                at,
+                                format!("event key `{key}`: expected {what}, got {}", other.type_str()),
+                            ))
+                        }
+                    };
+                    if x.is_finite() {
+                        Ok(x)
+                    } else {
+                        Err(loc.at(at, format!("event key `{key}`: expected {what}, got {x}")))
+                    }
+                };
+                let boolean = || -> Result<bool, SourceError> {
+                    match v.get_ref() {
+                        toml::Value::Boolean(b) => Ok(*b),
+                        other => Err(loc.at(
+                            at,
+                            format!(
+                                "event key `{key}`: expected true or false, got {}",
+                                other.type_str()
+                            ),
+                        )),
+                    }
+                };
+                if key == "target_mm" {
+                    actions.push(Action::Target(number("a position in mm")?));
+                } else if key == "supply" {
+                    actions.push(Action::AllSupplies(boolean()?));
+                } else if let Some(id) = circuit.actuator(key) {
+                    let a = &circuit.netlist().actuators[id.0];
+                    let x = number("a travel in mm")?;
+                    if x < a.min_mm || x > a.max_mm {
+                        return Err(loc.at(
+                            at,
+                            format!(
+                                "event key `{key}`: expected a travel in [{}, {}] mm, got {x}",
+                                a.min_mm, a.max_mm
+                            ),
+                        ));
+                    }
+                    actions.push(Action::Travel(id, x));
+                } else if let Some(id) = circuit
+                    .element(key)
+                    .filter(|id| circuit.element_kind(*id) == "supply")
+                {
+                    actions.push(Action::Supply(id, boolean()?));
+                } else {
+                    let acts: Vec<&str> = circuit
+                        .netlist()
+                        .actuators
+                        .iter()
+                        .map(|a| a.name.as_str())
+                        .collect();
+                    return Err(loc.at(
+                        k.span().start,
+                        format!(
+                            "event: unknown key `{key}`; expected an actuator ({}), `target_mm`, `supply` or a supply name",
+                            acts.join(", ")
+                        ),
+                    ));
+                }
+            }
+            events.push(Event { t_s: t, actions });
+        }
+        Ok(Events { events })
+    }
+
+    /// Time of the last event, s (0 without events).
+    pub fn last_time_s(&self) -> f64 {
+        self.events.last().map_or(0.0, |e| e.t_s)
+    }
+}
+
+/// Apply one action to a circuit.
+pub fn apply(circuit: &mut Circuit, action: &Action) {
+    match *action {
+        Action::Travel(id, mm) => circuit.set_actuator_travel(id, mm),
+        Action::Target(mm) => circuit.set_target_position_mm(mm),
+        Action::AllSupplies(on) => circuit.set_all_supplies(on),
+        Action::Supply(id, on) => {
+            // Parsing guarantees `id` is a supply.
+            let _ = circuit.set_supply_by_id(id, on);
+        }
+    }
+}
+
+/// Why a trace could not run.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum TraceError {
+    /// Step not a finite positive number.
+    #[error("step must be a finite time > 0 s, got {0} s")]
+    BadStep(f64),
+    /// Duration not a finite number ≥ 0.
+    #[error("duration must be a finite time >= 0 s, got {0} s")]
+    BadDuration(f64),
+    /// Too many steps.
+    #[error("{steps} steps requested (duration / step); at most {max} are allowed")]
+    TooManySteps {
+        /// Requested.
+        steps: u64,
+        /// Allowed.
+        max: u64,
+    },
+}
+
+/// A recorded trace: one row per step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    /// `t_s`, then `<coil>_a` for every contactor coil, solenoid, motor and
+    /// lamp, then `<contactor>_on`, then `<fuse>_blown`.
+    pub columns: Vec<String>,
+    /// Values, same order as `columns`.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Trace {
+    /// Index of a column by name.
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c == name)
+    }
+
+    /// Render as CSV (header line, then rows; times and currents with 6
+    /// decimals, states as 0/1).
+    pub fn to_csv(&self) -> String {
+        let mut s = String::with_capacity(self.rows.len() * 12 * self.columns.len() + 64);
+        s.push_str(&self.columns.join(","));
+        s.push('\n');
+        let flags: Vec<bool> = self
+            .columns
+            .iter()
+            .map(|c| c.ends_with("_on") || c.ends_with("_blown"))
+            .collect();
+        for r in &self.rows {
+            for (i, x) in r.iter().enumerate() {
+                if i > 0 {
+                    s.push(',');
+                }
+                if flags[i] {
+                    let _ = write!(s, "{}", *x as u8);
+                } else {
+                    let _ = write!(s, "{:.6}", x);
+                }
+            }
+            s.push('\n');
+        }
+        s
+    }
+}
+
+/// Run `circuit` from its present state for `duration_s` with steps of
+/// `step_s`, applying each event at the first step time ≥ its `t_s`
+/// (within 1 ns). Row k is recorded at t = k·step after that instant's
+/// events, so the first row (t = 0) already shows the t = 0 events.
+pub fn run(
+    circuit: &mut Circuit,
+    events: &Events,
+    step_s: f64,
+    duration_s: f64,
+) -> Result<Trace, TraceError> {
+    if !(step_s > 0.0 && step_s.is_finite()) {
+        return Err(TraceError::BadStep(step_s));
+    }
+    if !(duration_s >= 0.0 && duration_s.is_finite()) {
+        return Err(TraceError::BadDuration(duration_s));
+    }
+    let steps_f = (duration_s / step_s - 1e-9).ceil().max(0.0);
+    if steps_f > MAX_TRACE_STEPS as f64 {
+        return Err(TraceError::TooManySteps {
+            steps: steps_f as u64,
+            max: MAX_TRACE_STEPS,
+        });
+    }
+    let steps = steps_f as usize;
+    let coils: Vec<ElementId> = circuit
+        .element_ids()
+        .filter(|id| circuit.is_coil_like(*id))
+        .collect();
+    let contactors: Vec<ElementId> = circuit
+        .element_ids()
+        .filter(|id| circuit.is_contactor(*id))
+        .collect();
+    let fuses: Vec<ElementId> = circuit.element_ids().filter(|id| circuit.is_fuse(*id)).collect();
+    let mut columns = vec!["t_s".to_string()];
+    columns.extend(coils.iter().map(|id| format!("{}_a", circuit.element_name(*id))));
+    columns.extend(
+        contactors
+            .iter()
+            .map(|id| format!("{}_on", circuit.element_name(*id))),
+    );
+    columns.extend(
+        fuses
+            .iter()
+            .map(|id| format!("{}_blown", circuit.element_name(*id))),
+    );
+    let mut rows = Vec::with_capacity(steps + 1);
+    let mut next = 0;
+    let t0 = circuit.time_s();
+    for k in 0..=steps {
+        let t = k as f64 * step_s;
+        while next < events.events.len() && events.events[next].t_s <= t + 1e-9 {
+            for a in &events.events[next].actions {
+                apply(circuit, a);
+            }
+            next += 1;
+        }
+        circuit.settle();
+        let mut row = Vec::with_capacity(columns.len());
+        row.push(t);
+        row.extend(coils.iter().map(|id| circuit.current_a(*id).unwrap_or(0.0)));
+        row.extend(
+            contactors
+                .iter()
+                .map(|id| f64::from(u8::from(circuit.contactor_on_by_id(*id)))),
+        );
+        row.extend(
+            fuses
+                .iter()
+                .map(|id| f64::from(u8::from(circuit.fuse_blown_by_id(*id)))),
+        );
+        rows.push(row);
+        if k < steps {
+            // Step to the next grid time exactly (no drift from summing dt).
+            let dt = (k + 1) as f64 * step_s - (circuit.time_s() - t0);
+            circuit.step(dt);
+        }
+    }
+    Ok(Trace { columns, rows })
+}

@@ -4,6 +4,7 @@
 //! Massey-Ferguson 135). Exit codes: 0 success, 1 failure while running, 2 bad input.
 
 mod analysis;
+mod circuit_cmd;
 mod exit;
 mod figures;
 mod output;
@@ -48,6 +49,9 @@ enum Command {
     /// Figures.
     #[command(subcommand)]
     Plot(PlotCommand),
+    /// Relay circuits (the paper's Figs 5-8): check a netlist, trace it with an events file.
+    #[command(subcommand)]
+    Circuit(circuit_cmd::CircuitCommand),
 }
 
 #[derive(Subcommand)]
@@ -104,6 +108,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
+        Some(Command::Circuit(cmd)) => circuit_cmd::run(cmd),
         Some(Command::Plot(PlotCommand::Analysis { vehicle, out })) => {
             let v = load_vehicle(vehicle.as_deref())?;
             for path in write_analysis_figures(&v, &out)? {

@@ -1,0 +1,249 @@
+//! `sbs circuit`: check a netlist, trace a circuit driven by an events file,
+//! list the built-in circuits (the paper's Figs 5-8).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use sbs_circuit::netlist::{ContactKind, ElementKind, Netlist, NodeId, SupplyKind};
+use sbs_circuit::{builtin, trace, Circuit};
+
+use crate::exit::input_error;
+use crate::output::write_atomic;
+
+/// `sbs circuit ...`
+#[derive(clap::Subcommand)]
+pub enum CircuitCommand {
+    /// Validate a netlist (TOML file or built-in name) and print its nodes and elements.
+    Check {
+        /// Netlist file, or a built-in name (see `sbs circuit list`).
+        #[arg(value_name = "FILE|NAME")]
+        circuit: String,
+    },
+    /// Run a circuit alone, its buttons/lever, target position and supplies driven by an
+    /// events file; write coil currents and contactor states as CSV.
+    Trace {
+        /// Netlist file, or a built-in name (see `sbs circuit list`).
+        #[arg(value_name = "FILE|NAME")]
+        circuit: String,
+        /// Events file (TOML): [[event]] t_s = ..., set = { b1 = 10.0 } / { target_mm = 20.0 } /
+        /// { supply = false }.
+        #[arg(long, value_name = "EVENTS.toml")]
+        events: PathBuf,
+        /// Output CSV file (written atomically); default: standard output.
+        #[arg(long, value_name = "FILE.csv")]
+        out: Option<PathBuf>,
+        /// Time step, ms.
+        #[arg(long, default_value_t = 1.0, value_name = "MS")]
+        step_ms: f64,
+        /// Length of the trace, s; default: the last event's time.
+        #[arg(long, value_name = "S")]
+        duration_s: Option<f64>,
+    },
+    /// List the built-in circuits.
+    List,
+}
+
+/// Run a `sbs circuit` command.
+pub fn run(cmd: CircuitCommand) -> anyhow::Result<()> {
+    match cmd {
+        CircuitCommand::Check { circuit } => {
+            let n = load_netlist(&circuit)?;
+            print!("{}", describe(&n));
+            Ok(())
+        }
+        CircuitCommand::Trace {
+            circuit,
+            events,
+            out,
+            step_ms,
+            duration_s,
+        } => trace_cmd(&circuit, &events, out.as_deref(), step_ms, duration_s),
+        CircuitCommand::List => {
+            for (name, _, summary) in builtin::BUILTINS {
+                println!("{name}\t{summary}");
+            }
+            Ok(())
+        }
+    }
+}
+
+/// A netlist file if `arg` names one, else a built-in circuit.
+fn load_netlist(arg: &str) -> anyhow::Result<Netlist> {
+    let path = Path::new(arg);
+    if path.is_file() {
+        let src = std::fs::read_to_string(path)
+            .map_err(|e| input_error(format!("cannot read netlist {arg}: {e}")))?;
+        return Netlist::parse(&src, arg).map_err(|e| input_error(e.to_string()));
+    }
+    match builtin::load(arg) {
+        Some(r) => Ok(r?),
+        None => {
+            let names: Vec<&str> = builtin::names().collect();
+            Err(input_error(format!(
+                "no netlist file `{arg}` and no built-in circuit of that name (built-ins: {})",
+                names.join(", ")
+            )))
+        }
+    }
+}
+
+fn trace_cmd(
+    circuit: &str,
+    events: &Path,
+    out: Option<&Path>,
+    step_ms: f64,
+    duration_s: Option<f64>,
+) -> anyhow::Result<()> {
+    if !(step_ms.is_finite() && step_ms > 0.0) {
+        return Err(input_error(format!(
+            "--step-ms: expected a finite step > 0 ms, got {step_ms}"
+        )));
+    }
+    if let Some(d) = duration_s {
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(input_error(format!(
+                "--duration-s: expected a finite duration >= 0 s, got {d}"
+            )));
+        }
+    }
+    let netlist = load_netlist(circuit)?;
+    let mut c = Circuit::from_netlist(&netlist);
+    let label = events.display().to_string();
+    let src = std::fs::read_to_string(events)
+        .map_err(|e| input_error(format!("cannot read events file {label}: {e}")))?;
+    let ev = trace::Events::parse(&src, &label, &c).map_err(|e| input_error(e.to_string()))?;
+    let duration = duration_s.unwrap_or_else(|| ev.last_time_s());
+    let t = trace::run(&mut c, &ev, step_ms / 1000.0, duration).map_err(|e| input_error(e.to_string()))?;
+    let csv = t.to_csv();
+    match out {
+        Some(path) => {
+            write_atomic(path, csv.as_bytes())?;
+            println!("{}", path.display());
+        }
+        None => print!("{csv}"),
+    }
+    Ok(())
+}
+
+fn describe(n: &Netlist) -> String {
+    let node = |id: NodeId| n.nodes[id.0].as_str();
+    let kind = |k: ContactKind| match k {
+        ContactKind::NormallyOpen => "NO",
+        ContactKind::NormallyClosed => "NC",
+    };
+    let mut s = String::new();
+    let _ = writeln!(s, "circuit {}: {}", n.name, n.description);
+    let _ = writeln!(
+        s,
+        "nodes ({}): {} (ground), {}",
+        n.nodes.len(),
+        n.nodes[0],
+        n.nodes[1..].join(", ")
+    );
+    let _ = writeln!(s, "actuators ({}):", n.actuators.len());
+    for a in &n.actuators {
+        let _ = writeln!(s, "  {:<6} travel {} .. {} mm", a.name, a.min_mm, a.max_mm);
+    }
+    let _ = writeln!(s, "elements ({}):", n.elements.len());
+    for e in &n.elements {
+        let line = match &e.kind {
+            ElementKind::Supply(x) => format!(
+                "supply     {} -> {}  {} V {}, internal {} ohm",
+                node(x.plus),
+                node(x.minus),
+                x.voltage_v,
+                match x.kind {
+                    SupplyKind::Dc => "DC".to_string(),
+                    SupplyKind::Ac { frequency_hz } => format!("AC rms {frequency_hz} Hz"),
+                },
+                x.internal_resistance_ohm
+            ),
+            ElementKind::Fuse(x) => format!(
+                "fuse       {} -> {}  rating {} A, melting {} A2s",
+                node(x.from),
+                node(x.to),
+                x.rating_a,
+                x.melting_i2t_a2s
+            ),
+            ElementKind::Wire(x) => format!(
+                "wire       {} -> {}  {} ohm",
+                node(x.from),
+                node(x.to),
+                x.resistance_ohm
+            ),
+            ElementKind::Button(b) => {
+                let a = &n.actuators[b.actuator];
+                let contacts: Vec<String> = b
+                    .contacts
+                    .iter()
+                    .map(|c| {
+                        format!(
+                            "{} {} {}-{} at {} mm",
+                            c.contact.label,
+                            kind(c.contact.kind),
+                            node(c.contact.from),
+                            node(c.contact.to),
+                            c.at_mm
+                        )
+                    })
+                    .collect();
+                format!(
+                    "button     actuator {}{} travel {} mm; {}",
+                    a.name,
+                    if b.sign < 0.0 { " (negative side)" } else { "" },
+                    b.travel_mm,
+                    contacts.join("; ")
+                )
+            }
+            ElementKind::Diode(x) => format!(
+                "diode      {} -> {}  {} V, {} ohm",
+                node(x.anode),
+                node(x.cathode),
+                x.forward_drop_v,
+                x.on_resistance_ohm
+            ),
+            ElementKind::Contactor(x) => {
+                let contacts: Vec<String> = x
+                    .contacts
+                    .iter()
+                    .map(|c| format!("{} {} {}-{}", c.label, kind(c.kind), node(c.from), node(c.to)))
+                    .collect();
+                format!(
+                    "contactor  coil {} -> {}  {} V, {} ohm, pick-up {}% after {} ms, drop-out {}% after {} ms; {}",
+                    node(x.a1),
+                    node(x.a2),
+                    x.rated_voltage_v,
+                    x.coil_resistance_ohm,
+                    x.pickup_fraction * 100.0,
+                    x.pickup_delay_s * 1000.0,
+                    x.dropout_fraction * 100.0,
+                    x.dropout_delay_s * 1000.0,
+                    contacts.join("; ")
+                )
+            }
+            ElementKind::Sensor(x) => format!(
+                "sensor     {} -> {}  {}at {} mm, window {} mm, response {} ms (opens while the target is in front)",
+                node(x.from),
+                node(x.to),
+                if x.label.is_empty() {
+                    String::new()
+                } else {
+                    format!("contact {} ", x.label)
+                },
+                x.position_mm,
+                x.window_mm,
+                x.response_s * 1000.0
+            ),
+            ElementKind::Load(x) => format!(
+                "{:<10} {} -> {}  {} ohm, {} H",
+                format!("{:?}", x.kind).to_lowercase(),
+                node(x.from),
+                node(x.to),
+                x.resistance_ohm,
+                x.inductance_h
+            ),
+        };
+        let _ = writeln!(s, "  {:<6} {line}", e.name);
+    }
+    s
+}

@@ -1,0 +1,313 @@
+//! System tests of `sbs circuit check|trace|list` through the real binary.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const FIG5: &str = include_str!("../../../circuits/fig5-dc.toml");
+
+fn sbs(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sbs"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run sbs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).unwrap()
+}
+
+/// 1-based line of the first line of `src` containing `needle`.
+fn line_of(src: &str, needle: &str) -> usize {
+    src.lines().position(|l| l.contains(needle)).expect(needle) + 1
+}
+
+const EVENTS: &str = r#"
+[[event]]
+t_s = 0.0
+set = { b1 = 10.0 }
+[[event]]
+t_s = 0.2
+set = { target_mm = 20.0 }
+[[event]]
+t_s = 0.5
+set = { b1 = 0.0 }
+[[event]]
+t_s = 0.8
+set = { target_mm = 0.0 }
+[[event]]
+t_s = 1.0
+set = { supply = false }
+"#;
+
+#[test]
+fn check_builtin_lists_nodes_and_elements() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sbs(&["circuit", "check", "fig5-dc"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("nodes (14): 0 (ground)"), "{out}");
+    for needle in [
+        "C1     contactor",
+        "13-14 NO m-a1",
+        "P3     sensor",
+        "d1     diode",
+        "SB     solenoid",
+    ] {
+        assert!(out.contains(needle), "missing {needle}: {out}");
+    }
+}
+
+#[test]
+fn check_accepts_a_file_and_every_builtin() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("mine.toml"), FIG5).unwrap();
+    let o = sbs(&["circuit", "check", "mine.toml"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let list = sbs(&["circuit", "list"], dir.path());
+    assert!(list.status.success());
+    let names: Vec<String> = stdout(&list)
+        .lines()
+        .map(|l| l.split('\t').next().unwrap().to_string())
+        .collect();
+    assert!(names.len() >= 7, "{names:?}");
+    for n in &names {
+        let o = sbs(&["circuit", "check", n], dir.path());
+        assert!(o.status.success(), "{n}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn bad_netlists_give_located_errors_and_exit_code_2() {
+    // (edit of fig5-dc, text whose line the error must point at, expected message part)
+    let cases: &[(&str, &str, &str, &str)] = &[
+        (
+            "unknown node",
+            "from = \"x1\"\nto = \"jb\"",
+            "from = \"x1\"\nto = \"jz\"",
+            "unknown node `jz`",
+        ),
+        (
+            "duplicate name",
+            "name = \"SB\"",
+            "name = \"SA\"",
+            "duplicate name `SA`",
+        ),
+        (
+            "contact bound to no actuator",
+            "name = \"b2\"\n",
+            "name = \"b2\"\nactuator = \"lever\"\n",
+            "unknown actuator `lever`",
+        ),
+        (
+            "non-physical parameter",
+            "rating_a = 6.3",
+            "rating_a = -6.3",
+            "key `rating_a`: expected a finite number > 0, got -6.3",
+        ),
+        (
+            "floating node",
+            "\"jb\", \"sb\"]",
+            "\"jb\", \"sb\", \"spare\"]",
+            "floating node `spare`",
+        ),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (what, from, to, msg) in cases {
+        assert!(FIG5.contains(from), "{what}: test edit does not apply");
+        let src = FIG5.replacen(from, to, 1);
+        let needle = to.lines().last().unwrap();
+        let line = if *what == "duplicate name" {
+            // the second SA
+            src.lines()
+                .enumerate()
+                .filter(|(_, l)| l.contains(needle))
+                .nth(1)
+                .unwrap()
+                .0
+                + 1
+        } else {
+            line_of(&src, needle)
+        };
+        std::fs::write(dir.path().join("bad.toml"), &src).unwrap();
+        let o = sbs(&["circuit", "check", "bad.toml"], dir.path());
+        assert_eq!(o.status.code(), Some(2), "{what}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains(msg), "{what}: {err}");
+        assert!(
+            err.contains(&format!("bad.toml:{line}:")),
+            "{what}: expected line {line}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{what}: {err}");
+    }
+}
+
+#[test]
+fn missing_parameter_and_toml_syntax_errors_exit_2_with_location() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = FIG5.replacen("voltage_v = 24.0\n", "", 1);
+    std::fs::write(dir.path().join("m.toml"), &src).unwrap();
+    let o = sbs(&["circuit", "check", "m.toml"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("voltage_v"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("m.toml:"), "{}", stderr(&o));
+    std::fs::write(dir.path().join("s.toml"), "[circuit\nname = \"x\"\n").unwrap();
+    let o = sbs(&["circuit", "check", "s.toml"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("s.toml:1:"), "{}", stderr(&o));
+}
+
+#[test]
+fn unknown_circuit_name_exits_2_and_lists_builtins() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = sbs(&["circuit", "check", "fig9"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("fig5-dc"), "{}", stderr(&o));
+}
+
+#[test]
+fn trace_writes_the_left_manoeuvre_as_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("ev.toml"), EVENTS).unwrap();
+    let o = sbs(
+        &[
+            "circuit", "trace", "fig5-dc", "--events", "ev.toml", "--out", "t.csv",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(dir.path().join("t.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        header,
+        ["t_s", "C1_a", "SA_a", "C2_a", "SB_a", "C1_on", "C2_on", "e_blown"]
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 1001, "0..1 s at 1 ms");
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    assert_eq!(rows[9][col("C1_on")], 0.0);
+    assert_eq!(rows[10][col("C1_on")], 1.0);
+    assert!(rows[400][col("SA_a")] > 1.0 && rows[400][col("SB_a")] < 1e-3);
+    assert!(rows[700][col("SB_a")] > 1.0 && rows[700][col("SA_a")] < 1e-3);
+    assert_eq!(rows[900][col("C1_on")], 0.0);
+    assert!((rows[1000][0] - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn trace_to_stdout_with_step_and_duration() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("ev.toml"), EVENTS).unwrap();
+    let o = sbs(
+        &[
+            "circuit",
+            "trace",
+            "fig7-lever",
+            "--events",
+            "lever.toml",
+            "--step-ms",
+            "2",
+            "--duration-s",
+            "0.5",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "missing events file is bad input");
+    std::fs::write(
+        dir.path().join("lever.toml"),
+        "[[event]]\nt_s = 0\nset = { lever = -10 }\n",
+    )
+    .unwrap();
+    let o = sbs(
+        &[
+            "circuit",
+            "trace",
+            "fig7-lever",
+            "--events",
+            "lever.toml",
+            "--step-ms",
+            "2",
+            "--duration-s",
+            "0.5",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 1 + 251, "header + 0..0.5 s at 2 ms");
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let last: Vec<f64> = lines[251].split(',').map(|x| x.parse().unwrap()).collect();
+    let c2 = header.iter().position(|h| *h == "C2_on").unwrap();
+    let sb = header.iter().position(|h| *h == "SB_a").unwrap();
+    assert_eq!(last[c2], 1.0, "lever to the right presses b2");
+    assert!(last[sb] > 1.0);
+}
+
+#[test]
+fn bad_event_files_exit_2_with_location_and_write_nothing() {
+    let cases: &[(&str, &str, &str)] = &[
+        (
+            "[[event]]\nt_s = 0.0\nset = { b3 = 10.0 }\n",
+            "3:9",
+            "unknown key `b3`",
+        ),
+        (
+            "[[event]]\nt_s = 0.0\nset = { b1 = true }\n",
+            "3:14",
+            "expected a travel in mm",
+        ),
+        (
+            "[[event]]\nt_s = 0.0\nset = { b1 = 12.0 }\n",
+            "3:14",
+            "expected a travel in [0, 10] mm",
+        ),
+        (
+            "[[event]]\nt_s = 0.5\nset = { b1 = 1.0 }\n[[event]]\nt_s = 0.2\nset = { b1 = 0.0 }\n",
+            "5:7",
+            "time order",
+        ),
+        (
+            "[[event]]\nt_s = 0.0\nset = { supply = 1 }\n",
+            "3:18",
+            "expected true or false",
+        ),
+        ("[[event]\nt_s = 0.0\n", "1:", ""),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (src, at, msg) in cases {
+        std::fs::write(dir.path().join("ev.toml"), src).unwrap();
+        let o = sbs(
+            &[
+                "circuit", "trace", "fig5-dc", "--events", "ev.toml", "--out", "t.csv",
+            ],
+            dir.path(),
+        );
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{src}: {err}");
+        assert!(err.contains(&format!("ev.toml:{at}")), "{src}: {err}");
+        assert!(err.contains(msg), "{src}: {err}");
+        assert!(!dir.path().join("t.csv").exists(), "no output on bad input");
+    }
+}
+
+#[test]
+fn bad_step_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("ev.toml"), EVENTS).unwrap();
+    for step in ["0", "-1", "NaN"] {
+        let arg = format!("--step-ms={step}");
+        let o = sbs(
+            &["circuit", "trace", "fig5-dc", "--events", "ev.toml", &arg],
+            dir.path(),
+        );
+        assert_eq!(o.status.code(), Some(2), "step {step}: {}", stderr(&o));
+        assert!(stderr(&o).contains("--step-ms"), "{}", stderr(&o));
+    }
+}

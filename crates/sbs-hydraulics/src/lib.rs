@@ -1,0 +1,43 @@
+//! Hydraulic, steering-linkage and vehicle plant of the steer-by-switch system
+//! (paper "Steer-by-switch system design for vehicles", Figs 1, 2, 9, 14).
+//!
+//! - [`params`]: [`PlantParams`] with the paper's Massey-Ferguson 135 as default,
+//!   sized so that the valve fully open gives 60° of wheel angle in 1 s.
+//! - [`components`]: orifice, relief, flow control valve, spool lag equations.
+//! - [`linkage`]: cylinder travel ↔ wheel angles (parallel or Ackermann trapezoid).
+//! - [`vehicle`]: kinematic single-track model.
+//! - [`plant`]: [`Plant`] — `step(dt, &inputs)` and `outputs()`.
+//!
+//! `no_std`, no allocation, deterministic: time is passed in, never read.
+//!
+//! ```
+//! use sbs_hydraulics::{Plant, PlantInputs, PlantParams};
+//! let mut plant = Plant::new(PlantParams::default()).unwrap();
+//! let turn_left = PlantInputs {
+//!     sa_current_a: 1.25,
+//!     engine_speed_rpm: 2000.0,
+//!     ..PlantInputs::default()
+//! };
+//! for _ in 0..5_000 {
+//!     plant.step(1e-4, &turn_left); // 0.5 s
+//! }
+//! let out = plant.outputs();
+//! assert!(out.wheel_angle_mean_rad.to_degrees() > 20.0);
+//! ```
+#![cfg_attr(not(test), no_std)]
+#![warn(missing_docs)]
+
+pub mod components;
+pub mod linkage;
+pub mod params;
+pub mod plant;
+pub mod vehicle;
+
+pub use linkage::{Linkage, LinkagePose, Wheel, WheelPose};
+pub use params::{
+    CylinderKind, DirectionalValveParams, HydraulicsParams, LinkageKind, LinkageParams,
+    ParamError, PlantParams, SensorParams, SolenoidParams, VehicleKinematicsParams, BAR,
+    L_PER_MIN,
+};
+pub use plant::{Plant, PlantInputs, PlantOutputs, PlantState, VolumeLedger, N_STATES};
+pub use vehicle::VehicleState;

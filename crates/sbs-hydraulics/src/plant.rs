@@ -1,0 +1,781 @@
+//! The plant: hydraulic circuit of paper Fig 9 + cylinder + linkage + vehicle, and
+//! its fixed-step integrator.
+//!
+//! # Circuit (hydraulic nodes, gauge pressure, tank at 0)
+//! - **P**: main pump line. Pump (engine driven, leakage) in; relief valve to tank;
+//!   out through the pressure-compensated flow control valve and the main 4/3 valve
+//!   (edges P→A, P→B) and the normally-open shut-off valves to the chambers.
+//! - **X**: auxiliary pump line (paper Figs 8, 9). Electric motor-pump from the
+//!   secondary reservoir with a check valve at its inlet (no backflow through the
+//!   pump), its own relief valve, its own 4/3 valve straight to the chambers,
+//!   returns to the secondary reservoir.
+//! - **A**, **B**: cylinder chambers with their hoses. Pressure in A pushes the rod
+//!   towards +s (steers left); cross-piston leakage A↔B.
+//!
+//! Orifices in series on one path (flow control metering orifice, valve edge,
+//! shut-off valve) are combined exactly into one area (square-root law), so the
+//! short line between the main valve and the shut-off valve is not a separate node.
+//!
+//! # Integrator
+//! Linearly implicit (Rosenbrock–)Euler on the stiff core (p_P, p_X, p_A, p_B, v, s)
+//! with the analytic Jacobian of the stiff terms (orifice and relief slopes, chamber
+//! capacitances, piston areas, friction and end-stop slopes), solved by structured
+//! elimination (two scalar nodes, then a 2×2 system). The spool lags and the
+//! shut-off valve lag are linear and are advanced exactly (zero-order hold); the
+//! auxiliary motor speed semi-implicitly; the vehicle with the arc chord. See
+//! docs/plant.md for the choice of step (1e-4 s).
+//!
+//! Every flow used in the step is the linearised flow at the new state, so the oil
+//! volume ledger (pumped = returned + displaced + compressed) closes to round-off.
+
+use crate::components::{
+    bulk_modulus, edge_area, flow_control, orifice, relief, series_area, smooth_sign, Flow,
+    SecondOrderLag,
+};
+use crate::linkage::{Linkage, LinkagePose};
+use crate::params::{ParamError, PlantParams, G_STANDARD};
+use crate::vehicle::{turning_radius_m, VehicleState};
+use core::f64::consts::PI;
+
+/// Inputs held constant over one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlantInputs {
+    /// Current in main valve coil SA, A: opens P→A, B→T, steers left.
+    pub sa_current_a: f64,
+    /// Current in main valve coil SB, A: opens P→B, A→T, steers right.
+    pub sb_current_a: f64,
+    /// Current in the auxiliary valve's left coil, A (aux P→A).
+    pub aux_left_current_a: f64,
+    /// Current in the auxiliary valve's right coil, A (aux P→B).
+    pub aux_right_current_a: f64,
+    /// Current in the shut-off solenoids V (both in parallel, Fig 8), A. Energised =
+    /// main lines to the cylinder closed.
+    pub shutoff_current_a: f64,
+    /// Voltage across the auxiliary DC motor M, V (0 = off).
+    pub aux_motor_voltage_v: f64,
+    /// Engine speed driving the main pump, rpm (0 = engine off).
+    pub engine_speed_rpm: f64,
+    /// Vehicle forward speed, m/s.
+    pub vehicle_speed_m_per_s: f64,
+}
+
+/// Number of states in [`PlantState::to_array`].
+pub const N_STATES: usize = 16;
+
+/// The plant's state. All fields SI.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantState {
+    /// Main pump line pressure p_P, Pa gauge.
+    pub pump_pressure_pa: f64,
+    /// Auxiliary pump line pressure p_X, Pa gauge.
+    pub aux_pressure_pa: f64,
+    /// Chamber A pressure, Pa gauge.
+    pub chamber_a_pa: f64,
+    /// Chamber B pressure, Pa gauge.
+    pub chamber_b_pa: f64,
+    /// Piston/rod position from centre, m, + = towards left steering.
+    pub rod_position_m: f64,
+    /// Rod velocity, m/s.
+    pub rod_velocity_m_per_s: f64,
+    /// Main spool position, −1..1 (+ = SA side).
+    pub main_spool: f64,
+    /// Main spool velocity, 1/s.
+    pub main_spool_rate_per_s: f64,
+    /// Auxiliary spool position, −1..1 (+ = left coil).
+    pub aux_spool: f64,
+    /// Auxiliary spool velocity, 1/s.
+    pub aux_spool_rate_per_s: f64,
+    /// Shut-off valve closure 0 (open) .. 1 (closed).
+    pub shutoff_closure: f64,
+    /// Auxiliary motor speed, rad/s.
+    pub aux_motor_speed_rad_per_s: f64,
+    /// Oil in the secondary reservoir, m³.
+    pub secondary_reservoir_m3: f64,
+    /// Vehicle pose.
+    pub vehicle: VehicleState,
+}
+
+impl PlantState {
+    /// At rest, straight ahead, pressures at 0 gauge, reservoir full.
+    pub fn initial(p: &PlantParams) -> Self {
+        Self {
+            pump_pressure_pa: 0.0,
+            aux_pressure_pa: 0.0,
+            chamber_a_pa: 0.0,
+            chamber_b_pa: 0.0,
+            rod_position_m: 0.0,
+            rod_velocity_m_per_s: 0.0,
+            main_spool: 0.0,
+            main_spool_rate_per_s: 0.0,
+            aux_spool: 0.0,
+            aux_spool_rate_per_s: 0.0,
+            shutoff_closure: 0.0,
+            aux_motor_speed_rad_per_s: 0.0,
+            secondary_reservoir_m3: p.hydraulics.secondary_reservoir_volume_m3,
+            vehicle: VehicleState::default(),
+        }
+    }
+
+    /// Flatten for a general ODE solver (order: p_P, p_X, p_A, p_B, s, v, x_main,
+    /// ẋ_main, x_aux, ẋ_aux, closure, ω_aux, reservoir, X, Y, ψ).
+    pub fn to_array(&self) -> [f64; N_STATES] {
+        [
+            self.pump_pressure_pa,
+            self.aux_pressure_pa,
+            self.chamber_a_pa,
+            self.chamber_b_pa,
+            self.rod_position_m,
+            self.rod_velocity_m_per_s,
+            self.main_spool,
+            self.main_spool_rate_per_s,
+            self.aux_spool,
+            self.aux_spool_rate_per_s,
+            self.shutoff_closure,
+            self.aux_motor_speed_rad_per_s,
+            self.secondary_reservoir_m3,
+            self.vehicle.x_m,
+            self.vehicle.y_m,
+            self.vehicle.heading_rad,
+        ]
+    }
+
+    /// Inverse of [`Self::to_array`].
+    pub fn from_array(y: &[f64; N_STATES]) -> Self {
+        Self {
+            pump_pressure_pa: y[0],
+            aux_pressure_pa: y[1],
+            chamber_a_pa: y[2],
+            chamber_b_pa: y[3],
+            rod_position_m: y[4],
+            rod_velocity_m_per_s: y[5],
+            main_spool: y[6],
+            main_spool_rate_per_s: y[7],
+            aux_spool: y[8],
+            aux_spool_rate_per_s: y[9],
+            shutoff_closure: y[10],
+            aux_motor_speed_rad_per_s: y[11],
+            secondary_reservoir_m3: y[12],
+            vehicle: VehicleState::new(y[13], y[14], y[15]),
+        }
+    }
+}
+
+/// What the plant shows after a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantOutputs {
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// Cylinder (rod) position from centre, m, + = left.
+    pub cylinder_position_m: f64,
+    /// Cylinder velocity, m/s.
+    pub cylinder_velocity_m_per_s: f64,
+    /// Target ring position along the cylinder frame, m (Fig 2).
+    pub ring_position_m: f64,
+    /// Whether the ring is in front of P1 (left limit), P2 (right limit), P3 (centre).
+    /// The sensor's contact is open while this is true (DESIGN.md §3).
+    pub target_in_front: [bool; 3],
+    /// Left wheel angle, rad, + = left (ISO 8855).
+    pub wheel_angle_left_rad: f64,
+    /// Right wheel angle, rad.
+    pub wheel_angle_right_rad: f64,
+    /// Single-track (mean) wheel angle, rad: cot δ = (cot δ_L + cot δ_R)/2.
+    pub wheel_angle_mean_rad: f64,
+    /// Main pump line pressure, Pa.
+    pub pump_pressure_pa: f64,
+    /// Auxiliary pump line pressure, Pa.
+    pub aux_pressure_pa: f64,
+    /// Chamber A pressure, Pa.
+    pub chamber_a_pa: f64,
+    /// Chamber B pressure, Pa.
+    pub chamber_b_pa: f64,
+    /// Main pump delivery (after internal leakage), m³/s.
+    pub pump_flow_m3_per_s: f64,
+    /// Main relief valve flow, m³/s.
+    pub relief_flow_m3_per_s: f64,
+    /// Net flow into chamber A from both valves, m³/s.
+    pub flow_into_a_m3_per_s: f64,
+    /// Net flow into chamber B from both valves, m³/s.
+    pub flow_into_b_m3_per_s: f64,
+    /// Flow back to the main tank (relief + valve returns), m³/s.
+    pub tank_return_m3_per_s: f64,
+    /// Auxiliary pump delivery, m³/s.
+    pub aux_pump_flow_m3_per_s: f64,
+    /// Auxiliary motor current, A.
+    pub aux_motor_current_a: f64,
+    /// Auxiliary motor speed, rad/s.
+    pub aux_motor_speed_rad_per_s: f64,
+    /// Main spool position −1..1.
+    pub main_spool: f64,
+    /// Auxiliary spool position −1..1.
+    pub aux_spool: f64,
+    /// Shut-off valve closure 0..1.
+    pub shutoff_closure: f64,
+    /// Oil in the secondary reservoir, m³.
+    pub secondary_reservoir_m3: f64,
+    /// Vehicle rear-axle X, m.
+    pub vehicle_x_m: f64,
+    /// Vehicle rear-axle Y, m.
+    pub vehicle_y_m: f64,
+    /// Vehicle heading, rad.
+    pub heading_rad: f64,
+    /// Turning radius of the rear-axle centre, m (signed, + = left; ∞ straight).
+    pub turning_radius_m: f64,
+}
+
+/// Cumulative oil volumes since the start, m³ (for the conservation check).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct VolumeLedger {
+    /// Delivered by the main pump.
+    pub main_pumped_m3: f64,
+    /// Delivered by the auxiliary pump.
+    pub aux_pumped_m3: f64,
+    /// Returned to the main tank (relief + valve returns).
+    pub tank_return_m3: f64,
+    /// Returned to the secondary reservoir (aux relief + aux valve returns).
+    pub reservoir_return_m3: f64,
+    /// Stored by compression, Σ (V/β)·Δp.
+    pub compressed_m3: f64,
+    /// Net volume swept by the piston, (A_A − A_B)·Δs (0 for a double rod).
+    pub displaced_m3: f64,
+    /// Swept volume on the A side, A_A·Δs.
+    pub swept_a_m3: f64,
+}
+
+impl VolumeLedger {
+    /// pumped − (returned + compressed + displaced): zero up to round-off.
+    pub fn residual_m3(&self) -> f64 {
+        (self.main_pumped_m3 + self.aux_pumped_m3)
+            - (self.tank_return_m3 + self.reservoir_return_m3 + self.compressed_m3 + self.displaced_m3)
+    }
+}
+
+/// Constants derived from the parameters once.
+#[derive(Clone, Copy, Debug)]
+struct Consts {
+    k: f64,
+    p_t: f64,
+    sqrt_p_t: f64,
+    area_a: f64,
+    area_b: f64,
+    fcv_area: Option<f64>,
+    relief_g: f64,
+    aux_relief_g: f64,
+    mass: f64,
+    torque_scrub_standstill: f64,
+    motor_k: f64,
+}
+
+/// Everything the rates depend on, evaluated at one state.
+#[derive(Clone, Copy, Debug, Default)]
+struct Eval {
+    q_pump: Flow,
+    q_rel: Flow,
+    q_pa: Flow,
+    q_pb: Flow,
+    q_at: Flow,
+    q_bt: Flow,
+    q_xp: Flow,
+    q_xrel: Flow,
+    q_xa: Flow,
+    q_xb: Flow,
+    q_axt: Flow,
+    q_bxt: Flow,
+    q_ab: f64,
+    c_ab: f64,
+    cap_p: f64,
+    cap_x: f64,
+    cap_a: f64,
+    cap_b: f64,
+    force: f64,
+    force_dv: f64,
+    force_ds: f64,
+    motor_current: f64,
+    pump_torque: f64,
+    curvature: f64,
+}
+
+/// The hydraulic, linkage and vehicle plant. Deterministic: the same inputs and
+/// steps give the same outputs bit for bit; no clock is read.
+#[derive(Clone, Debug)]
+pub struct Plant {
+    params: PlantParams,
+    c: Consts,
+    linkage: Linkage,
+    state: PlantState,
+    pose: LinkagePose,
+    time_s: f64,
+    ledger: VolumeLedger,
+    last: Eval,
+    // Step-size dependent discretisations, recomputed when dt changes.
+    dt_cached: f64,
+    main_lag: SecondOrderLag,
+    aux_lag: SecondOrderLag,
+    shutoff_decay: f64,
+    // Speed-dependent scrub torque, recomputed when the speed input changes.
+    speed_cached: f64,
+    scrub_torque: f64,
+}
+
+impl Plant {
+    /// A plant at rest ([`PlantState::initial`]).
+    pub fn new(params: PlantParams) -> Result<Self, ParamError> {
+        params.validate()?;
+        let h = &params.hydraulics;
+        let k = h.discharge_coefficient * libm::sqrt(2.0 / h.oil_density_kg_per_m3);
+        let fcv_area = h.flow_control_m3_per_s.map(|q| q / (k * libm::sqrt(h.flow_control_min_drop_pa)));
+        let c = Consts {
+            k,
+            p_t: h.orifice_transition_pressure_pa,
+            sqrt_p_t: libm::sqrt(h.orifice_transition_pressure_pa),
+            area_a: h.area_a_m2(),
+            area_b: h.area_b_m2(),
+            fcv_area,
+            relief_g: h.relief_rated_flow_m3_per_s / h.relief_override_pa,
+            aux_relief_g: h.aux_relief_rated_flow_m3_per_s / h.aux_relief_override_pa,
+            mass: h.piston_mass_kg + params.linkage.steered_mass_kg,
+            torque_scrub_standstill: params.linkage.standstill_kingpin_torque_nm(),
+            motor_k: h.aux_motor_rated_voltage_v / h.aux_motor_no_load_speed_rad_per_s,
+        };
+        let linkage = Linkage::new(&params.linkage);
+        let state = PlantState::initial(&params);
+        let pose = linkage.pose(0.0);
+        let lag = SecondOrderLag::new(1.0, 1.0, 0.0);
+        let mut plant = Self {
+            params,
+            c,
+            linkage,
+            state,
+            pose,
+            time_s: 0.0,
+            ledger: VolumeLedger::default(),
+            last: Eval::default(),
+            dt_cached: f64::NAN,
+            main_lag: lag,
+            aux_lag: lag,
+            shutoff_decay: 1.0,
+            speed_cached: f64::NAN,
+            scrub_torque: 0.0,
+        };
+        plant.last = plant.evaluate(&plant.state, &PlantInputs::default(), plant.pose, 0.0);
+        Ok(plant)
+    }
+
+    /// Replace the state (e.g. start at an angle); resets nothing else.
+    pub fn set_state(&mut self, state: PlantState) {
+        self.state = state;
+        self.pose = self.linkage.pose(state.rod_position_m);
+    }
+
+    /// The state.
+    pub fn state(&self) -> &PlantState {
+        &self.state
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &PlantParams {
+        &self.params
+    }
+
+    /// The linkage geometry.
+    pub fn linkage(&self) -> &Linkage {
+        &self.linkage
+    }
+
+    /// Simulated time, s.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Cumulative oil volumes.
+    pub fn volumes(&self) -> &VolumeLedger {
+        &self.ledger
+    }
+
+    /// Scrub torque of the axle at a rolling speed, N·m: paper Eq 1 at standstill,
+    /// decaying exponentially with speed to a residual fraction (docs/plant.md).
+    pub fn scrub_torque_nm(&self, speed_m_per_s: f64) -> f64 {
+        let l = &self.params.linkage;
+        let f = l.scrub_residual_fraction
+            + (1.0 - l.scrub_residual_fraction)
+                * libm::exp(-libm::fabs(speed_m_per_s) / l.scrub_decay_speed_m_per_s);
+        self.c.torque_scrub_standstill * f
+    }
+
+    /// Flows, capacitances and forces at a state.
+    #[inline]
+    fn evaluate(&self, st: &PlantState, u: &PlantInputs, pose: LinkagePose, scrub: f64) -> Eval {
+        let h = &self.params.hydraulics;
+        let c = &self.c;
+        let (k, pt, spt) = (c.k, c.p_t, c.sqrt_p_t);
+        let (pp, px, pa, pb) = (
+            st.pump_pressure_pa,
+            st.aux_pressure_pa,
+            st.chamber_a_pa,
+            st.chamber_b_pa,
+        );
+
+        // Main valve edges, shut-off valves, flow control valve.
+        let mv = &h.main_valve;
+        let xm = st.main_spool;
+        let a_pa = edge_area(xm, mv.overlap_fraction, mv.max_area_m2, mv.leakage_area_m2);
+        let a_pb = edge_area(-xm, mv.overlap_fraction, mv.max_area_m2, mv.leakage_area_m2);
+        let a_so = h.shutoff_leakage_area_m2
+            + (1.0 - st.shutoff_closure.clamp(0.0, 1.0)) * h.shutoff_open_area_m2;
+        let a_pa_s = series_area(a_pa, a_so);
+        let a_pb_s = series_area(a_pb, a_so);
+        // P→A and B→T open together (and P→B with A→T), same spool edge geometry.
+        let (a_pa_eff, a_pb_eff) = match c.fcv_area {
+            Some(af) => (series_area(a_pa_s, af), series_area(a_pb_s, af)),
+            None => (a_pa_s, a_pb_s),
+        };
+        let fcv = h.flow_control_m3_per_s;
+        let q_pa = flow_control(orifice(k, a_pa_eff, pp - pa, pt, spt), fcv);
+        let q_pb = flow_control(orifice(k, a_pb_eff, pp - pb, pt, spt), fcv);
+        let q_at = orifice(k, a_pb_s, pa, pt, spt);
+        let q_bt = orifice(k, a_pa_s, pb, pt, spt);
+
+        // Main pump and relief.
+        let n_rev_s = u.engine_speed_rpm * h.pump_drive_ratio / 60.0;
+        let q_pump = Flow {
+            q: h.pump_displacement_m3_per_rev * n_rev_s - h.pump_leakage_m3_per_s_per_pa * pp,
+            g: h.pump_leakage_m3_per_s_per_pa,
+        };
+        let q_rel = relief(pp, h.relief_pressure_pa, c.relief_g);
+
+        // Auxiliary valve: its A/B ports go straight to the chambers, T to the
+        // secondary reservoir.
+        let av = &h.aux_valve;
+        let xa = st.aux_spool;
+        let a_xa = edge_area(xa, av.overlap_fraction, av.max_area_m2, av.leakage_area_m2);
+        let a_xb = edge_area(-xa, av.overlap_fraction, av.max_area_m2, av.leakage_area_m2);
+        let q_xa = orifice(k, a_xa, px - pa, pt, spt);
+        let q_xb = orifice(k, a_xb, px - pb, pt, spt);
+        let q_axt = orifice(k, a_xb, pa, pt, spt);
+        let q_bxt = orifice(k, a_xa, pb, pt, spt);
+
+        // Auxiliary pump with inlet check valve: no reverse flow through the pump,
+        // and no delivery once the secondary reservoir is empty.
+        let w = st.aux_motor_speed_rad_per_s;
+        let q_x_raw = h.aux_pump_displacement_m3_per_rev * w / (2.0 * PI)
+            - h.aux_pump_leakage_m3_per_s_per_pa * px;
+        let flowing = q_x_raw > 0.0 && st.secondary_reservoir_m3 > 0.0;
+        let q_xp = if flowing {
+            Flow {
+                q: q_x_raw,
+                g: h.aux_pump_leakage_m3_per_s_per_pa,
+            }
+        } else {
+            Flow::default()
+        };
+        let q_xrel = relief(px, h.aux_relief_pressure_pa, c.aux_relief_g);
+        let pump_torque = if flowing {
+            h.aux_pump_displacement_m3_per_rev / (2.0 * PI) * px
+        } else {
+            0.0
+        };
+        let motor_current = (u.aux_motor_voltage_v - c.motor_k * w) / h.aux_motor_resistance_ohm;
+
+        // Capacitances V/β.
+        let beta = h.bulk_modulus_pa;
+        let s = st.rod_position_m;
+        let half = h.cylinder_half_stroke_m;
+        let dead = h.cylinder_dead_volume_m3;
+        let vol_a = (dead + c.area_a * (half + s)).max(0.1 * dead);
+        let vol_b = (dead + c.area_b * (half - s)).max(0.1 * dead);
+        let cap_p = h.pump_line_volume_m3 / bulk_modulus(beta, pp);
+        let cap_x = h.aux_line_volume_m3 / bulk_modulus(beta, px);
+        let cap_a = vol_a / bulk_modulus(beta, pa);
+        let cap_b = vol_b / bulk_modulus(beta, pb);
+        let c_ab = h.cylinder_leakage_m3_per_s_per_pa;
+
+        // Forces on the rod (+ = towards left steering).
+        let v = st.rod_velocity_m_per_s;
+        let (sg, dsg) = smooth_sign(v, h.friction_velocity_scale_m_per_s);
+        let l = &self.params.linkage;
+        let n_sum = pose.left.ratio_rad_per_m + pose.right.ratio_rad_per_m;
+        let curvature = pose.tan_mean() / self.params.vehicle.wheelbase_m;
+        let speed = u.vehicle_speed_m_per_s;
+        // Lateral force on the front axle for the kinematic path, half per wheel;
+        // aligning torque = (pneumatic + caster trail) · lateral force.
+        let lateral = l.axle_load_n / G_STANDARD * speed * speed * curvature;
+        let align_each = (l.pneumatic_trail_m + l.caster_trail_m) * 0.5 * lateral;
+        let scrub_each = 0.5 * scrub;
+        let road = (scrub_each * sg + align_each) * n_sum;
+        let seal = h.seal_coulomb_friction_n * sg + h.seal_viscous_friction_n_s_per_m * v;
+        let mut force = c.area_a * pa - c.area_b * pb - seal - road;
+        let mut force_dv = h.seal_coulomb_friction_n * dsg
+            + h.seal_viscous_friction_n_s_per_m
+            + scrub_each * n_sum * dsg;
+        let mut force_ds = 0.0;
+        let pen = if s > half {
+            s - half
+        } else if s < -half {
+            s + half
+        } else {
+            0.0
+        };
+        if pen != 0.0 {
+            force -= h.end_stop_stiffness_n_per_m * pen + h.end_stop_damping_n_s_per_m * v;
+            force_dv += h.end_stop_damping_n_s_per_m;
+            force_ds += h.end_stop_stiffness_n_per_m;
+        }
+
+        Eval {
+            q_pump,
+            q_rel,
+            q_pa,
+            q_pb,
+            q_at,
+            q_bt,
+            q_xp,
+            q_xrel,
+            q_xa,
+            q_xb,
+            q_axt,
+            q_bxt,
+            q_ab: c_ab * (pa - pb),
+            c_ab,
+            cap_p,
+            cap_x,
+            cap_a,
+            cap_b,
+            force,
+            force_dv,
+            force_ds,
+            motor_current,
+            pump_torque,
+            curvature,
+        }
+    }
+
+    /// Spool, shut-off valve targets from the coil currents.
+    #[inline]
+    fn commands(&self, u: &PlantInputs) -> (f64, f64, f64) {
+        let h = &self.params.hydraulics;
+        let ms = &h.main_valve.solenoid;
+        let xs = &h.aux_valve.solenoid;
+        (
+            ms.travel(u.sa_current_a) - ms.travel(u.sb_current_a),
+            xs.travel(u.aux_left_current_a) - xs.travel(u.aux_right_current_a),
+            h.shutoff_solenoid.travel(u.shutoff_current_a),
+        )
+    }
+
+    /// Time derivatives of [`PlantState::to_array`] at `state` (the continuous model;
+    /// for reference solvers and tests — [`Self::step`] integrates the same equations).
+    pub fn derivatives(&self, state: &PlantState, u: &PlantInputs) -> [f64; N_STATES] {
+        let h = &self.params.hydraulics;
+        let pose = self.linkage.pose(state.rod_position_m);
+        let e = self.evaluate(state, u, pose, self.scrub_torque_nm(u.vehicle_speed_m_per_s));
+        let (um, ua, us) = self.commands(u);
+        let c = &self.c;
+        let v = state.rod_velocity_m_per_s;
+        let mv = &h.main_valve;
+        let av = &h.aux_valve;
+        let (wm, zm) = (mv.spool_natural_frequency_rad_per_s, mv.spool_damping_ratio);
+        let (wa, za) = (av.spool_natural_frequency_rad_per_s, av.spool_damping_ratio);
+        let speed = u.vehicle_speed_m_per_s;
+        let psi = state.vehicle.heading_rad;
+        [
+            (e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q) / e.cap_p,
+            (e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q) / e.cap_x,
+            (e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q - e.q_ab - c.area_a * v) / e.cap_a,
+            (e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q + e.q_ab + c.area_b * v) / e.cap_b,
+            v,
+            e.force / c.mass,
+            state.main_spool_rate_per_s,
+            wm * wm * (um - state.main_spool) - 2.0 * zm * wm * state.main_spool_rate_per_s,
+            state.aux_spool_rate_per_s,
+            wa * wa * (ua - state.aux_spool) - 2.0 * za * wa * state.aux_spool_rate_per_s,
+            (us - state.shutoff_closure) / h.shutoff_time_constant_s,
+            (c.motor_k * e.motor_current - e.pump_torque) / h.aux_motor_inertia_kg_m2,
+            e.q_xrel.q + e.q_axt.q + e.q_bxt.q - e.q_xp.q,
+            speed * libm::cos(psi),
+            speed * libm::sin(psi),
+            speed * e.curvature,
+        ]
+    }
+
+    /// Advance the plant by `dt_s` seconds with `u` held constant. Recommended
+    /// dt_s = 1e-4 s (docs/plant.md); the step is stable for larger steps but less
+    /// accurate. A non-positive or non-finite `dt_s` does nothing.
+    pub fn step(&mut self, dt_s: f64, u: &PlantInputs) {
+        if !(dt_s > 0.0 && dt_s.is_finite()) {
+            return;
+        }
+        let h = dt_s;
+        if h.to_bits() != self.dt_cached.to_bits() {
+            let hp = &self.params.hydraulics;
+            self.main_lag = SecondOrderLag::new(
+                hp.main_valve.spool_natural_frequency_rad_per_s,
+                hp.main_valve.spool_damping_ratio,
+                h,
+            );
+            self.aux_lag = SecondOrderLag::new(
+                hp.aux_valve.spool_natural_frequency_rad_per_s,
+                hp.aux_valve.spool_damping_ratio,
+                h,
+            );
+            self.shutoff_decay = libm::exp(-h / hp.shutoff_time_constant_s);
+            self.dt_cached = h;
+        }
+        if u.vehicle_speed_m_per_s.to_bits() != self.speed_cached.to_bits() {
+            self.scrub_torque = self.scrub_torque_nm(u.vehicle_speed_m_per_s);
+            self.speed_cached = u.vehicle_speed_m_per_s;
+        }
+        let st = self.state;
+        let e = self.evaluate(&st, u, self.pose, self.scrub_torque);
+        let (aa, ab) = (self.c.area_a, self.c.area_b);
+        let v = st.rod_velocity_m_per_s;
+
+        // Net flows into each node at the old state.
+        let q_p = e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q;
+        let q_x = e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q;
+        let q_a = e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q - e.q_ab - aa * v;
+        let q_b = e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q + e.q_ab + ab * v;
+
+        // Pump nodes: Δp_P = e_P + a_PA Δp_A + a_PB Δp_B (and likewise X).
+        let d_p = e.cap_p + h * (e.q_pump.g + e.q_rel.g + e.q_pa.g + e.q_pb.g);
+        let (e_p, a_pa, a_pb) = (h * q_p / d_p, h * e.q_pa.g / d_p, h * e.q_pb.g / d_p);
+        let d_x = e.cap_x + h * (e.q_xp.g + e.q_xrel.g + e.q_xa.g + e.q_xb.g);
+        let (e_x, a_xa, a_xb) = (h * q_x / d_x, h * e.q_xa.g / d_x, h * e.q_xb.g / d_x);
+
+        // Chamber rows.
+        let g_a = e.q_pa.g + e.q_xa.g + e.q_at.g + e.q_axt.g + e.c_ab;
+        let g_b = e.q_pb.g + e.q_xb.g + e.q_bt.g + e.q_bxt.g + e.c_ab;
+        let m11 = e.cap_a + h * g_a - h * e.q_pa.g * a_pa - h * e.q_xa.g * a_xa;
+        let m12 = -h * e.c_ab - h * e.q_pa.g * a_pb - h * e.q_xa.g * a_xb;
+        let m13 = h * aa;
+        let r1 = h * q_a + h * e.q_pa.g * e_p + h * e.q_xa.g * e_x;
+        let m21 = -h * e.c_ab - h * e.q_pb.g * a_pa - h * e.q_xb.g * a_xa;
+        let m22 = e.cap_b + h * g_b - h * e.q_pb.g * a_pb - h * e.q_xb.g * a_xb;
+        let m23 = -h * ab;
+        let r2 = h * q_b + h * e.q_pb.g * e_p + h * e.q_xb.g * e_x;
+
+        // Rod: (m + h D + h² K) Δv = h (F − K h v) + h A_A Δp_A − h A_B Δp_B.
+        let m_v = self.c.mass + h * e.force_dv + h * h * e.force_ds;
+        let f_v = h * (e.force - e.force_ds * h * v) / m_v;
+        let (b_a, b_b) = (h * aa / m_v, -h * ab / m_v);
+        let n11 = m11 + m13 * b_a;
+        let n12 = m12 + m13 * b_b;
+        let s1 = r1 - m13 * f_v;
+        let n21 = m21 + m23 * b_a;
+        let n22 = m22 + m23 * b_b;
+        let s2 = r2 - m23 * f_v;
+        let det = n11 * n22 - n12 * n21;
+        let d_a = (s1 * n22 - n12 * s2) / det;
+        let d_b = (n11 * s2 - n21 * s1) / det;
+        let d_v = f_v + b_a * d_a + b_b * d_b;
+        let d_s = h * (v + d_v);
+        let d_p_p = e_p + a_pa * d_a + a_pb * d_b;
+        let d_p_x = e_x + a_xa * d_a + a_xb * d_b;
+
+        // Linearised element flows over the step (= flows at the new state to first order).
+        let lin = |f: Flow, d: f64| f.q + f.g * d;
+        let mut out = e;
+        out.q_pump.q = e.q_pump.q - e.q_pump.g * d_p_p;
+        out.q_rel.q = lin(e.q_rel, d_p_p);
+        out.q_pa.q = lin(e.q_pa, d_p_p - d_a);
+        out.q_pb.q = lin(e.q_pb, d_p_p - d_b);
+        out.q_at.q = lin(e.q_at, d_a);
+        out.q_bt.q = lin(e.q_bt, d_b);
+        out.q_xp.q = e.q_xp.q - e.q_xp.g * d_p_x;
+        out.q_xrel.q = lin(e.q_xrel, d_p_x);
+        out.q_xa.q = lin(e.q_xa, d_p_x - d_a);
+        out.q_xb.q = lin(e.q_xb, d_p_x - d_b);
+        out.q_axt.q = lin(e.q_axt, d_a);
+        out.q_bxt.q = lin(e.q_bxt, d_b);
+        out.q_ab = e.q_ab + e.c_ab * (d_a - d_b);
+
+        let lg = &mut self.ledger;
+        lg.main_pumped_m3 += h * out.q_pump.q;
+        lg.aux_pumped_m3 += h * out.q_xp.q;
+        lg.tank_return_m3 += h * (out.q_rel.q + out.q_at.q + out.q_bt.q);
+        let to_reservoir = h * (out.q_xrel.q + out.q_axt.q + out.q_bxt.q);
+        lg.reservoir_return_m3 += to_reservoir;
+        lg.compressed_m3 += e.cap_p * d_p_p + e.cap_x * d_p_x + e.cap_a * d_a + e.cap_b * d_b;
+        lg.displaced_m3 += (aa - ab) * d_s;
+        lg.swept_a_m3 += aa * d_s;
+
+        // New state.
+        let mut ns = st;
+        ns.pump_pressure_pa += d_p_p;
+        ns.aux_pressure_pa += d_p_x;
+        ns.chamber_a_pa += d_a;
+        ns.chamber_b_pa += d_b;
+        ns.rod_velocity_m_per_s += d_v;
+        ns.rod_position_m += d_s;
+        ns.secondary_reservoir_m3 += to_reservoir - h * out.q_xp.q;
+
+        let (um, ua, us) = self.commands(u);
+        self.main_lag
+            .step(&mut ns.main_spool, &mut ns.main_spool_rate_per_s, um);
+        self.aux_lag
+            .step(&mut ns.aux_spool, &mut ns.aux_spool_rate_per_s, ua);
+        ns.shutoff_closure = us + (st.shutoff_closure - us) * self.shutoff_decay;
+
+        // Auxiliary motor: J ω̇ = k (V − k ω)/R − T_pump, implicit in the back-EMF.
+        let hp = &self.params.hydraulics;
+        let (km, r, j) = (self.c.motor_k, hp.aux_motor_resistance_ohm, hp.aux_motor_inertia_kg_m2);
+        ns.aux_motor_speed_rad_per_s = (j * st.aux_motor_speed_rad_per_s
+            + h * (km * u.aux_motor_voltage_v / r - e.pump_torque))
+            / (j + h * km * km / r);
+
+        let new_pose = self.linkage.pose(ns.rod_position_m);
+        let k1 = new_pose.tan_mean() / self.params.vehicle.wheelbase_m;
+        ns.vehicle
+            .step(h, u.vehicle_speed_m_per_s, e.curvature, k1);
+        out.curvature = k1;
+        out.motor_current = (u.aux_motor_voltage_v - km * ns.aux_motor_speed_rad_per_s) / r;
+
+        self.state = ns;
+        self.pose = new_pose;
+        self.last = out;
+        self.time_s += h;
+    }
+
+    /// Outputs at the current state (flows are those of the last step).
+    pub fn outputs(&self) -> PlantOutputs {
+        let st = &self.state;
+        let e = &self.last;
+        let sp = &self.params.sensors;
+        let ring = st.rod_position_m;
+        let half_window = 0.5 * (sp.ring_width_m + sp.beam_width_m);
+        let seen = |pos: f64| libm::fabs(ring - pos) <= half_window;
+        let tan_mean = self.pose.tan_mean();
+        PlantOutputs {
+            time_s: self.time_s,
+            cylinder_position_m: st.rod_position_m,
+            cylinder_velocity_m_per_s: st.rod_velocity_m_per_s,
+            ring_position_m: ring,
+            target_in_front: [
+                seen(sp.p1_position_m),
+                seen(sp.p2_position_m),
+                seen(sp.p3_position_m),
+            ],
+            wheel_angle_left_rad: self.pose.left.angle_rad(),
+            wheel_angle_right_rad: self.pose.right.angle_rad(),
+            wheel_angle_mean_rad: libm::atan(tan_mean),
+            pump_pressure_pa: st.pump_pressure_pa,
+            aux_pressure_pa: st.aux_pressure_pa,
+            chamber_a_pa: st.chamber_a_pa,
+            chamber_b_pa: st.chamber_b_pa,
+            pump_flow_m3_per_s: e.q_pump.q,
+            relief_flow_m3_per_s: e.q_rel.q,
+            flow_into_a_m3_per_s: e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q,
+            flow_into_b_m3_per_s: e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q,
+            tank_return_m3_per_s: e.q_rel.q + e.q_at.q + e.q_bt.q,
+            aux_pump_flow_m3_per_s: e.q_xp.q,
+            aux_motor_current_a: e.motor_current,
+            aux_motor_speed_rad_per_s: st.aux_motor_speed_rad_per_s,
+            main_spool: st.main_spool,
+            aux_spool: st.aux_spool,
+            shutoff_closure: st.shutoff_closure,
+            secondary_reservoir_m3: st.secondary_reservoir_m3,
+            vehicle_x_m: st.vehicle.x_m,
+            vehicle_y_m: st.vehicle.y_m,
+            heading_rad: st.vehicle.heading_rad,
+            turning_radius_m: turning_radius_m(self.params.vehicle.wheelbase_m, tan_mean),
+        }
+    }
+}

@@ -606,24 +606,21 @@ impl Circuit {
                     i2t_a2s,
                     heat_a2s,
                     blown,
-                } => {
-                    if !*blown {
-                        let b = self.switches[*sw].br;
-                        let cur = b.g * (volt(&self.v, b.a) - volt(&self.v, b.b));
-                        *heat_a2s = (*heat_a2s + (cur * cur - *rating_a * *rating_a) * dt_s).max(0.0);
-                        if *heat_a2s >= *i2t_a2s {
-                            *blown = true;
-                            self.switches[*sw].closed = false;
-                            self.dirty = true;
-                        }
+                } if !*blown => {
+                    let b = self.switches[*sw].br;
+                    let cur = b.g * (volt(&self.v, b.a) - volt(&self.v, b.b));
+                    *heat_a2s = (*heat_a2s + (cur * cur - *rating_a * *rating_a) * dt_s).max(0.0);
+                    if *heat_a2s >= *i2t_a2s {
+                        *blown = true;
+                        self.switches[*sw].closed = false;
+                        self.dirty = true;
                     }
                 }
-                ElemRt::Load { st, tau_s, current_a } => {
-                    if *tau_s > 0.0 {
-                        let b = self.statics[*st];
-                        let target = b.g * (volt(&self.v, b.a) - volt(&self.v, b.b));
-                        *current_a += (target - *current_a) * (1.0 - (-dt_s / *tau_s).exp());
-                    }
+                ElemRt::Load { st, tau_s, current_a } if *tau_s > 0.0 => {
+                    // Exact for a constant steady-state current over the step.
+                    let b = self.statics[*st];
+                    let target = b.g * (volt(&self.v, b.a) - volt(&self.v, b.b));
+                    *current_a += (target - *current_a) * (1.0 - (-dt_s / *tau_s).exp());
                 }
                 ElemRt::Contactor {
                     coil,

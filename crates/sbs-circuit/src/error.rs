@@ -64,7 +64,7 @@ impl Locator<'_> {
     /// Convert a TOML syntax/shape error (which carries a span) into a
     /// located error. The toml crate's message is multi-line with a source
     /// excerpt; keep only its first line, the location is ours.
-    pub fn from_toml(&self, e: &toml::de::Error) -> SourceError {
+    pub fn toml_error(&self, e: &toml::de::Error) -> SourceError {
         let offset = e.span().map_or(0, |s| s.start);
         let msg = e.message().lines().next().unwrap_or("invalid TOML").trim();
         self.at(offset, msg.to_string())

@@ -331,7 +331,7 @@ impl Netlist {
     /// Parse and validate a netlist. `file` is used in error messages.
     pub fn parse(src: &str, file: &str) -> Result<Netlist, SourceError> {
         let loc = Locator { src, file };
-        let raw: RawNetlist = toml::from_str(src).map_err(|e| loc.from_toml(&e))?;
+        let raw: RawNetlist = toml::from_str(src).map_err(|e| loc.toml_error(&e))?;
         Builder::new(loc).build(raw)
     }
 }
@@ -1239,10 +1239,10 @@ impl<'a> Builder<'a> {
             parent[ra] = rb;
         }
         let g = find(&mut parent, 0);
-        for i in 0..self.nodes.len() {
+        for (i, span) in node_spans.iter().enumerate() {
             if find(&mut parent, i) != g {
                 return Err(self.err(
-                    node_spans[i],
+                    *span,
                     format!(
                         "floating node `{}`: no path through any element connects it to ground `{}`",
                         self.nodes[i], self.nodes[0]

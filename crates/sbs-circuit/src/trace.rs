@@ -76,7 +76,7 @@ impl Events {
     /// checked). `file` is used in error messages.
     pub fn parse(src: &str, file: &str, circuit: &Circuit) -> Result<Events, SourceError> {
         let loc = Locator { src, file };
-        let raw: RawEvents = toml::from_str(src).map_err(|e| loc.from_toml(&e))?;
+        let raw: RawEvents = toml::from_str(src).map_err(|e| loc.toml_error(&e))?;
         let mut events = Vec::new();
         let mut last = 0.0_f64;
         for ev in raw.event {

@@ -9,8 +9,9 @@ fn fig5() -> Circuit {
 }
 
 fn bench(c: &mut Criterion) {
-    // One solve: toggle the target across P3 with no response delay pending
-    // logic in the way: force a re-solve by flipping b1's contacts.
+    // One re-solve after a discrete change: b1's contacts flip on every
+    // iteration. Each flip costs two LU solves (d1 changes state once and
+    // the second solve confirms it), so this is the cost of a typical event.
     let mut circ = fig5();
     let b1 = circ.actuator("b1").unwrap();
     let mut pressed = false;

@@ -332,6 +332,27 @@ fn supply_interruption_longer_than_dropout_loses_the_return_direction() {
     assert!(s.on("C1") && s.a("SB") > ON_A);
 }
 
+#[test]
+fn tapping_b2_after_memory_loss_left_of_centre_drives_to_the_left_limit() {
+    // After a long interruption the circuit no longer knows the wheels are
+    // left. A short press of b2 makes C2 hold (P3 is closed off centre), and
+    // its return rung feeds SA: the wheels are driven further LEFT, away
+    // from the centre, until P1 (in series with SA) cuts the current.
+    let mut s = Sim::new("fig5-dc");
+    s.turning_left();
+    s.set("b1", 0.0).run_ms(100);
+    s.c.set_all_supplies(false);
+    s.run_ms(50);
+    s.c.set_all_supplies(true);
+    s.run_ms(50);
+    s.set("b2", 10.0).run_ms(100).set("b2", 0.0).run_ms(100);
+    assert!(s.on("C2"), "C2 holds through P3 and 13-14");
+    assert!(s.a("SA") > ON_A, "return rung of C2 drives left: {}", s.a("SA"));
+    s.target(120.0).run_ms(100);
+    assert!(s.a("SA") < OFF_A, "P1 stops it at the left limit");
+    assert!(s.on("C2"), "and C2 stays latched there");
+}
+
 // ------------------------------------------------------------ fig6, fig7
 
 fn triplet_behaves_like_fig5(name: &str) {

@@ -8,6 +8,8 @@ mod circuit_cmd;
 mod exit;
 mod figures;
 mod output;
+mod sim_figures;
+mod simulate_cmd;
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
@@ -52,6 +54,22 @@ enum Command {
     /// Relay circuits (the paper's Figs 5-8): check a netlist, trace it with an events file.
     #[command(subcommand)]
     Circuit(circuit_cmd::CircuitCommand),
+    /// Simulate a scenario on the whole system (circuit, hydraulics, linkage, vehicle).
+    Simulate(simulate_cmd::SimulateArgs),
+    /// Built-in scenarios.
+    #[command(subcommand)]
+    Scenario(ScenarioCommand),
+}
+
+#[derive(Subcommand)]
+enum ScenarioCommand {
+    /// List the built-in scenarios.
+    List,
+    /// Print a built-in scenario file.
+    Show {
+        /// Scenario name.
+        name: String,
+    },
 }
 
 #[derive(Subcommand)]
@@ -109,6 +127,27 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Some(Command::Circuit(cmd)) => circuit_cmd::run(cmd),
+        Some(Command::Simulate(args)) => simulate_cmd::run(args),
+        Some(Command::Scenario(ScenarioCommand::List)) => {
+            for name in sbs_sim::scenario::builtin_names() {
+                let s = sbs_sim::Scenario::load(name)?;
+                println!("{name}\t{}", s.description);
+            }
+            Ok(())
+        }
+        Some(Command::Scenario(ScenarioCommand::Show { name })) => match sbs_sim::scenario::BUILTIN_SCENARIOS
+            .iter()
+            .find(|(n, _)| *n == name)
+        {
+            Some((_, text)) => {
+                print!("{text}");
+                Ok(())
+            }
+            None => Err(exit::input_error(format!(
+                "{name}: no such built-in scenario; expected one of: {}",
+                sbs_sim::scenario::builtin_names().join(", ")
+            ))),
+        },
         Some(Command::Plot(PlotCommand::Analysis { vehicle, out })) => {
             let v = load_vehicle(vehicle.as_deref())?;
             for path in write_analysis_figures(&v, &out)? {

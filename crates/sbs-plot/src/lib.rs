@@ -136,22 +136,7 @@ impl Chart {
     /// Render as PNG bytes.
     pub fn to_png(&self) -> Result<Vec<u8>, PlotError> {
         register_bundled_font();
-        let (w, h) = SIZE;
-        let mut rgb = vec![0u8; (w * h * 3) as usize];
-        {
-            let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
-            self.draw(&root)?;
-            root.present().map_err(err)?;
-        }
-        let mut out = Vec::new();
-        {
-            let mut enc = png::Encoder::new(&mut out, w, h);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let mut writer = enc.write_header().map_err(err)?;
-            writer.write_image_data(&rgb).map_err(err)?;
-        }
-        Ok(out)
+        render_png(SIZE, |root| self.draw(root))
     }
 
     fn bounds(&self) -> ((f64, f64), (f64, f64)) {
@@ -231,6 +216,78 @@ impl Chart {
             finish_legend(&mut chart)
         }
     }
+}
+
+/// Charts stacked vertically in one image, sharing its width (e.g. wheel angle above
+/// lever travel above coil currents, all against the same time axis).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stack {
+    /// The panels, top to bottom.
+    pub charts: Vec<Chart>,
+}
+
+/// Height of one stacked panel, pixels.
+pub const PANEL_HEIGHT: u32 = 300;
+
+impl Stack {
+    /// A stack of `charts`.
+    pub fn new(charts: Vec<Chart>) -> Self {
+        Self { charts }
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (SIZE.0, PANEL_HEIGHT * self.charts.len().max(1) as u32)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError> {
+        root.fill(&WHITE).map_err(err)?;
+        let panels = root.split_evenly((self.charts.len().max(1), 1));
+        for (chart, area) in self.charts.iter().zip(panels.iter()) {
+            chart.draw(area)?;
+        }
+        Ok(())
+    }
+
+    /// Render as an SVG document.
+    pub fn to_svg(&self) -> Result<String, PlotError> {
+        register_bundled_font();
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, self.size()).into_drawing_area();
+            self.draw(&root)?;
+            root.present().map_err(err)?;
+        }
+        Ok(svg)
+    }
+
+    /// Render as PNG bytes.
+    pub fn to_png(&self) -> Result<Vec<u8>, PlotError> {
+        register_bundled_font();
+        render_png(self.size(), |root| self.draw(root))
+    }
+}
+
+/// Draw into an RGB buffer of `size` with `draw`, then encode it as PNG.
+fn render_png(
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), PlotError>,
+) -> Result<Vec<u8>, PlotError> {
+    let (w, h) = size;
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(err)?;
+    }
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(err)?;
+        writer.write_image_data(&rgb).map_err(err)?;
+    }
+    Ok(out)
 }
 
 fn draw_series<'a, DB, X, Y>(
@@ -363,6 +420,25 @@ mod tests {
     fn rendering_is_deterministic() {
         assert_eq!(sample().to_png().unwrap(), sample().to_png().unwrap());
         assert_eq!(sample().to_svg().unwrap(), sample().to_svg().unwrap());
+    }
+
+    #[test]
+    fn stack_renders_one_panel_per_chart() {
+        let st = Stack::new(vec![sample(), sample(), sample()]);
+        let png_bytes = st.to_png().unwrap();
+        let info = png::Decoder::new(std::io::Cursor::new(&png_bytes))
+            .read_info()
+            .unwrap()
+            .info()
+            .clone();
+        assert_eq!((info.width, info.height), (SIZE.0, 3 * PANEL_HEIGHT));
+        let svg = st.to_svg().unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        let titles = doc
+            .descendants()
+            .filter(|n| n.is_element() && n.text().is_some_and(|t| t.trim() == "Test"))
+            .count();
+        assert_eq!(titles, 3);
     }
 
     #[test]

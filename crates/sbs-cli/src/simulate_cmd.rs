@@ -1,0 +1,212 @@
+//! `sbs simulate`: run a scenario on the whole system and write the trace, the summary
+//! and the plots; with several `--control` values, compare the circuit variants.
+
+use crate::exit::input_error;
+use crate::output::write_atomic;
+use crate::sim_figures;
+use anyhow::Context;
+use sbs_sim::runner::{prepare, Prepared, RunResult};
+use sbs_sim::system::Steps;
+use sbs_sim::Scenario;
+use serde_json::{json, Value as Json};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `sbs simulate`.
+#[derive(clap::Args)]
+pub struct SimulateArgs {
+    /// Scenario: a built-in name (see `sbs scenario list`) or a scenario file.
+    #[arg(default_value = "turn-and-return")]
+    pub scenario: String,
+    /// Vehicle file or built-in name (overrides the scenario's).
+    #[arg(long, value_name = "FILE")]
+    pub vehicle: Option<String>,
+    /// Control circuit(s), comma-separated: built-in names or netlist files (overrides
+    /// the scenario's). Several values run each and compare them.
+    #[arg(long, value_name = "NAME[,NAME...]", value_delimiter = ',')]
+    pub control: Vec<String>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Output interval of trace.csv, ms (a whole number; the logic step is 1 ms).
+    #[arg(long, value_name = "MS", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub output_ms: u32,
+}
+
+/// A finished run with its timing.
+pub struct TimedRun {
+    /// What ran.
+    pub prepared: Prepared,
+    /// Trace and summary.
+    pub result: RunResult,
+    /// Wall-clock time of the simulation, s (measured here, outside the models).
+    pub wall_s: f64,
+}
+
+/// Load a scenario, mapping problems to exit code 2.
+pub fn load_scenario(name: &str) -> anyhow::Result<Scenario> {
+    Scenario::load(name).map_err(|e| input_error(e.to_string()))
+}
+
+/// Resolve one run, mapping problems to exit code 2.
+pub fn prepare_run(
+    scenario: &Scenario,
+    vehicle: Option<&str>,
+    control: Option<&str>,
+) -> anyhow::Result<Prepared> {
+    prepare(scenario, vehicle, control).map_err(|e| input_error(e.to_string()))
+}
+
+/// Run one prepared scenario, with progress on stderr for long runs.
+pub fn run_timed(prepared: Prepared, steps: Steps) -> TimedRun {
+    let long = prepared.scenario.duration_s >= 10.0;
+    let label = format!("{} / {}", prepared.scenario.name, prepared.scenario.control);
+    let duration = prepared.scenario.duration_s;
+    let start = Instant::now();
+    let result = prepared.run(steps, |t| {
+        if long && (t.round() as u64) % 5 == 0 {
+            eprintln!("  {label}: {t:.0} of {duration:.0} s simulated");
+        }
+    });
+    let wall_s = start.elapsed().as_secs_f64();
+    TimedRun {
+        prepared,
+        result,
+        wall_s,
+    }
+}
+
+fn opt(x: Option<f64>) -> Json {
+    x.map_or(Json::Null, |v| json!(v))
+}
+
+/// The summary object of `summary.json`.
+pub fn summary_json(run: &TimedRun) -> Json {
+    let s = &run.result.summary;
+    let sc = &run.prepared.scenario;
+    json!({
+        "scenario": sc.name,
+        "description": sc.description,
+        "control": sc.control,
+        "aux_control": sc.aux_control,
+        "vehicle": run.prepared.vehicle.name(),
+        "max_wheel_angle_deg": s.max_wheel_angle_deg,
+        "min_wheel_angle_deg": s.min_wheel_angle_deg,
+        "final_wheel_angle_deg": s.final_wheel_angle_deg,
+        "response_delay_s": opt(s.response_delay_s),
+        "centring_error_deg": opt(s.centring_error_deg),
+        "return_time_s": opt(s.return_time_s),
+        "peak_pump_pressure_bar": s.peak_pump_pressure_bar,
+        "peak_aux_pressure_bar": s.peak_aux_pressure_bar,
+        "driver_energy_j": s.driver_energy_j,
+        "simulated_s": s.simulated_s,
+        "wall_s": run.wall_s,
+        "realtime_factor": if run.wall_s > 0.0 { s.simulated_s / run.wall_s } else { f64::INFINITY },
+        "logic_step_s": Steps::default().logic_s,
+        "plant_step_s": Steps::default().logic_s / Steps::default().plant_substeps as f64,
+    })
+}
+
+/// Files of one run, rendered in memory: (relative path, bytes).
+pub fn run_files(run: &TimedRun) -> anyhow::Result<Vec<(PathBuf, Vec<u8>)>> {
+    let rows = &run.result.rows;
+    let title = format!(
+        "{} ({})",
+        run.prepared.scenario.name, run.prepared.scenario.control
+    );
+    let mut files = vec![
+        (
+            PathBuf::from("trace.csv"),
+            sbs_sim::trace::to_csv(rows).into_bytes(),
+        ),
+        (
+            PathBuf::from("summary.json"),
+            format!("{:#}\n", summary_json(run)).into_bytes(),
+        ),
+    ];
+    let wheel = sim_figures::wheel_angle(&title, rows);
+    files.push(("wheel-angle.svg".into(), wheel.to_svg()?.into_bytes()));
+    files.push(("wheel-angle.png".into(), wheel.to_png()?));
+    for (stem, chart) in [
+        ("pressures", sim_figures::pressures(&title, rows)),
+        ("path", sim_figures::path(&title, rows)),
+    ] {
+        files.push((format!("{stem}.svg").into(), chart.to_svg()?.into_bytes()));
+        files.push((format!("{stem}.png").into(), chart.to_png()?));
+    }
+    Ok(files)
+}
+
+/// A directory name for a control given by name or path.
+fn control_dir(control: &str) -> String {
+    Path::new(control)
+        .file_stem()
+        .map_or(control.to_string(), |s| s.to_string_lossy().into_owned())
+}
+
+/// `sbs simulate`.
+pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
+    let scenario = load_scenario(&args.scenario)?;
+    let controls: Vec<Option<&str>> = if args.control.is_empty() {
+        vec![None]
+    } else {
+        args.control.iter().map(|c| Some(c.as_str())).collect()
+    };
+    // Check every input before simulating or writing anything.
+    let prepared: Vec<Prepared> = controls
+        .iter()
+        .map(|c| prepare_run(&scenario, args.vehicle.as_deref(), *c))
+        .collect::<anyhow::Result<_>>()?;
+    let steps = Steps {
+        output_every: args.output_ms,
+        ..Steps::default()
+    };
+    let runs: Vec<TimedRun> = prepared.into_iter().map(|p| run_timed(p, steps)).collect();
+
+    let mut files: Vec<(PathBuf, Vec<u8>)> = vec![];
+    if runs.len() == 1 {
+        files.extend(run_files(&runs[0])?);
+    } else {
+        for r in &runs {
+            let dir = control_dir(&r.prepared.scenario.control);
+            files.extend(
+                run_files(r)?
+                    .into_iter()
+                    .map(|(p, b)| (Path::new(&dir).join(p), b)),
+            );
+        }
+        let traces: Vec<(String, &[sbs_sim::trace::TraceRow])> = runs
+            .iter()
+            .map(|r| (r.prepared.scenario.control.clone(), r.result.rows.as_slice()))
+            .collect();
+        let chart = sim_figures::comparison(&scenario.name, &traces);
+        files.push(("comparison.svg".into(), chart.to_svg()?.into_bytes()));
+        files.push(("comparison.png".into(), chart.to_png()?));
+        let all: Vec<Json> = runs.iter().map(summary_json).collect();
+        files.push((
+            "summary.json".into(),
+            format!("{:#}\n", Json::Array(all)).into_bytes(),
+        ));
+    }
+    for (path, bytes) in &files {
+        write_atomic(&args.out.join(path), bytes)
+            .with_context(|| format!("writing into {}", args.out.display()))?;
+    }
+    for r in &runs {
+        let s = &r.result.summary;
+        println!(
+            "{} / {}: max {:.2}°, min {:.2}°, final {:.2}°, response {}, centring error {}, peak pump {:.1} bar, {:.0}× real time",
+            r.prepared.scenario.name,
+            r.prepared.scenario.control,
+            s.max_wheel_angle_deg,
+            s.min_wheel_angle_deg,
+            s.final_wheel_angle_deg,
+            s.response_delay_s.map_or("-".into(), |d| format!("{:.3} s", d)),
+            s.centring_error_deg.map_or("-".into(), |d| format!("{d:.2}°")),
+            s.peak_pump_pressure_bar,
+            s.simulated_s / r.wall_s.max(1e-9),
+        );
+    }
+    println!("Wrote {} files under {}", files.len(), args.out.display());
+    Ok(())
+}

@@ -1,0 +1,141 @@
+//! The driver's lever over time: scenario commands turned into a travel at any instant.
+//!
+//! Each command starts a straight-line move from wherever the lever is to the target,
+//! taking `lever_move_time_s`; a command arriving mid-move starts from the present
+//! travel. A move is never instant, so the staggered contacts of the paper's "third
+//! step" (stop opens before start closes) are always passed in order.
+
+use crate::scenario::{LeverPosition, LeverTarget, Scenario};
+
+/// Where the named positions sit, from the control circuit's contact points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeverGeometry {
+    /// Full travel to either side, mm.
+    pub full_mm: f64,
+    /// Hold point (between the stop and the start point), mm from neutral.
+    pub hold_mm: f64,
+}
+
+impl LeverGeometry {
+    /// Travel for a named position, mm, + = left.
+    pub fn travel_mm(&self, p: LeverPosition) -> f64 {
+        match p {
+            LeverPosition::Left => self.full_mm,
+            LeverPosition::LeftHold => self.hold_mm,
+            LeverPosition::Neutral => 0.0,
+            LeverPosition::RightHold => -self.hold_mm,
+            LeverPosition::Right => -self.full_mm,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Move {
+    t_s: f64,
+    target_mm: f64,
+}
+
+/// The lever's travel over time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LeverTimeline {
+    moves: Vec<Move>,
+    move_time_s: f64,
+}
+
+impl LeverTimeline {
+    /// Resolve the scenario's lever commands on `geometry`. Explicit travels beyond the
+    /// full travel are clamped to it (the lever hits its stop).
+    pub fn new(scenario: &Scenario, geometry: LeverGeometry) -> Self {
+        let moves = scenario
+            .lever
+            .iter()
+            .map(|e| Move {
+                t_s: e.t_s,
+                target_mm: match e.target {
+                    LeverTarget::Position(p) => geometry.travel_mm(p),
+                    LeverTarget::TravelMm(x) => x.clamp(-geometry.full_mm, geometry.full_mm),
+                },
+            })
+            .collect();
+        Self {
+            moves,
+            move_time_s: scenario.lever_move_time_s,
+        }
+    }
+
+    /// Travel at `t_s` and its rate (mm, mm/s).
+    pub fn at(&self, t_s: f64) -> (f64, f64) {
+        let mut pos = 0.0;
+        let mut rate = 0.0;
+        for (i, m) in self.moves.iter().enumerate() {
+            if m.t_s > t_s {
+                break;
+            }
+            let next_start = self.moves.get(i + 1).map_or(f64::INFINITY, |n| n.t_s);
+            // where this move ends if not interrupted, evaluated up to t_s or the next command
+            let until = t_s.min(next_start);
+            let from = pos;
+            let frac = ((until - m.t_s) / self.move_time_s).clamp(0.0, 1.0);
+            pos = from + (m.target_mm - from) * frac;
+            rate = if frac < 1.0 && until == t_s {
+                (m.target_mm - from) / self.move_time_s
+            } else {
+                0.0
+            };
+        }
+        (pos, rate)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn timeline(lever: &str, move_time: f64) -> LeverTimeline {
+        let text = format!(
+            "name = \"t\"\nduration_s = 4.0\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\nlever_move_time_s = {move_time}\n{lever}"
+        );
+        let s = Scenario::parse(&text, "t").unwrap();
+        LeverTimeline::new(
+            &s,
+            LeverGeometry {
+                full_mm: 10.0,
+                hold_mm: 4.5,
+            },
+        )
+    }
+
+    #[test]
+    fn moves_take_the_move_time_and_hold_after() {
+        let l = timeline(
+            "[[lever]]\nt_s = 1.0\nposition = \"left\"\n[[lever]]\nt_s = 2.0\nposition = \"right-hold\"\n",
+            0.1,
+        );
+        assert_eq!(l.at(0.5), (0.0, 0.0));
+        let (x, v) = l.at(1.05);
+        assert!((x - 5.0).abs() < 1e-9 && (v - 100.0).abs() < 1e-9);
+        assert_eq!(l.at(1.5), (10.0, 0.0));
+        let (x, _) = l.at(2.05);
+        assert!((x - (10.0 + (-4.5 - 10.0) * 0.5)).abs() < 1e-9);
+        assert_eq!(l.at(3.0).0, -4.5);
+    }
+
+    #[test]
+    fn a_command_mid_move_starts_from_the_present_travel() {
+        let l = timeline(
+            "[[lever]]\nt_s = 1.0\nposition = \"left\"\n[[lever]]\nt_s = 1.05\nposition = \"neutral\"\n",
+            0.1,
+        );
+        // at 1.05 the lever is at 5 mm and turns back
+        let (x, v) = l.at(1.1);
+        assert!((x - 2.5).abs() < 1e-9, "{x}");
+        assert!((v + 50.0).abs() < 1e-9, "{v}");
+        assert_eq!(l.at(1.2).0, 0.0);
+    }
+
+    #[test]
+    fn explicit_travel_is_clamped_to_the_stop() {
+        let l = timeline("[[lever]]\nt_s = 0.0\ntravel_mm = 25.0\n", 0.05);
+        assert_eq!(l.at(1.0).0, 10.0);
+    }
+}

@@ -1,0 +1,125 @@
+//! Running a scenario end to end: resolve the vehicle and circuits it names, build the
+//! system, run it, summarise.
+
+use crate::scenario::Scenario;
+use crate::system::{Steps, System, SystemError};
+use crate::trace::{summarize, Summary, TraceRow};
+use sbs_circuit::Netlist;
+use sbs_config::{ConfigError, Vehicle};
+
+/// The auxiliary circuit used unless a scenario says otherwise (paper Fig 8).
+pub const DEFAULT_AUX_CIRCUIT: &str = "fig8-auxiliary";
+
+/// Why a run could not start. Every variant is a problem with the user's input.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Scenario or vehicle file problem.
+    #[error("{0}")]
+    Config(#[from] ConfigError),
+    /// Netlist problem (file:line:column).
+    #[error("{0}")]
+    Netlist(#[from] sbs_circuit::SourceError),
+    /// A name that is neither a built-in circuit nor a readable file.
+    #[error("{name}: {why}; expected a netlist file or one of: {builtins}")]
+    UnknownCircuit {
+        /// As given.
+        name: String,
+        /// What went wrong.
+        why: String,
+        /// Built-in names.
+        builtins: String,
+    },
+    /// The parts do not fit together.
+    #[error("{0}")]
+    System(#[from] SystemError),
+}
+
+/// A built-in circuit by name, or a netlist file by path.
+pub fn load_circuit(name_or_path: &str) -> Result<Netlist, RunError> {
+    if let Some(n) = sbs_circuit::builtin::load(name_or_path) {
+        return Ok(n?);
+    }
+    let builtins = sbs_circuit::builtin::names().collect::<Vec<_>>().join(", ");
+    let text = std::fs::read_to_string(name_or_path).map_err(|e| RunError::UnknownCircuit {
+        name: name_or_path.to_string(),
+        why: format!("not a built-in circuit and cannot be read ({e})"),
+        builtins,
+    })?;
+    Ok(Netlist::parse(&text, name_or_path)?)
+}
+
+/// Everything a run needs, resolved and checked, before any simulation.
+pub struct Prepared {
+    /// The scenario (with `control` and `vehicle` as used).
+    pub scenario: Scenario,
+    /// The vehicle.
+    pub vehicle: Vehicle,
+    /// Main control circuit.
+    pub main: Netlist,
+    /// Auxiliary circuit.
+    pub aux: Netlist,
+}
+
+/// Resolve a scenario's vehicle and circuits; `vehicle` and `control` override the
+/// scenario's own. Fails on any input problem, before anything runs.
+pub fn prepare(
+    scenario: &Scenario,
+    vehicle: Option<&str>,
+    control: Option<&str>,
+) -> Result<Prepared, RunError> {
+    let mut scenario = scenario.clone();
+    if let Some(v) = vehicle {
+        scenario.vehicle = v.to_string();
+    }
+    if let Some(c) = control {
+        scenario.control = c.to_string();
+    }
+    let vehicle = Vehicle::load(&scenario.vehicle)?;
+    let main = load_circuit(&scenario.control)?;
+    let aux = load_circuit(&scenario.aux_control)?;
+    // build once to check that the parts fit (cheap: no time is simulated)
+    System::new(
+        &scenario,
+        &main,
+        &aux,
+        crate::plant_params(&vehicle),
+        spring(&vehicle),
+        Steps::default(),
+    )?;
+    Ok(Prepared {
+        scenario,
+        vehicle,
+        main,
+        aux,
+    })
+}
+
+fn spring(v: &Vehicle) -> f64 {
+    v.core_params().switch_lever.switch_spring_n_per_m
+}
+
+/// A finished run.
+pub struct RunResult {
+    /// The trace.
+    pub rows: Vec<TraceRow>,
+    /// Its summary.
+    pub summary: Summary,
+}
+
+impl Prepared {
+    /// Run to the end with `steps`, calling `progress` with the simulated time.
+    pub fn run(&self, steps: Steps, progress: impl FnMut(f64)) -> RunResult {
+        let mut sys = System::new(
+            &self.scenario,
+            &self.main,
+            &self.aux,
+            crate::plant_params(&self.vehicle),
+            spring(&self.vehicle),
+            steps,
+        )
+        .expect("checked by prepare");
+        let rows = sys.run(progress);
+        let summary = summarize(&self.scenario, &rows);
+        RunResult { rows, summary }
+    }
+}

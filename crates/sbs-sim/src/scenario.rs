@@ -1,0 +1,702 @@
+//! Scenario files: what the driver and the machine do over time.
+//!
+//! ```toml
+//! name = "turn-and-return"
+//! duration_s = 6.0
+//! control = "fig5-dc"           # circuit name or netlist path
+//! vehicle = "mf135"             # built-in name or path
+//! speed_kmh = 0.0               # or a [[speed]] timeline (t_s, speed_kmh)
+//! engine = true                 # main pump driven
+//! lever_move_time_s = 0.05      # how long one lever move takes (optional)
+//! [[lever]]
+//! t_s = 0.5
+//! position = "left"             # left | left-hold | neutral | right-hold | right, or travel_mm = 7.5
+//! [[aux]]
+//! t_s = 4.0
+//! press = "left"                # left | right | none
+//! [[set]]
+//! t_s = 3.0
+//! engine = false                # and/or supply = false, aux_supply = false
+//! ```
+//!
+//! Every problem is reported with file, line, column, key and what was expected.
+
+use sbs_config::error::{line_column, nearest};
+use sbs_config::ConfigError;
+use serde::Deserialize;
+use toml::Spanned;
+
+/// A named lever position (paper Fig 7: one lever presses b1 to the left, b2 to the right).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LeverPosition {
+    /// Full travel to the left: b1 pressed through both contacts, turn left.
+    Left,
+    /// Between b1's stop and start points (the paper's third step): hold the angle.
+    LeftHold,
+    /// Released: return to straight.
+    Neutral,
+    /// Between b2's stop and start points: hold.
+    RightHold,
+    /// Full travel to the right.
+    Right,
+}
+
+impl LeverPosition {
+    /// The names used in scenario files.
+    pub const NAMES: [&'static str; 5] = ["left", "left-hold", "neutral", "right-hold", "right"];
+
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "left" => Self::Left,
+            "left-hold" => Self::LeftHold,
+            "neutral" => Self::Neutral,
+            "right-hold" => Self::RightHold,
+            "right" => Self::Right,
+            _ => return None,
+        })
+    }
+}
+
+/// Where the lever is sent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LeverTarget {
+    /// A named position, resolved against the circuit's contact points.
+    Position(LeverPosition),
+    /// Lever travel, mm, + = left.
+    TravelMm(f64),
+}
+
+/// One lever command: at `t_s` the lever starts moving to `target`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeverEvent {
+    /// Time the move starts, s.
+    pub t_s: f64,
+    /// Where to.
+    pub target: LeverTarget,
+}
+
+/// Which auxiliary start switch is pressed (Fig 8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AuxPress {
+    /// The left start switch.
+    Left,
+    /// The right start switch.
+    Right,
+    /// Neither.
+    None,
+}
+
+/// One auxiliary-switch command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AuxEvent {
+    /// Time, s.
+    pub t_s: f64,
+    /// Which switch is held from now on.
+    pub press: AuxPress,
+}
+
+/// A change of machine state at a time.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SetEvent {
+    /// Time, s.
+    pub t_s: f64,
+    /// Engine (main pump) on or off.
+    pub engine: Option<bool>,
+    /// Main circuit supply on or off.
+    pub supply: Option<bool>,
+    /// Auxiliary circuit supply on or off.
+    pub aux_supply: Option<bool>,
+}
+
+/// Vehicle speed over time.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Speed {
+    /// Constant, km/h.
+    Constant(f64),
+    /// (t_s, km/h) points, linearly interpolated, held before the first and after the last.
+    Timeline(Vec<(f64, f64)>),
+}
+
+impl Speed {
+    /// Speed at `t_s`, km/h.
+    pub fn at_kmh(&self, t_s: f64) -> f64 {
+        match self {
+            Speed::Constant(v) => *v,
+            Speed::Timeline(pts) => {
+                let first = pts[0];
+                if t_s <= first.0 {
+                    return first.1;
+                }
+                for w in pts.windows(2) {
+                    let (a, b) = (w[0], w[1]);
+                    if t_s <= b.0 {
+                        if b.0 == a.0 {
+                            return b.1;
+                        }
+                        return a.1 + (b.1 - a.1) * (t_s - a.0) / (b.0 - a.0);
+                    }
+                }
+                pts[pts.len() - 1].1
+            }
+        }
+    }
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Name, used in reports.
+    pub name: String,
+    /// What the scenario shows (optional in the file).
+    pub description: String,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// Main control circuit: built-in name or netlist path.
+    pub control: String,
+    /// Vehicle: built-in name or path.
+    pub vehicle: String,
+    /// Vehicle speed.
+    pub speed: Speed,
+    /// Engine running (main pump driven) at the start.
+    pub engine: bool,
+    /// Engine (main pump drive) speed while running, rpm. Default 2000 rpm: the
+    /// plant's pump is sized to exceed the flow control valve's setting from about
+    /// 1600 rpm (docs/plant.md).
+    pub engine_speed_rpm: f64,
+    /// Auxiliary circuit: built-in name or netlist path. Default `fig8-auxiliary`.
+    pub aux_control: String,
+    /// Time one lever move takes, s. Default 0.05 s: a hand moves the 10 mm lever in a
+    /// few tens of milliseconds; the move is never instant, so the staggered contacts
+    /// are passed in order.
+    pub lever_move_time_s: f64,
+    /// Lever commands in time order.
+    pub lever: Vec<LeverEvent>,
+    /// Auxiliary-switch commands in time order.
+    pub aux: Vec<AuxEvent>,
+    /// Machine state changes in time order.
+    pub set: Vec<SetEvent>,
+}
+
+/// Default lever move time, s (see [`Scenario::lever_move_time_s`]).
+pub const DEFAULT_LEVER_MOVE_TIME_S: f64 = 0.05;
+
+/// Default engine speed, rpm (see [`Scenario::engine_speed_rpm`]).
+pub const DEFAULT_ENGINE_SPEED_RPM: f64 = 2000.0;
+
+/// Largest accepted |speed|, km/h (the kinematic vehicle model is for manoeuvring speeds).
+pub const MAX_SPEED_KMH: f64 = 60.0;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    name: Spanned<String>,
+    #[serde(default)]
+    description: Option<String>,
+    duration_s: Spanned<f64>,
+    control: Spanned<String>,
+    vehicle: Spanned<String>,
+    #[serde(default)]
+    speed_kmh: Option<Spanned<f64>>,
+    #[serde(default)]
+    speed: Vec<Spanned<RawSpeed>>,
+    #[serde(default = "default_true")]
+    engine: bool,
+    #[serde(default)]
+    engine_speed_rpm: Option<Spanned<f64>>,
+    #[serde(default)]
+    aux_control: Option<String>,
+    #[serde(default)]
+    lever_move_time_s: Option<Spanned<f64>>,
+    #[serde(default)]
+    lever: Vec<Spanned<RawLever>>,
+    #[serde(default)]
+    aux: Vec<Spanned<RawAux>>,
+    #[serde(default)]
+    set: Vec<Spanned<RawSet>>,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpeed {
+    t_s: Spanned<f64>,
+    speed_kmh: Spanned<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLever {
+    t_s: Spanned<f64>,
+    #[serde(default)]
+    position: Option<Spanned<String>>,
+    #[serde(default)]
+    travel_mm: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAux {
+    t_s: Spanned<f64>,
+    press: Spanned<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSet {
+    t_s: Spanned<f64>,
+    #[serde(default)]
+    engine: Option<bool>,
+    #[serde(default)]
+    supply: Option<bool>,
+    #[serde(default)]
+    aux_supply: Option<bool>,
+}
+
+/// Built-in scenarios: (name, file text), shipped under `scenarios/`.
+pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
+    (
+        "turn-and-return",
+        include_str!("../../../scenarios/turn-and-return.toml"),
+    ),
+    (
+        "right-turn-and-return",
+        include_str!("../../../scenarios/right-turn-and-return.toml"),
+    ),
+    ("hold", include_str!("../../../scenarios/hold.toml")),
+    (
+        "engine-off-aux",
+        include_str!("../../../scenarios/engine-off-aux.toml"),
+    ),
+    (
+        "circle-10kmh",
+        include_str!("../../../scenarios/circle-10kmh.toml"),
+    ),
+    (
+        "supply-interruption",
+        include_str!("../../../scenarios/supply-interruption.toml"),
+    ),
+];
+
+/// Names of the built-in scenarios.
+pub fn builtin_names() -> Vec<&'static str> {
+    BUILTIN_SCENARIOS.iter().map(|(n, _)| *n).collect()
+}
+
+impl Scenario {
+    /// A built-in scenario by name, or a scenario file by path.
+    pub fn load(name_or_path: &str) -> Result<Scenario, ConfigError> {
+        if let Some((n, text)) = BUILTIN_SCENARIOS.iter().find(|(n, _)| *n == name_or_path) {
+            return Scenario::parse(text, &format!("<built-in scenario {n}>"));
+        }
+        let path = std::path::Path::new(name_or_path);
+        if !path.exists() && !name_or_path.ends_with(".toml") {
+            return Err(
+                ConfigError::new(name_or_path, "no such scenario file or built-in scenario")
+                    .expected(format!("a file path or one of: {}", builtin_names().join(", "))),
+            );
+        }
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ConfigError::new(name_or_path, format!("cannot read the scenario file: {e}")))?;
+        Scenario::parse(&text, name_or_path)
+    }
+
+    /// Parse and validate scenario text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Scenario, ConfigError> {
+        let raw: RawScenario = toml::from_str(text).map_err(|e| toml_error(e, text, file))?;
+        let at = |msg: String, key: &str, span: std::ops::Range<usize>, expected: String| {
+            ConfigError::new(file, msg)
+                .key(key)
+                .expected(expected)
+                .at(text, span.start)
+        };
+        let time = |t: &Spanned<f64>, key: &str, duration: f64| -> Result<f64, ConfigError> {
+            let v = *t.get_ref();
+            if v.is_finite() && (0.0..=duration).contains(&v) {
+                Ok(v)
+            } else {
+                Err(at(
+                    format!("time {v} s is outside the scenario"),
+                    key,
+                    t.span(),
+                    format!("a time 0 ≤ t_s ≤ duration_s ({duration} s)"),
+                ))
+            }
+        };
+        let ordered = |times: &[(f64, std::ops::Range<usize>)], key: &str| -> Result<(), ConfigError> {
+            for w in times.windows(2) {
+                if w[1].0 < w[0].0 {
+                    return Err(at(
+                        format!("events out of order: {} s after {} s", w[1].0, w[0].0),
+                        key,
+                        w[1].1.clone(),
+                        "events in non-decreasing time order".into(),
+                    ));
+                }
+            }
+            Ok(())
+        };
+
+        let duration_s = *raw.duration_s.get_ref();
+        if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= 3600.0) {
+            return Err(at(
+                format!("duration {duration_s} s is not usable"),
+                "duration_s",
+                raw.duration_s.span(),
+                "a finite number 0 < x ≤ 3600 s".into(),
+            ));
+        }
+        let name = raw.name.get_ref().trim().to_string();
+        if name.is_empty() {
+            return Err(at(
+                "empty name".into(),
+                "name",
+                raw.name.span(),
+                "a non-empty string".into(),
+            ));
+        }
+        for (s, key) in [(&raw.control, "control"), (&raw.vehicle, "vehicle")] {
+            if s.get_ref().trim().is_empty() {
+                return Err(at(
+                    format!("empty {key}"),
+                    key,
+                    s.span(),
+                    "a built-in name or a file path".into(),
+                ));
+            }
+        }
+
+        let speed_value = |v: &Spanned<f64>, key: &str| -> Result<f64, ConfigError> {
+            let x = *v.get_ref();
+            if x.is_finite() && x.abs() <= MAX_SPEED_KMH {
+                Ok(x)
+            } else {
+                Err(at(
+                    format!("speed {x} km/h is out of range"),
+                    key,
+                    v.span(),
+                    format!("a finite number -{MAX_SPEED_KMH} ≤ x ≤ {MAX_SPEED_KMH} km/h"),
+                ))
+            }
+        };
+        let speed = match (&raw.speed_kmh, raw.speed.is_empty()) {
+            (Some(s), false) => {
+                return Err(at(
+                    "both speed_kmh and a [[speed]] timeline".into(),
+                    "speed_kmh",
+                    s.span(),
+                    "either speed_kmh or [[speed]] entries, not both".into(),
+                ))
+            }
+            (Some(s), true) => Speed::Constant(speed_value(s, "speed_kmh")?),
+            (None, true) => Speed::Constant(0.0),
+            (None, false) => {
+                let mut pts = vec![];
+                let mut times = vec![];
+                for (i, p) in raw.speed.iter().enumerate() {
+                    let key = format!("speed[{i}]");
+                    let t = time(&p.get_ref().t_s, &format!("{key}.t_s"), duration_s)?;
+                    times.push((t, p.get_ref().t_s.span()));
+                    pts.push((
+                        t,
+                        speed_value(&p.get_ref().speed_kmh, &format!("{key}.speed_kmh"))?,
+                    ));
+                }
+                ordered(&times, "speed.t_s")?;
+                Speed::Timeline(pts)
+            }
+        };
+
+        let lever_move_time_s = match &raw.lever_move_time_s {
+            None => DEFAULT_LEVER_MOVE_TIME_S,
+            Some(v) => {
+                let x = *v.get_ref();
+                if !(x.is_finite() && x > 0.0 && x <= 5.0) {
+                    return Err(at(
+                        format!("lever move time {x} s is not usable"),
+                        "lever_move_time_s",
+                        v.span(),
+                        "a finite number 0 < x ≤ 5 s (a lever move is never instant)".into(),
+                    ));
+                }
+                x
+            }
+        };
+
+        let engine_speed_rpm = match &raw.engine_speed_rpm {
+            None => DEFAULT_ENGINE_SPEED_RPM,
+            Some(v) => {
+                let x = *v.get_ref();
+                if !(x.is_finite() && x > 0.0 && x <= 10_000.0) {
+                    return Err(at(
+                        format!("engine speed {x} rpm is not usable"),
+                        "engine_speed_rpm",
+                        v.span(),
+                        "a finite number 0 < x ≤ 10000 rpm (use engine = false for a stopped engine)".into(),
+                    ));
+                }
+                x
+            }
+        };
+
+        let mut lever = vec![];
+        let mut times = vec![];
+        for (i, ev) in raw.lever.iter().enumerate() {
+            let key = format!("lever[{i}]");
+            let e = ev.get_ref();
+            let t_s = time(&e.t_s, &format!("{key}.t_s"), duration_s)?;
+            times.push((t_s, e.t_s.span()));
+            let target = match (&e.position, &e.travel_mm) {
+                (Some(p), None) => match LeverPosition::parse(p.get_ref()) {
+                    Some(pos) => LeverTarget::Position(pos),
+                    None => {
+                        let hint = nearest(p.get_ref(), LeverPosition::NAMES)
+                            .map(|n| format!(" (did you mean `{n}`?)"))
+                            .unwrap_or_default();
+                        return Err(at(
+                            format!("unknown lever position `{}`", p.get_ref()),
+                            &format!("{key}.position"),
+                            p.span(),
+                            format!("one of {}{hint}", LeverPosition::NAMES.join(", ")),
+                        ));
+                    }
+                },
+                (None, Some(mm)) => {
+                    let x = *mm.get_ref();
+                    if !x.is_finite() {
+                        return Err(at(
+                            "travel is not finite".into(),
+                            &format!("{key}.travel_mm"),
+                            mm.span(),
+                            "a finite travel in mm, + = left".into(),
+                        ));
+                    }
+                    LeverTarget::TravelMm(x)
+                }
+                _ => {
+                    return Err(at(
+                        "a lever event needs exactly one of position and travel_mm".into(),
+                        &key,
+                        ev.span(),
+                        format!(
+                            "position = one of {} or travel_mm = a number",
+                            LeverPosition::NAMES.join(", ")
+                        ),
+                    ))
+                }
+            };
+            lever.push(LeverEvent { t_s, target });
+        }
+        ordered(&times, "lever.t_s")?;
+
+        let mut aux = vec![];
+        let mut times = vec![];
+        for (i, ev) in raw.aux.iter().enumerate() {
+            let key = format!("aux[{i}]");
+            let e = ev.get_ref();
+            let t_s = time(&e.t_s, &format!("{key}.t_s"), duration_s)?;
+            times.push((t_s, e.t_s.span()));
+            let press = match e.press.get_ref().as_str() {
+                "left" => AuxPress::Left,
+                "right" => AuxPress::Right,
+                "none" => AuxPress::None,
+                other => {
+                    return Err(at(
+                        format!("unknown aux switch `{other}`"),
+                        &format!("{key}.press"),
+                        e.press.span(),
+                        "one of left, right, none".into(),
+                    ))
+                }
+            };
+            aux.push(AuxEvent { t_s, press });
+        }
+        ordered(&times, "aux.t_s")?;
+
+        let mut set = vec![];
+        let mut times = vec![];
+        for (i, ev) in raw.set.iter().enumerate() {
+            let key = format!("set[{i}]");
+            let e = ev.get_ref();
+            let t_s = time(&e.t_s, &format!("{key}.t_s"), duration_s)?;
+            times.push((t_s, e.t_s.span()));
+            if e.engine.is_none() && e.supply.is_none() && e.aux_supply.is_none() {
+                return Err(at(
+                    "a [[set]] entry changes nothing".into(),
+                    &key,
+                    ev.span(),
+                    "at least one of engine, supply, aux_supply".into(),
+                ));
+            }
+            set.push(SetEvent {
+                t_s,
+                engine: e.engine,
+                supply: e.supply,
+                aux_supply: e.aux_supply,
+            });
+        }
+        ordered(&times, "set.t_s")?;
+
+        Ok(Scenario {
+            name,
+            description: raw.description.unwrap_or_default(),
+            duration_s,
+            control: raw.control.into_inner().trim().to_string(),
+            vehicle: raw.vehicle.into_inner().trim().to_string(),
+            speed,
+            engine: raw.engine,
+            engine_speed_rpm,
+            aux_control: raw.aux_control.unwrap_or_else(|| "fig8-auxiliary".to_string()),
+            lever_move_time_s,
+            lever,
+            aux,
+            set,
+        })
+    }
+}
+
+/// A TOML or structure error from the `toml` crate, located and with the nearest key
+/// suggested for unknown fields.
+fn toml_error(e: toml::de::Error, text: &str, file: &str) -> ConfigError {
+    let message = e.message().trim().to_string();
+    let mut err = ConfigError::new(file, message.clone());
+    if let Some(span) = e.span() {
+        let (line, column) = line_column(text, span.start);
+        err.line = Some(line);
+        err.column = Some(column);
+    }
+    // serde: "unknown field `x`, expected one of `a`, `b`" / "missing field `x`"
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        if let Some((field, expected)) = rest.split_once('`') {
+            err.key = Some(field.to_string());
+            let options: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+            err.message = "unknown key".into();
+            err.expected = Some(match nearest(field, options.iter().copied()) {
+                Some(n) => format!("one of {}; did you mean `{n}`?", options.join(", ")),
+                None => format!("one of {}", options.join(", ")),
+            });
+        }
+    } else if let Some(rest) = message.strip_prefix("missing field `") {
+        if let Some((field, _)) = rest.split_once('`') {
+            err.key = Some(field.to_string());
+            err.message = "missing key".into();
+        }
+    }
+    err
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = r#"
+name = "t"
+duration_s = 6.0
+control = "fig5-dc"
+vehicle = "mf135"
+speed_kmh = 0.0
+engine = true
+[[lever]]
+t_s = 0.5
+position = "left"
+[[lever]]
+t_s = 2.5
+travel_mm = 4.5
+[[aux]]
+t_s = 4.0
+press = "left"
+[[set]]
+t_s = 3.0
+engine = false
+"#;
+
+    #[test]
+    fn parses_the_issue_example() {
+        let s = Scenario::parse(BASE, "t.toml").unwrap();
+        assert_eq!(s.duration_s, 6.0);
+        assert_eq!(s.lever[0].target, LeverTarget::Position(LeverPosition::Left));
+        assert_eq!(s.lever[1].target, LeverTarget::TravelMm(4.5));
+        assert_eq!(s.aux[0].press, AuxPress::Left);
+        assert_eq!(s.set[0].engine, Some(false));
+        assert_eq!(s.lever_move_time_s, DEFAULT_LEVER_MOVE_TIME_S);
+    }
+
+    #[test]
+    fn every_builtin_scenario_parses() {
+        for (name, text) in BUILTIN_SCENARIOS {
+            let s = Scenario::parse(text, name).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(s.name, *name, "the file's name matches its built-in name");
+        }
+    }
+
+    fn err(text: &str) -> ConfigError {
+        Scenario::parse(text, "s.toml").unwrap_err()
+    }
+
+    #[test]
+    fn unknown_key_is_located_with_suggestion() {
+        let e = err(&BASE.replace("position = \"left\"", "possition = \"left\""));
+        assert_eq!(e.key.as_deref(), Some("possition"));
+        assert!(e.expected.unwrap().contains("did you mean `position`"));
+        assert_eq!(e.line, Some(10));
+    }
+
+    #[test]
+    fn bad_values_are_located() {
+        let cases = [
+            (
+                BASE.replace("position = \"left\"", "position = \"lefty\""),
+                "lever[0].position",
+                10,
+            ),
+            (BASE.replace("t_s = 4.0", "t_s = 9.0"), "aux[0].t_s", 15),
+            (BASE.replace("t_s = 2.5", "t_s = 0.1"), "lever.t_s", 12),
+            (
+                BASE.replace("duration_s = 6.0", "duration_s = -1.0"),
+                "duration_s",
+                3,
+            ),
+            (
+                BASE.replace("speed_kmh = 0.0", "speed_kmh = 500.0"),
+                "speed_kmh",
+                6,
+            ),
+            (
+                BASE.replace("press = \"left\"", "press = \"up\""),
+                "aux[0].press",
+                16,
+            ),
+        ];
+        for (text, key, line) in cases {
+            let e = err(&text);
+            assert_eq!(e.key.as_deref(), Some(key), "{e}");
+            assert_eq!(e.line, Some(line), "{e}");
+            assert!(e.expected.is_some());
+        }
+    }
+
+    #[test]
+    fn wrong_type_and_missing_key_are_reported() {
+        let e = err(&BASE.replace("duration_s = 6.0", "duration_s = \"six\""));
+        assert_eq!(e.line, Some(3), "{e}");
+        let e = err(&BASE.replace("control = \"fig5-dc\"\n", ""));
+        assert_eq!(e.key.as_deref(), Some("control"), "{e}");
+        assert_eq!(e.message, "missing key");
+    }
+
+    #[test]
+    fn lever_event_needs_exactly_one_target() {
+        let e = err(&BASE.replace("travel_mm = 4.5", "travel_mm = 4.5\nposition = \"left\""));
+        assert_eq!(e.key.as_deref(), Some("lever[1]"), "{e}");
+    }
+
+    #[test]
+    fn speed_timeline_interpolates_and_holds() {
+        let s = Speed::Timeline(vec![(1.0, 0.0), (3.0, 10.0)]);
+        assert_eq!(s.at_kmh(0.0), 0.0);
+        assert_eq!(s.at_kmh(2.0), 5.0);
+        assert_eq!(s.at_kmh(9.0), 10.0);
+    }
+}

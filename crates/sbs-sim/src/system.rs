@@ -1,0 +1,474 @@
+//! The whole steer-by-switch system in one deterministic loop.
+//!
+//! One tick, in the order the signals flow (DESIGN.md §1, docs/simulation.md):
+//!
+//! 1. **driver input**: the scenario's events due at this instant are applied (lever
+//!    target, auxiliary switches, engine and supply states); the lever travel at this
+//!    instant sets the button contacts of the main circuit (b1 for + travel, b2 for −,
+//!    or the Fig 7 lever actuator), the auxiliary switches those of the Fig 8 circuit;
+//! 2. **sensors**: the target-ring position from the plant sets the photo sensors (each
+//!    contact follows after its response time);
+//! 3. **circuit**: both circuits advance one logic step (contactor timers, coil L/R,
+//!    fuse heating, re-solve on any discrete change);
+//! 4. **valve, hydraulics, linkage, vehicle**: the coil currents (S-A, S-B, the
+//!    auxiliary coils, the shut-off solenoids V) and the motor voltage are held over
+//!    the logic step while the plant takes its fixed sub-steps.
+//!
+//! Time steps: logic 1 ms (the relays, sensors and coils have time constants of 1–20 ms;
+//! a sensor edge is seen at most 1 ms late, 0.13 mm of piston travel at full speed),
+//! plant 0.1 ms (docs/plant.md), output every 1 ms by default. Events between logic
+//! ticks take effect at the next tick. Nothing reads a clock: the same inputs give the
+//! same trace bit for bit.
+
+use crate::lever::{LeverGeometry, LeverTimeline};
+use crate::scenario::{AuxPress, Scenario};
+use crate::trace::TraceRow;
+use sbs_circuit::netlist::{ContactKind, ElementKind, LoadKind};
+use sbs_circuit::{ActuatorId, Circuit, ElementId, Netlist};
+use sbs_hydraulics::params::PlantParams;
+use sbs_hydraulics::plant::{Plant, PlantInputs, PlantOutputs};
+
+/// Step sizes of the co-simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Steps {
+    /// Logic (circuit) step, s. Default 1 ms.
+    pub logic_s: f64,
+    /// Plant sub-steps per logic step. Default 10 (0.1 ms).
+    pub plant_substeps: u32,
+    /// Output interval in logic steps. Default 1 (every 1 ms).
+    pub output_every: u32,
+}
+
+impl Default for Steps {
+    fn default() -> Self {
+        Self {
+            logic_s: 1e-3,
+            plant_substeps: 10,
+            output_every: 1,
+        }
+    }
+}
+
+/// A problem building the system from its parts.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SystemError {
+    /// The control circuit lacks something the coupling needs.
+    #[error("control circuit `{circuit}`: {what}")]
+    Circuit {
+        /// Netlist name.
+        circuit: String,
+        /// What is missing or wrong.
+        what: String,
+    },
+    /// The plant parameters are not usable.
+    #[error("plant parameters: {0}")]
+    Plant(String),
+}
+
+/// How the lever reaches the main circuit.
+#[derive(Debug, Clone, Copy)]
+enum LeverBinding {
+    /// One actuator driving both buttons (Fig 7).
+    Single(ActuatorId),
+    /// b1 for + travel, b2 for −.
+    Pair(ActuatorId, ActuatorId),
+}
+
+/// Handles of the main circuit's elements the coupling reads.
+#[derive(Debug, Clone, Copy)]
+struct MainIds {
+    lever: LeverBinding,
+    sa: ElementId,
+    sb: ElementId,
+    c1: Option<ElementId>,
+    c2: Option<ElementId>,
+}
+
+/// Handles of the auxiliary circuit (Fig 8).
+#[derive(Debug, Clone, Copy)]
+struct AuxIds {
+    left: ActuatorId,
+    right: ActuatorId,
+    full_mm: f64,
+    sa: ElementId,
+    sb: ElementId,
+    shutoff: [Option<ElementId>; 2],
+    motor: Option<(ElementId, usize, usize)>,
+}
+
+/// Where the lever's named positions sit on this circuit: full travel of b1 (or the
+/// lever), and the hold point halfway between where the last stop (NC) contact has
+/// opened and the first start (NO) contact closes.
+pub fn lever_geometry(netlist: &Netlist) -> Result<LeverGeometry, SystemError> {
+    let err = |what: String| SystemError::Circuit {
+        circuit: netlist.name.clone(),
+        what,
+    };
+    let button = netlist
+        .elements
+        .iter()
+        .find_map(|e| match &e.kind {
+            ElementKind::Button(b) if e.name == "b1" || netlist.actuators[b.actuator].name == "lever" => {
+                Some(b)
+            }
+            _ => None,
+        })
+        .ok_or_else(|| err("no button b1 (or lever) to steer left with".into()))?;
+    let stop = button
+        .contacts
+        .iter()
+        .filter(|c| c.contact.kind == ContactKind::NormallyClosed)
+        .map(|c| c.at_mm)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let start = button
+        .contacts
+        .iter()
+        .filter(|c| c.contact.kind == ContactKind::NormallyOpen)
+        .map(|c| c.at_mm)
+        .fold(f64::INFINITY, f64::min);
+    if !start.is_finite() {
+        return Err(err("b1 has no start (normally open) contact".into()));
+    }
+    let hold_mm = if stop.is_finite() && stop < start {
+        0.5 * (stop + start)
+    } else {
+        0.5 * start
+    };
+    Ok(LeverGeometry {
+        full_mm: button.travel_mm,
+        hold_mm,
+    })
+}
+
+/// Override the netlist's photo-sensor geometry with the vehicle's (Fig 2): the
+/// sensors sit where the plant's target ring meets them. A sensor is "in front" while
+/// the ring overlaps the beam, i.e. within ±(ring + beam)/2 of the sensor.
+pub fn place_sensors(netlist: &mut Netlist, plant: &PlantParams) {
+    let s = &plant.sensors;
+    let window_mm = (s.ring_width_m + s.beam_width_m) * 1000.0;
+    for e in &mut netlist.elements {
+        if let ElementKind::Sensor(sensor) = &mut e.kind {
+            let pos = match e.name.as_str() {
+                "P1" => s.p1_position_m,
+                "P2" => s.p2_position_m,
+                "P3" => s.p3_position_m,
+                _ => continue,
+            };
+            sensor.position_mm = pos * 1000.0;
+            sensor.window_mm = window_mm;
+        }
+    }
+}
+
+/// The coupled system.
+pub struct System {
+    scenario: Scenario,
+    steps: Steps,
+    main: Circuit,
+    aux: Circuit,
+    plant: Plant,
+    main_ids: MainIds,
+    aux_ids: AuxIds,
+    lever: LeverTimeline,
+    spring_n_per_m: f64,
+    engine_speed_rpm: f64,
+    engine_on: bool,
+    aux_press: AuxPress,
+    next_aux: usize,
+    next_set: usize,
+    tick: u64,
+    out: PlantOutputs,
+    lever_mm: f64,
+    lever_rate_mm_s: f64,
+}
+
+fn element(c: &Netlist, name: &str) -> Result<ElementId, SystemError> {
+    c.element_index(name)
+        .map(ElementId)
+        .ok_or_else(|| SystemError::Circuit {
+            circuit: c.name.clone(),
+            what: format!("no element `{name}`"),
+        })
+}
+
+fn actuator(c: &Netlist, name: &str) -> Result<ActuatorId, SystemError> {
+    c.actuator_index(name)
+        .map(ActuatorId)
+        .ok_or_else(|| SystemError::Circuit {
+            circuit: c.name.clone(),
+            what: format!("no actuator `{name}`"),
+        })
+}
+
+impl System {
+    /// Build the system. `spring_n_per_m` is the push-button spring K (for the
+    /// driver's power).
+    pub fn new(
+        scenario: &Scenario,
+        main_netlist: &Netlist,
+        aux_netlist: &Netlist,
+        plant_params: PlantParams,
+        spring_n_per_m: f64,
+        steps: Steps,
+    ) -> Result<System, SystemError> {
+        let geometry = lever_geometry(main_netlist)?;
+        let mut main_netlist = main_netlist.clone();
+        let mut aux_netlist = aux_netlist.clone();
+        place_sensors(&mut main_netlist, &plant_params);
+        place_sensors(&mut aux_netlist, &plant_params);
+
+        let lever = match main_netlist.actuator_index("lever") {
+            Some(i) => LeverBinding::Single(ActuatorId(i)),
+            None => LeverBinding::Pair(actuator(&main_netlist, "b1")?, actuator(&main_netlist, "b2")?),
+        };
+        let main_ids = MainIds {
+            lever,
+            sa: element(&main_netlist, "SA")?,
+            sb: element(&main_netlist, "SB")?,
+            c1: main_netlist.element_index("C1").map(ElementId),
+            c2: main_netlist.element_index("C2").map(ElementId),
+        };
+        let aux_full = lever_geometry_start(&aux_netlist)?;
+        let motor = aux_netlist
+            .elements
+            .iter()
+            .enumerate()
+            .find_map(|(i, e)| match &e.kind {
+                ElementKind::Load(l) if l.kind == LoadKind::Motor => Some((ElementId(i), l.from.0, l.to.0)),
+                _ => None,
+            });
+        let aux_ids = AuxIds {
+            left: actuator(&aux_netlist, "b1")?,
+            right: actuator(&aux_netlist, "b2")?,
+            full_mm: aux_full,
+            sa: element(&aux_netlist, "SA")?,
+            sb: element(&aux_netlist, "SB")?,
+            shutoff: [
+                aux_netlist.element_index("V1").map(ElementId),
+                aux_netlist.element_index("V2").map(ElementId),
+            ],
+            motor,
+        };
+        let plant = Plant::new(plant_params).map_err(|e| SystemError::Plant(e.to_string()))?;
+        let out = plant.outputs();
+        let mut main = Circuit::from_netlist(&main_netlist);
+        let mut aux = Circuit::from_netlist(&aux_netlist);
+        main.set_target_position_mm(out.ring_position_m * 1000.0);
+        aux.set_target_position_mm(out.ring_position_m * 1000.0);
+        main.settle();
+        aux.settle();
+        Ok(System {
+            lever: LeverTimeline::new(scenario, geometry),
+            scenario: scenario.clone(),
+            steps,
+            main,
+            aux,
+            plant,
+            main_ids,
+            aux_ids,
+            spring_n_per_m,
+            engine_speed_rpm: scenario.engine_speed_rpm,
+            engine_on: scenario.engine,
+            aux_press: AuxPress::None,
+            next_aux: 0,
+            next_set: 0,
+            tick: 0,
+            out,
+            lever_mm: 0.0,
+            lever_rate_mm_s: 0.0,
+        })
+    }
+
+    /// Simulated time, s.
+    pub fn time_s(&self) -> f64 {
+        self.tick as f64 * self.steps.logic_s
+    }
+
+    /// The main circuit (read-only, for inspection).
+    pub fn main_circuit(&self) -> &Circuit {
+        &self.main
+    }
+
+    /// The plant (read-only).
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    fn apply_events(&mut self, t: f64) {
+        // half a logic step of tolerance: event times are decimal, ticks are k·dt
+        let due = t + 0.5 * self.steps.logic_s;
+        while let Some(e) = self.scenario.aux.get(self.next_aux).filter(|e| e.t_s < due) {
+            self.aux_press = e.press;
+            self.next_aux += 1;
+        }
+        while let Some(e) = self
+            .scenario
+            .set
+            .get(self.next_set)
+            .filter(|e| e.t_s < due)
+            .copied()
+        {
+            if let Some(on) = e.engine {
+                self.engine_on = on;
+            }
+            if let Some(on) = e.supply {
+                self.main.set_all_supplies(on);
+            }
+            if let Some(on) = e.aux_supply {
+                self.aux.set_all_supplies(on);
+            }
+            self.next_set += 1;
+        }
+    }
+
+    /// Advance one logic step.
+    pub fn step(&mut self) {
+        let t = self.time_s();
+        self.apply_events(t);
+
+        // driver input → switches
+        let (mm, rate) = self.lever.at(t);
+        self.lever_mm = mm;
+        self.lever_rate_mm_s = rate;
+        match self.main_ids.lever {
+            LeverBinding::Single(id) => self.main.set_actuator_travel(id, mm),
+            LeverBinding::Pair(b1, b2) => {
+                self.main.set_actuator_travel(b1, mm.max(0.0));
+                self.main.set_actuator_travel(b2, (-mm).max(0.0));
+            }
+        }
+        let full = self.aux_ids.full_mm;
+        let (l, r) = match self.aux_press {
+            AuxPress::Left => (full, 0.0),
+            AuxPress::Right => (0.0, full),
+            AuxPress::None => (0.0, 0.0),
+        };
+        self.aux.set_actuator_travel(self.aux_ids.left, l);
+        self.aux.set_actuator_travel(self.aux_ids.right, r);
+
+        // sensors
+        let ring_mm = self.out.ring_position_m * 1000.0;
+        self.main.set_target_position_mm(ring_mm);
+        self.aux.set_target_position_mm(ring_mm);
+
+        // circuits
+        let dt = self.steps.logic_s;
+        self.main.step(dt);
+        self.aux.step(dt);
+
+        // valve → hydraulics → linkage → vehicle
+        let cur = |c: &Circuit, id: ElementId| c.current_a(id).unwrap_or(0.0).abs();
+        let shutoff: Vec<f64> = self
+            .aux_ids
+            .shutoff
+            .iter()
+            .flatten()
+            .map(|&id| cur(&self.aux, id))
+            .collect();
+        let motor_v = match self.aux_ids.motor {
+            Some((_, from, to)) => {
+                let nodes = &self.aux.netlist().nodes;
+                let v = |n: usize| self.aux.node_voltage_v(&nodes[n]).unwrap_or(0.0);
+                (v(from) - v(to)).max(0.0)
+            }
+            None => 0.0,
+        };
+        let inputs = PlantInputs {
+            sa_current_a: cur(&self.main, self.main_ids.sa),
+            sb_current_a: cur(&self.main, self.main_ids.sb),
+            aux_left_current_a: cur(&self.aux, self.aux_ids.sa),
+            aux_right_current_a: cur(&self.aux, self.aux_ids.sb),
+            shutoff_current_a: if shutoff.is_empty() {
+                0.0
+            } else {
+                shutoff.iter().sum::<f64>() / shutoff.len() as f64
+            },
+            aux_motor_voltage_v: motor_v,
+            engine_speed_rpm: if self.engine_on {
+                self.engine_speed_rpm
+            } else {
+                0.0
+            },
+            vehicle_speed_m_per_s: self.scenario.speed.at_kmh(t) / 3.6,
+        };
+        let h = dt / self.steps.plant_substeps as f64;
+        for _ in 0..self.steps.plant_substeps {
+            self.plant.step(h, &inputs);
+        }
+        self.out = self.plant.outputs();
+        self.tick += 1;
+    }
+
+    /// The present state as a trace row.
+    pub fn row(&self) -> TraceRow {
+        let o = &self.out;
+        let cur = |c: &Circuit, id: ElementId| c.current_a(id).unwrap_or(0.0).abs();
+        let on = |id: Option<ElementId>| id.is_some_and(|id| self.main.contactor_on_by_id(id));
+        let x_m = self.lever_mm / 1000.0;
+        let v_m_s = self.lever_rate_mm_s / 1000.0;
+        TraceRow {
+            t_s: self.time_s(),
+            lever_travel_mm: self.lever_mm,
+            wheel_angle_deg: o.wheel_angle_mean_rad.to_degrees(),
+            wheel_left_deg: o.wheel_angle_left_rad.to_degrees(),
+            wheel_right_deg: o.wheel_angle_right_rad.to_degrees(),
+            cylinder_position_mm: o.cylinder_position_m * 1000.0,
+            sa_a: cur(&self.main, self.main_ids.sa),
+            sb_a: cur(&self.main, self.main_ids.sb),
+            c1_on: on(self.main_ids.c1),
+            c2_on: on(self.main_ids.c2),
+            pump_pressure_bar: o.pump_pressure_pa / 1e5,
+            chamber_a_bar: o.chamber_a_pa / 1e5,
+            chamber_b_bar: o.chamber_b_pa / 1e5,
+            aux_motor_on: self
+                .aux_ids
+                .motor
+                .is_some_and(|(id, _, _)| cur(&self.aux, id) > 0.5),
+            speed_kmh: self.scenario.speed.at_kmh(self.time_s()),
+            x_m: o.vehicle_x_m,
+            y_m: o.vehicle_y_m,
+            heading_deg: o.heading_rad.to_degrees(),
+            driver_power_w: self.spring_n_per_m * x_m.abs() * v_m_s * x_m.signum(),
+            aux_sa_a: cur(&self.aux, self.aux_ids.sa),
+            aux_sb_a: cur(&self.aux, self.aux_ids.sb),
+            aux_pressure_bar: o.aux_pressure_pa / 1e5,
+            shutoff_closure: o.shutoff_closure,
+            main_spool: o.main_spool,
+        }
+    }
+
+    /// Run the scenario to its end, recording a row every `output_every` logic steps
+    /// (and at t = 0). `progress` is called with the simulated time about every
+    /// simulated second.
+    pub fn run(&mut self, mut progress: impl FnMut(f64)) -> Vec<TraceRow> {
+        let n = (self.scenario.duration_s / self.steps.logic_s).round() as u64;
+        let mut rows = Vec::with_capacity((n / self.steps.output_every as u64 + 2) as usize);
+        rows.push(self.row());
+        let per_second = (1.0 / self.steps.logic_s).round().max(1.0) as u64;
+        while self.tick < n {
+            self.step();
+            if self.tick % self.steps.output_every as u64 == 0 || self.tick == n {
+                rows.push(self.row());
+            }
+            if self.tick % per_second == 0 {
+                progress(self.time_s());
+            }
+        }
+        rows
+    }
+}
+
+/// Travel at which the auxiliary start switches are fully pressed, mm.
+fn lever_geometry_start(netlist: &Netlist) -> Result<f64, SystemError> {
+    netlist
+        .elements
+        .iter()
+        .find_map(|e| match &e.kind {
+            ElementKind::Button(b) if e.name == "b1" => Some(b.travel_mm),
+            _ => None,
+        })
+        .ok_or_else(|| SystemError::Circuit {
+            circuit: netlist.name.clone(),
+            what: "no start switch b1".into(),
+        })
+}

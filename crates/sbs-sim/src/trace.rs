@@ -1,0 +1,332 @@
+//! The recorded trace of a run and the summary figures computed from it.
+//!
+//! The summary is a pure function of the trace and the scenario, so it can be checked
+//! on hand-made traces (tests below) as well as on simulated ones.
+
+use crate::scenario::{LeverPosition, LeverTarget, Scenario};
+
+/// One output sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TraceRow {
+    /// Time, s.
+    pub t_s: f64,
+    /// Lever travel, mm, + = left.
+    pub lever_travel_mm: f64,
+    /// Mean (single-track) wheel angle, deg, + = left.
+    pub wheel_angle_deg: f64,
+    /// Left wheel angle, deg.
+    pub wheel_left_deg: f64,
+    /// Right wheel angle, deg.
+    pub wheel_right_deg: f64,
+    /// Cylinder rod position from centre, mm, + = left.
+    pub cylinder_position_mm: f64,
+    /// Main valve coil S-A current, A.
+    pub sa_a: f64,
+    /// Main valve coil S-B current, A.
+    pub sb_a: f64,
+    /// Contactor C1 picked up.
+    pub c1_on: bool,
+    /// Contactor C2 picked up.
+    pub c2_on: bool,
+    /// Main pump line pressure, bar gauge.
+    pub pump_pressure_bar: f64,
+    /// Cylinder chamber A pressure, bar.
+    pub chamber_a_bar: f64,
+    /// Cylinder chamber B pressure, bar.
+    pub chamber_b_bar: f64,
+    /// Auxiliary motor-pump M energised.
+    pub aux_motor_on: bool,
+    /// Vehicle speed, km/h.
+    pub speed_kmh: f64,
+    /// Vehicle position X, m.
+    pub x_m: f64,
+    /// Vehicle position Y, m.
+    pub y_m: f64,
+    /// Heading, deg.
+    pub heading_deg: f64,
+    /// Driver's power on the lever (spring force × travel rate), W; negative while the
+    /// spring pushes the lever back.
+    pub driver_power_w: f64,
+    /// Auxiliary valve left coil current, A.
+    pub aux_sa_a: f64,
+    /// Auxiliary valve right coil current, A.
+    pub aux_sb_a: f64,
+    /// Auxiliary pump line pressure, bar.
+    pub aux_pressure_bar: f64,
+    /// Shut-off valves closure, 0 (open) .. 1 (closed).
+    pub shutoff_closure: f64,
+    /// Main valve spool position, −1 .. 1 (+ = S-A side).
+    pub main_spool: f64,
+}
+
+/// Column names of the CSV, in [`TraceRow::values`] order. The first 19 are the ones
+/// the issue lists; the rest are extra.
+pub const COLUMNS: [&str; 24] = [
+    "t_s",
+    "lever_travel_mm",
+    "wheel_angle_deg",
+    "wheel_left_deg",
+    "wheel_right_deg",
+    "cylinder_position_mm",
+    "sa_a",
+    "sb_a",
+    "c1_on",
+    "c2_on",
+    "pump_pressure_bar",
+    "chamber_a_bar",
+    "chamber_b_bar",
+    "aux_motor_on",
+    "speed_kmh",
+    "x_m",
+    "y_m",
+    "heading_deg",
+    "driver_power_w",
+    "aux_sa_a",
+    "aux_sb_a",
+    "aux_pressure_bar",
+    "shutoff_closure",
+    "main_spool",
+];
+
+impl TraceRow {
+    /// Values in [`COLUMNS`] order (booleans as 0/1).
+    pub fn values(&self) -> [f64; 24] {
+        let b = |x: bool| if x { 1.0 } else { 0.0 };
+        [
+            self.t_s,
+            self.lever_travel_mm,
+            self.wheel_angle_deg,
+            self.wheel_left_deg,
+            self.wheel_right_deg,
+            self.cylinder_position_mm,
+            self.sa_a,
+            self.sb_a,
+            b(self.c1_on),
+            b(self.c2_on),
+            self.pump_pressure_bar,
+            self.chamber_a_bar,
+            self.chamber_b_bar,
+            b(self.aux_motor_on),
+            self.speed_kmh,
+            self.x_m,
+            self.y_m,
+            self.heading_deg,
+            self.driver_power_w,
+            self.aux_sa_a,
+            self.aux_sb_a,
+            self.aux_pressure_bar,
+            self.shutoff_closure,
+            self.main_spool,
+        ]
+    }
+}
+
+/// The trace as CSV text. Numbers are printed in Rust's shortest round-trip form, so
+/// the same run gives the same bytes.
+pub fn to_csv(rows: &[TraceRow]) -> String {
+    let mut out = COLUMNS.join(",");
+    out.push('\n');
+    for r in rows {
+        let v = r.values();
+        for (i, x) in v.iter().enumerate() {
+            if i > 0 {
+                out.push(',');
+            }
+            if matches!(COLUMNS[i], "c1_on" | "c2_on" | "aux_motor_on") {
+                out.push_str(if *x > 0.5 { "1" } else { "0" });
+            } else {
+                out.push_str(&format!("{x}"));
+            }
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// Wheel angle change that counts as "the wheels moved", deg (the issue's 0.5°).
+pub const MOTION_THRESHOLD_DEG: f64 = 0.5;
+
+/// Wheel rate below which the wheels count as stopped, deg/s.
+pub const STOPPED_RATE_DEG_S: f64 = 1.0;
+
+/// Summary figures of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Largest mean wheel angle, deg.
+    pub max_wheel_angle_deg: f64,
+    /// Smallest mean wheel angle, deg.
+    pub min_wheel_angle_deg: f64,
+    /// Wheel angle at the end, deg.
+    pub final_wheel_angle_deg: f64,
+    /// From the first lever command away from neutral to 0.5° of wheel motion, s.
+    pub response_delay_s: Option<f64>,
+    /// Wheel angle where the motion stops after the last return to neutral, deg.
+    pub centring_error_deg: Option<f64>,
+    /// From the last lever return to neutral until the wheels stop, s.
+    pub return_time_s: Option<f64>,
+    /// Peak main pump pressure, bar.
+    pub peak_pump_pressure_bar: f64,
+    /// Peak auxiliary pump pressure, bar.
+    pub peak_aux_pressure_bar: f64,
+    /// The driver's work on the lever: the integral of the positive power, J.
+    pub driver_energy_j: f64,
+    /// Simulated time, s.
+    pub simulated_s: f64,
+}
+
+/// Summarise `rows` (in time order) for `scenario`.
+pub fn summarize(scenario: &Scenario, rows: &[TraceRow]) -> Summary {
+    let angles = || rows.iter().map(|r| r.wheel_angle_deg);
+    let max = angles().fold(f64::NEG_INFINITY, f64::max);
+    let min = angles().fold(f64::INFINITY, f64::min);
+    let last = rows.last().copied().unwrap_or_default();
+
+    let is_neutral = |t: &LeverTarget| match t {
+        LeverTarget::Position(p) => *p == LeverPosition::Neutral,
+        LeverTarget::TravelMm(x) => *x == 0.0,
+    };
+    let response_delay_s = scenario
+        .lever
+        .iter()
+        .find(|e| !is_neutral(&e.target))
+        .and_then(|cmd| {
+            let start = rows.iter().find(|r| r.t_s >= cmd.t_s)?;
+            rows.iter()
+                .filter(|r| r.t_s >= cmd.t_s)
+                .find(|r| (r.wheel_angle_deg - start.wheel_angle_deg).abs() >= MOTION_THRESHOLD_DEG)
+                .map(|r| r.t_s - cmd.t_s)
+        });
+
+    // The last return to neutral that follows a turn command.
+    let last_return = scenario
+        .lever
+        .iter()
+        .enumerate()
+        .rev()
+        .find(|(i, e)| is_neutral(&e.target) && scenario.lever[..*i].iter().any(|p| !is_neutral(&p.target)))
+        .map(|(_, e)| e.t_s);
+    let (centring_error_deg, return_time_s) = match last_return {
+        None => (None, None),
+        Some(t_cmd) => {
+            let after: Vec<&TraceRow> = rows.iter().filter(|r| r.t_s >= t_cmd).collect();
+            // the last sample after the command where the wheels were still moving
+            let moving_until = after
+                .windows(2)
+                .filter(|w| {
+                    let dt = w[1].t_s - w[0].t_s;
+                    dt > 0.0
+                        && ((w[1].wheel_angle_deg - w[0].wheel_angle_deg) / dt).abs() >= STOPPED_RATE_DEG_S
+                })
+                .map(|w| w[1])
+                .last();
+            match moving_until {
+                Some(stop) if last.t_s - stop.t_s >= 0.2 => {
+                    (Some(stop.wheel_angle_deg), Some(stop.t_s - t_cmd))
+                }
+                // still moving at the end: no stop to report
+                Some(_) => (None, None),
+                // never moved after the command: it stopped where it was
+                None => (after.first().map(|r| r.wheel_angle_deg), Some(0.0)),
+            }
+        }
+    };
+
+    let peak = |f: fn(&TraceRow) -> f64| rows.iter().map(f).fold(0.0_f64, f64::max);
+    let mut energy = 0.0;
+    for w in rows.windows(2) {
+        let dt = w[1].t_s - w[0].t_s;
+        energy += 0.5 * (w[0].driver_power_w.max(0.0) + w[1].driver_power_w.max(0.0)) * dt;
+    }
+
+    Summary {
+        max_wheel_angle_deg: max,
+        min_wheel_angle_deg: min,
+        final_wheel_angle_deg: last.wheel_angle_deg,
+        response_delay_s,
+        centring_error_deg,
+        return_time_s,
+        peak_pump_pressure_bar: peak(|r| r.pump_pressure_bar),
+        peak_aux_pressure_bar: peak(|r| r.aux_pressure_bar),
+        driver_energy_j: energy,
+        simulated_s: last.t_s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario(lever: &str) -> Scenario {
+        let text =
+            format!("name = \"t\"\nduration_s = 4.0\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\n{lever}");
+        Scenario::parse(&text, "t").unwrap()
+    }
+
+    /// A hand-made trace: still until 0.55 s, then 60 °/s up to 30° at 1.05 s, held,
+    /// release at 2.0 s, back at 0.2° at 2.5 s (60 °/s), still after.
+    fn trace() -> Vec<TraceRow> {
+        (0..=4000)
+            .map(|i| {
+                let t = i as f64 * 0.001;
+                let a = if t < 0.55 {
+                    0.0
+                } else if t < 1.05 {
+                    60.0 * (t - 0.55)
+                } else if t < 2.0 {
+                    30.0
+                } else if t < 2.4967 {
+                    30.0 - 60.0 * (t - 2.0)
+                } else {
+                    0.2
+                };
+                TraceRow {
+                    t_s: t,
+                    wheel_angle_deg: a,
+                    pump_pressure_bar: a,
+                    driver_power_w: if t < 0.6 { 1.0 } else { -1.0 },
+                    ..Default::default()
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn summary_of_a_hand_made_trace() {
+        let s = scenario(
+            "[[lever]]\nt_s = 0.5\nposition = \"left\"\n[[lever]]\nt_s = 2.0\nposition = \"neutral\"\n",
+        );
+        let sum = summarize(&s, &trace());
+        assert_eq!(sum.max_wheel_angle_deg, 30.0);
+        assert_eq!(sum.min_wheel_angle_deg, 0.0);
+        // 0.5° of motion at 60 °/s after 0.55 s: 0.55 + 0.5/60 − 0.5
+        let delay = sum.response_delay_s.unwrap();
+        assert!((delay - (0.05 + 0.5 / 60.0)).abs() < 0.0015, "{delay}");
+        let ret = sum.return_time_s.unwrap();
+        assert!((ret - 0.4967).abs() < 0.0015, "{ret}");
+        assert!((sum.centring_error_deg.unwrap() - 0.2).abs() < 0.1);
+        assert_eq!(sum.peak_pump_pressure_bar, 30.0);
+        assert!(
+            (sum.driver_energy_j - 0.6).abs() < 0.002,
+            "{}",
+            sum.driver_energy_j
+        );
+        assert_eq!(sum.simulated_s, 4.0);
+    }
+
+    #[test]
+    fn no_return_command_means_no_centring_figures() {
+        let s = scenario("[[lever]]\nt_s = 0.5\nposition = \"left\"\n");
+        let sum = summarize(&s, &trace());
+        assert!(sum.centring_error_deg.is_none() && sum.return_time_s.is_none());
+    }
+
+    #[test]
+    fn csv_has_header_and_one_line_per_row() {
+        let rows = trace();
+        let csv = to_csv(&rows[..3]);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 4);
+        assert!(lines[0].starts_with("t_s,lever_travel_mm,wheel_angle_deg,wheel_left_deg,wheel_right_deg,cylinder_position_mm,sa_a,sb_a,c1_on,c2_on,pump_pressure_bar,chamber_a_bar,chamber_b_bar,aux_motor_on,speed_kmh,x_m,y_m,heading_deg,driver_power_w"));
+        assert_eq!(lines[1].split(',').count(), COLUMNS.len());
+    }
+}

@@ -62,6 +62,69 @@ pub enum CircuitError {
     },
 }
 
+/// Resistance of a contactor coil with shorted turns, Ω (fault
+/// [`ContactorFault::CoilShort`]): low enough that the fuse must act.
+pub const SHORTED_COIL_RESISTANCE_OHM: f64 = 0.05;
+
+/// Injectable contactor faults (the relay failure modes FluidSIM offers,
+/// DESIGN.md §6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ContactorFault {
+    /// Healthy.
+    #[default]
+    None,
+    /// Coil open: no coil current, the contactor releases after its delay.
+    CoilOpen,
+    /// Coil shorted: ~0.05 Ω, the fuse blows when the coil is fed.
+    CoilShort,
+    /// Contacts welded: stays picked up whatever the coil does.
+    Welded,
+    /// Armature stuck open: never picks up.
+    WontPickUp,
+    /// Armature stuck closed once picked up: never drops out.
+    WontDropOut,
+}
+
+impl ContactorFault {
+    /// Parse the event-file spelling (`ok`, `coil-open`, `coil-short`,
+    /// `welded`, `wont-pick-up`, `wont-drop-out`).
+    pub fn parse(s: &str) -> Option<ContactorFault> {
+        Some(match s {
+            "ok" => ContactorFault::None,
+            "coil-open" => ContactorFault::CoilOpen,
+            "coil-short" => ContactorFault::CoilShort,
+            "welded" => ContactorFault::Welded,
+            "wont-pick-up" => ContactorFault::WontPickUp,
+            "wont-drop-out" => ContactorFault::WontDropOut,
+            _ => return None,
+        })
+    }
+}
+
+/// Injectable photo sensor faults.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SensorFault {
+    /// Healthy.
+    #[default]
+    None,
+    /// Output stays open (dirty lens, broken wire: "target always in front").
+    StuckOpen,
+    /// Output stays closed (sensor blind to the target, welded output).
+    StuckClosed,
+}
+
+impl SensorFault {
+    /// Parse the event-file spelling (`ok`, `stuck-open`, `stuck-closed`).
+    pub fn parse(s: &str) -> Option<SensorFault> {
+        Some(match s {
+            "ok" => SensorFault::None,
+            "stuck-open" => SensorFault::StuckOpen,
+            "stuck-closed" => SensorFault::StuckClosed,
+            _ => return None,
+        })
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Branch {
     a: usize,
@@ -126,6 +189,9 @@ enum ElemRt {
         on: bool,
         timer_s: f64,
         contacts: Vec<(usize, ContactKind)>,
+        /// Healthy coil conductance, S.
+        coil_g: f64,
+        fault: ContactorFault,
     },
     Sensor {
         sw: usize,
@@ -134,6 +200,7 @@ enum ElemRt {
         response_s: f64,
         /// Pending contact state and the time left until it applies.
         pending: Option<(bool, f64)>,
+        fault: SensorFault,
     },
     Load {
         st: usize,
@@ -305,6 +372,7 @@ impl Circuit {
                         g: coil_g(c.coil_resistance_ohm, c.coil_inductance_h),
                     });
                     let coil = statics.len() - 1;
+                    let coil_g = statics[coil].g;
                     let contacts = c
                         .contacts
                         .iter()
@@ -329,6 +397,8 @@ impl Circuit {
                         on: false,
                         timer_s: 0.0,
                         contacts,
+                        coil_g,
+                        fault: ContactorFault::None,
                     }
                 }
                 ElementKind::Sensor(s) => {
@@ -347,6 +417,7 @@ impl Circuit {
                         half_window_mm: s.window_mm / 2.0,
                         response_s: s.response_s,
                         pending: None,
+                        fault: SensorFault::None,
                     }
                 }
                 ElementKind::Load(l) => {
@@ -495,6 +566,7 @@ impl Circuit {
                 half_window_mm,
                 response_s,
                 pending,
+                fault: SensorFault::None,
             } = &mut self.rt[i]
             {
                 let want_closed = (mm - *position_mm).abs() > *half_window_mm;
@@ -577,6 +649,116 @@ impl Circuit {
         }
     }
 
+    /// Change a supply's voltage, V (rms on AC): a faulty or sagging supply.
+    pub fn set_supply_voltage(&mut self, id: ElementId, voltage_v: f64) -> Result<(), CircuitError> {
+        match self.rt.get(id.0) {
+            Some(ElemRt::Supply { src }) => {
+                let s = &mut self.sources[*src];
+                let v = if voltage_v.is_finite() {
+                    voltage_v.max(0.0)
+                } else {
+                    0.0
+                };
+                if s.v != v {
+                    s.v = v;
+                    self.dirty = true;
+                }
+                Ok(())
+            }
+            _ => Err(CircuitError::WrongKind {
+                name: self.name_of(id).to_string(),
+                expected: "supply",
+            }),
+        }
+    }
+
+    /// Inject (or clear, with [`ContactorFault::None`]) a contactor fault.
+    /// `Welded` actuates the contacts at once; the coil faults change the
+    /// coil's conductance; the stuck-armature faults freeze the state from
+    /// now on.
+    pub fn set_contactor_fault(&mut self, id: ElementId, f: ContactorFault) -> Result<(), CircuitError> {
+        let name = self.name_of(id).to_string();
+        let Some(ElemRt::Contactor {
+            coil,
+            coil_g,
+            fault,
+            on,
+            timer_s,
+            contacts,
+            ..
+        }) = self.rt.get_mut(id.0)
+        else {
+            return Err(CircuitError::WrongKind {
+                name,
+                expected: "contactor",
+            });
+        };
+        *fault = f;
+        let g = match f {
+            ContactorFault::CoilOpen => 0.0,
+            ContactorFault::CoilShort => 1.0 / SHORTED_COIL_RESISTANCE_OHM,
+            _ => *coil_g,
+        };
+        if f == ContactorFault::Welded && !*on {
+            *on = true;
+            *timer_s = 0.0;
+            for &(sw, kind) in contacts.iter() {
+                self.switches[sw].closed = contact_closed(kind, true);
+            }
+        }
+        let coil = *coil;
+        if self.statics[coil].g != g {
+            self.statics[coil].g = g;
+            self.rebuild_base();
+        }
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// Inject (or clear, with [`SensorFault::None`]) a photo sensor fault.
+    /// Clearing it makes the contact follow the present target at once.
+    pub fn set_sensor_fault(&mut self, id: ElementId, f: SensorFault) -> Result<(), CircuitError> {
+        let name = self.name_of(id).to_string();
+        let target = self.target_mm;
+        let Some(ElemRt::Sensor {
+            sw,
+            position_mm,
+            half_window_mm,
+            pending,
+            fault,
+            ..
+        }) = self.rt.get_mut(id.0)
+        else {
+            return Err(CircuitError::WrongKind {
+                name,
+                expected: "sensor",
+            });
+        };
+        *fault = f;
+        *pending = None;
+        let closed = match f {
+            SensorFault::StuckOpen => false,
+            SensorFault::StuckClosed => true,
+            SensorFault::None => (target - *position_mm).abs() > *half_window_mm,
+        };
+        if self.switches[*sw].closed != closed {
+            self.switches[*sw].closed = closed;
+            self.dirty = true;
+        }
+        Ok(())
+    }
+
+    fn rebuild_base(&mut self) {
+        self.g_base.fill(0.0);
+        for i in 0..self.g_base.nrows() {
+            self.g_base[(i, i)] = LEAK_CONDUCTANCE_S;
+        }
+        for b in &self.statics {
+            stamp(&mut self.g_base, b.a, b.b, b.g);
+        }
+        self.dirty = true;
+    }
+
     // ------------------------------------------------------------------ time
 
     /// Re-solve the network now if a discrete state changed since the last
@@ -631,9 +813,26 @@ impl Circuit {
                     on,
                     timer_s,
                     contacts,
+                    fault,
+                    ..
                 } => {
+                    let blocked = match fault {
+                        ContactorFault::Welded => true,
+                        ContactorFault::WontPickUp => !*on,
+                        ContactorFault::WontDropOut => *on,
+                        _ => false,
+                    };
+                    if blocked {
+                        *timer_s = 0.0;
+                        continue;
+                    }
                     let b = self.statics[*coil];
-                    let u = (volt(&self.v, b.a) - volt(&self.v, b.b)).abs();
+                    // An open or shorted coil makes no useful field whatever
+                    // the voltage across its terminals.
+                    let u = match fault {
+                        ContactorFault::CoilOpen | ContactorFault::CoilShort => 0.0,
+                        _ => (volt(&self.v, b.a) - volt(&self.v, b.b)).abs(),
+                    };
                     let (cond, delay) = if *on {
                         (u < *dropout_v, *dropout_delay_s)
                     } else {

@@ -32,6 +32,9 @@ pub mod trace;
 #[cfg(test)]
 mod scenarios;
 
-pub use engine::{ActuatorId, Circuit, CircuitError, ElementId, LEAK_CONDUCTANCE_S};
+pub use engine::{
+    ActuatorId, Circuit, CircuitError, ContactorFault, ElementId, SensorFault, LEAK_CONDUCTANCE_S,
+    SHORTED_COIL_RESISTANCE_OHM,
+};
 pub use error::SourceError;
 pub use netlist::Netlist;

@@ -597,3 +597,222 @@ fn trace_records_the_left_manoeuvre() {
         &csv[..80]
     );
 }
+
+// ------------------------------------------------------------ injected faults
+
+use crate::{ContactorFault, SensorFault};
+
+fn fault(s: &mut Sim, name: &str, f: ContactorFault) {
+    let id = s.c.element(name).unwrap();
+    s.c.set_contactor_fault(id, f).unwrap();
+    s.c.settle();
+}
+
+fn sensor_fault(s: &mut Sim, name: &str, f: SensorFault) {
+    let id = s.c.element(name).unwrap();
+    s.c.set_sensor_fault(id, f).unwrap();
+    s.c.settle();
+}
+
+#[test]
+fn welded_c1_stops_at_centre_but_fights_the_next_right_return() {
+    let mut s = Sim::new("fig5-dc");
+    s.turning_left();
+    s.set("b1", 0.0).run_ms(100);
+    fault(&mut s, "C1", ContactorFault::Welded);
+    s.target(0.0).run_ms(100);
+    assert!(s.on("C1"), "welded contacts do not open");
+    assert!(s.a("SB") < OFF_A, "P3 still ends the return: its rung is dead");
+    // A right turn: once P3 closes, C1's welded rung feeds SB again, and
+    // after the release both returns are fed.
+    s.set("b2", 10.0).run_ms(100).target(-30.0).run_ms(100);
+    s.set("b2", 0.0).run_ms(100);
+    assert!(s.a("SA") > ON_A && s.a("SB") > ON_A, "valve driven both ways");
+}
+
+#[test]
+fn open_coil_never_picks_up_and_shorted_coil_blows_the_fuse() {
+    let mut s = Sim::new("fig5-dc");
+    fault(&mut s, "C1", ContactorFault::CoilOpen);
+    s.set("b1", 10.0).run_ms(100);
+    assert!(!s.on("C1") && s.a("C1").abs() < 1e-6 && s.a("SA") < OFF_A);
+    let mut s = Sim::new("fig5-dc");
+    fault(&mut s, "C1", ContactorFault::CoilShort);
+    s.set("b1", 10.0).run_ms(5);
+    assert!(s.c.fuse_blown("e").unwrap(), "shorted coil blows e");
+    assert!(!s.on("C1") && s.a("SA") < OFF_A);
+    // Cleared fault and new fuse: normal again.
+    fault(&mut s, "C1", ContactorFault::None);
+    s.c.replace_fuse("e").unwrap();
+    s.run_ms(100);
+    assert!(s.on("C1") && s.a("SA") > ON_A);
+}
+
+#[test]
+fn stuck_armature_faults_freeze_the_contactor() {
+    let mut s = Sim::new("fig5-dc");
+    fault(&mut s, "C1", ContactorFault::WontPickUp);
+    s.set("b1", 10.0).run_ms(100);
+    assert!(!s.on("C1") && s.a("SA") < OFF_A);
+    let mut s = Sim::new("fig5-dc");
+    fault(&mut s, "C1", ContactorFault::WontDropOut);
+    s.set("b1", 10.0).run_ms(50).set("b1", 0.0).run_ms(100);
+    assert!(s.on("C1"), "stays in without any coil current");
+    assert!(s.a("C1") < OFF_A);
+}
+
+#[test]
+fn p3_stuck_open_loses_the_hold_and_stuck_closed_overshoots_the_centre() {
+    // Dirty lens on P3: "target always in front", 7-8 never closes.
+    let mut s = Sim::new("fig5-dc");
+    sensor_fault(&mut s, "P3", SensorFault::StuckOpen);
+    s.turning_left();
+    assert!(s.a("SA") > ON_A, "turning works");
+    s.set("b1", 0.0).run_ms(100);
+    assert!(!s.on("C1"), "no hold without P3");
+    assert!(s.a("SB") < OFF_A, "no return: the wheels stay turned");
+    // P3 blind to the ring: 7-8 never opens at the centre.
+    let mut s = Sim::new("fig5-dc");
+    sensor_fault(&mut s, "P3", SensorFault::StuckClosed);
+    s.turning_left();
+    s.set("b1", 0.0).run_ms(100).target(0.0).run_ms(100);
+    assert!(
+        s.on("C1") && s.a("SB") > ON_A,
+        "return does not stop at the centre"
+    );
+    sensor_fault(&mut s, "P3", SensorFault::None);
+    s.run_ms(20);
+    assert!(!s.on("C1"), "cleared fault: P3 sees the ring again");
+}
+
+#[test]
+fn low_supply_voltage_blocks_pick_up_but_not_hold() {
+    let mut s = Sim::new("fig5-dc");
+    let v = s.c.element("V").unwrap();
+    s.c.set_supply_voltage(v, 12.0).unwrap(); // 50 % < 70 % pick-up
+    s.set("b1", 10.0).run_ms(100);
+    assert!(!s.on("C1"));
+    let mut s = Sim::new("fig5-dc");
+    s.turning_left();
+    s.set("b1", 0.0).run_ms(50);
+    s.c.set_supply_voltage(v, 12.0).unwrap(); // 50 % > 30 % drop-out
+    s.run_ms(100);
+    assert!(s.on("C1"), "a held contactor rides through a sag");
+    assert!(
+        (s.a("SB") - 12.0 / 18.0).abs() < 0.05,
+        "SB at half current {}",
+        s.a("SB")
+    );
+}
+
+#[test]
+fn fault_events_are_parsed_and_applied() {
+    let mut c = Sim::new("fig5-dc").c;
+    let ev = trace::Events::parse(
+        "[[event]]\nt_s = 0\nset = { C1 = \"welded\", V = 20.0, P3 = \"stuck-closed\" }\n",
+        "ev.toml",
+        &c,
+    )
+    .unwrap();
+    let t = trace::run(&mut c, &ev, 0.001, 0.1).unwrap();
+    assert_eq!(t.rows[0][t.column("C1_on").unwrap()], 1.0);
+    // Welded C1 + closed P3 + b1 released: the return rung feeds SB at 20 V.
+    let sb = t.rows[100][t.column("SB_a").unwrap()];
+    assert!((sb - 20.0 / 18.0).abs() < 0.05, "SB {sb}");
+    for (src, msg) in [
+        (
+            "[[event]]\nt_s = 0\nset = { C1 = \"melted\" }\n",
+            "expected a contactor fault",
+        ),
+        (
+            "[[event]]\nt_s = 0\nset = { P3 = true }\n",
+            "expected a sensor fault",
+        ),
+        (
+            "[[event]]\nt_s = 0\nset = { V = -1 }\n",
+            "expected a voltage >= 0 V",
+        ),
+    ] {
+        let e = trace::Events::parse(src, "ev.toml", &c).unwrap_err();
+        assert!(e.message.contains(msg), "{e}");
+        assert_eq!(e.line, 3, "{e}");
+        assert!(
+            src.lines().nth(2).unwrap()[e.column - 1..].starts_with(['"', 't', '-']),
+            "{e}"
+        );
+    }
+}
+
+// ------------------------------------------------------------ properties
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[derive(Debug, Clone)]
+    enum Input {
+        Travel(usize, f64),
+        Target(f64),
+        Supply(bool),
+        Wait(u32),
+    }
+
+    fn input() -> impl Strategy<Value = Input> {
+        prop_oneof![
+            (0usize..3, -10.0f64..10.0).prop_map(|(a, t)| Input::Travel(a, t)),
+            (-140.0f64..140.0).prop_map(Input::Target),
+            any::<bool>().prop_map(Input::Supply),
+            (1u32..40).prop_map(Input::Wait),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Whatever the driver, the ring and the supply do, every builtin
+        /// stays finite, its diode iteration settles, and a solenoid of
+        /// Fig 5/6/7 never carries current while its limit sensor is open.
+        #[test]
+        fn random_inputs_keep_every_builtin_finite_and_limits_effective(
+            which in 0usize..8,
+            inputs in proptest::collection::vec(input(), 1..60),
+        ) {
+            let name = builtin::names().nth(which % builtin::names().count()).unwrap();
+            let mut s = Sim::new(name);
+            let actuators: Vec<_> = (0..s.c.netlist().actuators.len())
+                .map(crate::ActuatorId)
+                .collect();
+            for inp in inputs {
+                match inp {
+                    Input::Travel(a, t) => {
+                        let id = actuators[a % actuators.len()];
+                        s.c.set_actuator_travel(id, t);
+                    }
+                    Input::Target(mm) => s.c.set_target_position_mm(mm),
+                    Input::Supply(on) => s.c.set_all_supplies(on),
+                    Input::Wait(ms) => {
+                        s.run_ms(ms);
+                    }
+                }
+                s.run_ms(1);
+                for id in s.c.element_ids().collect::<Vec<_>>() {
+                    if let Some(i) = s.c.current_a(id) {
+                        prop_assert!(i.is_finite(), "{name}: {}", s.c.element_name(id));
+                    }
+                }
+                for (sensor, coil) in [("P1", "SA"), ("P2", "SB")] {
+                    if name.starts_with("fig8") {
+                        continue;
+                    }
+                    // The network current (no L/R lag) through the coil.
+                    let sa = s.c.node_voltage_v(&coil.to_lowercase()).unwrap();
+                    if !s.c.contact_closed(sensor).unwrap() {
+                        prop_assert!(sa.abs() < 1e-3, "{name}: {coil} fed with {sensor} open");
+                    }
+                }
+            }
+            prop_assert_eq!(s.c.unconverged_count(), 0);
+            prop_assert_eq!(s.c.failed_solve_count(), 0);
+        }
+    }
+}

@@ -13,7 +13,15 @@
 //! [[event]]
 //! t_s = 0.5
 //! set = { supply = false }   # every supply; or a supply's name, e.g. V = false
+//! [[event]]
+//! t_s = 0.6
+//! set = { V = 18.0, C1 = "welded", P3 = "stuck-open" }  # faults
 //! ```
+//!
+//! A supply's name takes `true`/`false` (on/off) or a number (its voltage,
+//! V); a contactor's name takes a fault (`ok`, `coil-open`, `coil-short`,
+//! `welded`, `wont-pick-up`, `wont-drop-out`); a sensor's name takes `ok`,
+//! `stuck-open` or `stuck-closed`.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -22,7 +30,7 @@ use serde::Deserialize;
 use thiserror::Error;
 use toml::Spanned;
 
-use crate::engine::{ActuatorId, Circuit, ElementId};
+use crate::engine::{ActuatorId, Circuit, ContactorFault, ElementId, SensorFault};
 use crate::error::{Locator, SourceError};
 
 /// Most steps one trace may take (keeps the CSV under a few hundred MB).
@@ -39,6 +47,12 @@ pub enum Action {
     AllSupplies(bool),
     /// One supply on/off.
     Supply(ElementId, bool),
+    /// One supply's voltage, V.
+    SupplyVoltage(ElementId, f64),
+    /// Inject or clear a contactor fault.
+    ContactorFault(ElementId, ContactorFault),
+    /// Inject or clear a photo sensor fault.
+    SensorFault(ElementId, SensorFault),
 }
 
 /// Input changes at one instant.
@@ -148,7 +162,47 @@ impl Events {
                     .element(key)
                     .filter(|id| circuit.element_kind(*id) == "supply")
                 {
-                    actions.push(Action::Supply(id, boolean()?));
+                    match v.get_ref() {
+                        toml::Value::Boolean(b) => actions.push(Action::Supply(id, *b)),
+                        toml::Value::Float(_) | toml::Value::Integer(_) => {
+                            let x = number("a voltage in V")?;
+                            if x < 0.0 {
+                                return Err(loc.at(
+                                    at,
+                                    format!("event key `{key}`: expected a voltage >= 0 V, got {x}"),
+                                ));
+                            }
+                            actions.push(Action::SupplyVoltage(id, x));
+                        }
+                        other => {
+                            return Err(loc.at(
+                                at,
+                                format!(
+                                "event key `{key}`: expected true/false (on/off) or a voltage in V, got {}",
+                                other.type_str()
+                            ),
+                            ))
+                        }
+                    }
+                } else if let Some(id) = circuit.element(key).filter(|id| circuit.is_contactor(*id)) {
+                    const OK: &str = "\"ok\", \"coil-open\", \"coil-short\", \"welded\", \"wont-pick-up\" or \"wont-drop-out\"";
+                    let f = v
+                        .get_ref()
+                        .as_str()
+                        .and_then(ContactorFault::parse)
+                        .ok_or_else(|| {
+                            loc.at(at, format!("event key `{key}`: expected a contactor fault {OK}"))
+                        })?;
+                    actions.push(Action::ContactorFault(id, f));
+                } else if let Some(id) = circuit
+                    .element(key)
+                    .filter(|id| circuit.element_kind(*id) == "sensor")
+                {
+                    const OK: &str = "\"ok\", \"stuck-open\" or \"stuck-closed\"";
+                    let f = v.get_ref().as_str().and_then(SensorFault::parse).ok_or_else(|| {
+                        loc.at(at, format!("event key `{key}`: expected a sensor fault {OK}"))
+                    })?;
+                    actions.push(Action::SensorFault(id, f));
                 } else {
                     let acts: Vec<&str> = circuit
                         .netlist()
@@ -159,7 +213,7 @@ impl Events {
                     return Err(loc.at(
                         k.span().start,
                         format!(
-                            "event: unknown key `{key}`; expected an actuator ({}), `target_mm`, `supply` or a supply name",
+                            "event: unknown key `{key}`; expected an actuator ({}), `target_mm`, `supply`, or a supply, contactor or sensor name",
                             acts.join(", ")
                         ),
                     ));
@@ -182,9 +236,18 @@ pub fn apply(circuit: &mut Circuit, action: &Action) {
         Action::Travel(id, mm) => circuit.set_actuator_travel(id, mm),
         Action::Target(mm) => circuit.set_target_position_mm(mm),
         Action::AllSupplies(on) => circuit.set_all_supplies(on),
+        // Parsing guarantees the element kinds, so these cannot fail.
         Action::Supply(id, on) => {
-            // Parsing guarantees `id` is a supply.
             let _ = circuit.set_supply_by_id(id, on);
+        }
+        Action::SupplyVoltage(id, v) => {
+            let _ = circuit.set_supply_voltage(id, v);
+        }
+        Action::ContactorFault(id, f) => {
+            let _ = circuit.set_contactor_fault(id, f);
+        }
+        Action::SensorFault(id, f) => {
+            let _ = circuit.set_sensor_fault(id, f);
         }
     }
 }

@@ -97,17 +97,69 @@ pub fn smooth_sign(v: f64, eps: f64) -> (f64, f64) {
     (v / r, eps * eps / (d2 * r))
 }
 
+/// Atmospheric pressure, Pa: gauge −1 bar is absolute vacuum.
+const P_ATM: f64 = 1.0e5;
+/// Bulk modulus floor as a fraction of β₀ (the vapour cavity's "stiffness").
+const BETA_FLOOR: f64 = 1.0e-4;
+/// Gauge pressure where the floor is reached.
+const P_FLOOR: f64 = -P_ATM * (1.0 - BETA_FLOOR);
+
 /// Effective bulk modulus with a simple cavitation law: β₀ above 0 bar gauge, falling
-/// linearly to 0.1 % of β₀ at −1 bar gauge (absolute vacuum), so a chamber that
-/// is sucked empty becomes soft instead of reaching impossible pressures.
+/// linearly to 1e-4·β₀ at −1 bar gauge (absolute vacuum) and staying there below.
+///
+/// A chamber that is sucked empty thus becomes very soft: the volume it "stores"
+/// below vacuum stands for the vapour cavity, and its pressure stays within a few
+/// hundred Pa of vacuum for cavities up to ~V/1000. Crude, but with
+/// [`stored_per_volume`] / [`pressure_from_stored`] it keeps the oil volume ledger
+/// exact and avoids impossible pressures when a load overruns the pump.
 #[inline]
 pub fn bulk_modulus(beta0: f64, p_pa: f64) -> f64 {
     if p_pa >= 0.0 {
         beta0
     } else {
-        let f = ((p_pa + 1.0e5) / 1.0e5).clamp(1.0e-3, 1.0);
-        beta0 * f
+        beta0 * ((p_pa + P_ATM) / P_ATM).max(BETA_FLOOR)
     }
+}
+
+/// Oil volume stored by compression per unit chamber volume, ∫₀ᵖ dp/β(p)
+/// (dimensionless), for the law of [`bulk_modulus`].
+#[inline]
+pub fn stored_per_volume(beta0: f64, p_pa: f64) -> f64 {
+    if p_pa >= 0.0 {
+        p_pa / beta0
+    } else if p_pa >= P_FLOOR {
+        P_ATM / beta0 * libm::log((p_pa + P_ATM) / P_ATM)
+    } else {
+        P_ATM / beta0 * libm::log(BETA_FLOOR) + (p_pa - P_FLOOR) / (BETA_FLOOR * beta0)
+    }
+}
+
+/// Inverse of [`stored_per_volume`].
+#[inline]
+pub fn pressure_from_stored(beta0: f64, w: f64) -> f64 {
+    if w >= 0.0 {
+        w * beta0
+    } else {
+        let w_floor = P_ATM / beta0 * libm::log(BETA_FLOOR);
+        if w >= w_floor {
+            P_ATM * (libm::exp(w * beta0 / P_ATM) - 1.0)
+        } else {
+            P_FLOOR + (w - w_floor) * BETA_FLOOR * beta0
+        }
+    }
+}
+
+/// New pressure after a linearised step Δp_lin taken with the capacitance at `p`:
+/// the stored volume changes by Δp_lin/β(p) per unit volume, and the pressure is the
+/// one that stores exactly that (equal to p + Δp_lin whenever both are ≥ 0).
+#[inline]
+pub fn pressure_after(beta0: f64, p: f64, dp_lin: f64) -> f64 {
+    let p1 = p + dp_lin;
+    if p >= 0.0 && p1 >= 0.0 {
+        return p1;
+    }
+    let w = stored_per_volume(beta0, p) + dp_lin / bulk_modulus(beta0, p);
+    pressure_from_stored(beta0, w)
 }
 
 /// Exact zero-order-hold discretisation of the spool lag ẍ = ω²(u − x) − 2ζωẋ.
@@ -198,6 +250,20 @@ mod tests {
         let dp = |a: f64| (q / (k * a)).powi(2);
         let total = dp(a1) + dp(a2);
         assert!((dp(series_area(a1, a2)) - total).abs() < 1e-9 * total);
+    }
+
+    #[test]
+    fn stored_volume_law_is_inverse_and_matches_bulk_modulus() {
+        let b = 1.0e9;
+        for p in [-2.0e5, -0.99995e5, -0.9e5, -3.0e4, -1.0, 0.0, 5.0e6] {
+            let w = stored_per_volume(b, p);
+            assert!((pressure_from_stored(b, w) - p).abs() < 1e-6 * (1.0 + p.abs()), "{p}");
+            // dw/dp = 1/β(p).
+            let h = 1e-3;
+            let fd = (stored_per_volume(b, p + h) - stored_per_volume(b, p - h)) / (2.0 * h);
+            assert!((fd * bulk_modulus(b, p) - 1.0).abs() < 1e-4, "{p}: {fd}");
+        }
+        assert_eq!(pressure_after(b, 1.0e5, 2.0e5), 3.0e5);
     }
 
     #[test]

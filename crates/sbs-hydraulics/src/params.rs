@@ -107,7 +107,7 @@ pub struct DirectionalValveParams {
     /// Spool damping ratio, dimensionless. Default 1.0 (DESIGN.md §4).
     pub spool_damping_ratio: f64,
     /// Full opening area of one metering edge, m². Default 12 mm² (≈ 3.9 mm
-    /// diameter): a size-6 valve; it passes the 7.6 L/min of the default flow
+    /// diameter): a size-6 valve; it passes the 7.75 L/min of the default flow
     /// control valve at ≈ 1.1 bar per edge.
     pub max_area_m2: f64,
     /// Positive overlap as a fraction of spool travel, 0..1. Default 0.15: the edges
@@ -149,8 +149,8 @@ pub struct HydraulicsParams {
     pub orifice_transition_pressure_pa: f64,
 
     /// Main pump displacement, m³/rev. Default 5 cm³/rev: ≈ 9.5 L/min at
-    /// 2000 rpm, above the 7.6 L/min the flow control valve passes, so the steering
-    /// rate does not depend on engine speed above ≈ 1600 rpm.
+    /// 2000 rpm, above the 7.75 L/min the flow control valve passes, so the steering
+    /// rate does not depend on engine speed above ≈ 1650 rpm.
     pub pump_displacement_m3_per_rev: f64,
     /// Pump shaft speed per engine speed. Default 1.0 (pump on the engine timing
     /// gear). For an electric main motor-pump pass the motor speed as engine speed.
@@ -169,8 +169,9 @@ pub struct HydraulicsParams {
     /// Relief valve rated flow, m³/s (flow at cracking + override). Default 12 L/min.
     pub relief_rated_flow_m3_per_s: f64,
     /// Pressure-compensated flow control valve setting, m³/s; `None` = no flow control
-    /// valve. Default 7.6 L/min: swept volume to 60° (A·r_K·sin 60°) in 1 s plus the
-    /// valve opening delay (paper RESULTS: "the steering rate could be adjusted by
+    /// valve. Default 7.75 L/min: the swept volume to 60° (A·r_K·sin 60° = 0.1265 L)
+    /// in the 0.98 s left after the ≈ 20 ms valve opening, so 60° is reached 1.0 s after
+    /// the coil is energised (paper RESULTS: "the steering rate could be adjusted by
     /// installing a volume control valve"; sizing in docs/plant.md).
     pub flow_control_m3_per_s: Option<f64>,
     /// Pressure drop the compensator needs to regulate, Pa. Default 5 bar (typical
@@ -263,7 +264,7 @@ impl Default for HydraulicsParams {
             relief_pressure_pa: 125.0 * BAR,
             relief_override_pa: 10.0 * BAR,
             relief_rated_flow_m3_per_s: 12.0 * L_PER_MIN,
-            flow_control_m3_per_s: Some(7.6 * L_PER_MIN),
+            flow_control_m3_per_s: Some(7.75 * L_PER_MIN),
             flow_control_min_drop_pa: 5.0 * BAR,
             main_valve: DirectionalValveParams::default(),
             shutoff_open_area_m2: 30.0e-6,

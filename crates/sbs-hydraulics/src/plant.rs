@@ -29,7 +29,8 @@
 //! volume ledger (pumped = returned + displaced + compressed) closes to round-off.
 
 use crate::components::{
-    bulk_modulus, edge_area, flow_control, orifice, relief, series_area, smooth_sign, Flow,
+    bulk_modulus, edge_area, flow_control, orifice, pressure_after, relief, series_area,
+    smooth_sign, Flow,
     SecondOrderLag,
 };
 use crate::linkage::{Linkage, LinkagePose};
@@ -698,11 +699,13 @@ impl Plant {
         lg.swept_a_m3 += aa * d_s;
 
         // New state.
+        // Pressures from the stored volumes (identical to p + Δp unless cavitating).
+        let beta = self.params.hydraulics.bulk_modulus_pa;
         let mut ns = st;
-        ns.pump_pressure_pa += d_p_p;
-        ns.aux_pressure_pa += d_p_x;
-        ns.chamber_a_pa += d_a;
-        ns.chamber_b_pa += d_b;
+        ns.pump_pressure_pa = pressure_after(beta, st.pump_pressure_pa, d_p_p);
+        ns.aux_pressure_pa = pressure_after(beta, st.aux_pressure_pa, d_p_x);
+        ns.chamber_a_pa = pressure_after(beta, st.chamber_a_pa, d_a);
+        ns.chamber_b_pa = pressure_after(beta, st.chamber_b_pa, d_b);
         ns.rod_velocity_m_per_s += d_v;
         ns.rod_position_m += d_s;
         ns.secondary_reservoir_m3 += to_reservoir - h * out.q_xp.q;
@@ -779,3 +782,7 @@ impl Plant {
         }
     }
 }
+
+#[cfg(test)]
+#[path = "plant_tests.rs"]
+mod tests;

@@ -1,0 +1,520 @@
+//! Plant tests, each against an analytic or conserved quantity (issue 4, "Done when").
+
+use super::*;
+use crate::params::{CylinderKind, HydraulicsParams, LinkageKind, SensorParams, BAR, L_PER_MIN};
+use std::vec::Vec;
+
+const DT: f64 = 1e-4;
+const RATED: f64 = 1.25;
+
+fn inputs(sa: f64, sb: f64) -> PlantInputs {
+    PlantInputs {
+        sa_current_a: sa,
+        sb_current_a: sb,
+        engine_speed_rpm: 2000.0,
+        ..PlantInputs::default()
+    }
+}
+
+/// Step `plant` for `secs` with inputs from `u(t)`, calling `f` after each step.
+fn run(
+    plant: &mut Plant,
+    dt: f64,
+    secs: f64,
+    u: impl Fn(f64) -> PlantInputs,
+    mut f: impl FnMut(&Plant),
+) {
+    let n = (secs / dt).round() as usize;
+    for _ in 0..n {
+        let inp = u(plant.time_s());
+        plant.step(dt, &inp);
+        f(plant);
+    }
+}
+
+/// A circuit with every leakage and every load removed, so analytic results hold exactly.
+fn ideal_params() -> PlantParams {
+    let mut p = PlantParams::default();
+    let h = &mut p.hydraulics;
+    h.pump_leakage_m3_per_s_per_pa = 0.0;
+    h.aux_pump_leakage_m3_per_s_per_pa = 0.0;
+    h.main_valve.leakage_area_m2 = 0.0;
+    h.aux_valve.leakage_area_m2 = 0.0;
+    h.shutoff_leakage_area_m2 = 0.0;
+    h.cylinder_leakage_m3_per_s_per_pa = 0.0;
+    h.seal_coulomb_friction_n = 0.0;
+    p.linkage.axle_load_n = 0.0;
+    p
+}
+
+#[test]
+fn closed_volume_pressure_build_up_is_beta_q_t_over_v() {
+    // Valve centred and leak-free: the pump line is a closed volume fed at Q.
+    let mut p = ideal_params();
+    p.hydraulics.relief_pressure_pa = 400.0 * BAR;
+    let plant_params = p.clone();
+    let mut plant = Plant::new(p).unwrap();
+    let h = &plant_params.hydraulics;
+    let q = h.pump_displacement_m3_per_rev * 2000.0 / 60.0;
+    let mut worst = 0.0f64;
+    run(&mut plant, DT, 0.02, |_| inputs(0.0, 0.0), |pl| {
+        let expect = h.bulk_modulus_pa * q * pl.time_s() / h.pump_line_volume_m3;
+        let got = pl.state().pump_pressure_pa;
+        worst = worst.max((got - expect).abs() / expect);
+    });
+    assert!(worst < 1e-9, "relative error {worst}");
+    // 20 ms at 9.5 L/min into 0.1 L: 317 bar.
+    let p_end = plant.state().pump_pressure_pa;
+    assert!(p_end > 300.0 * BAR);
+    // Everything pumped is stored by compression, V·Δp/β.
+    let v = plant.volumes();
+    let stored = h.pump_line_volume_m3 * p_end / h.bulk_modulus_pa;
+    assert!((v.compressed_m3 - stored).abs() < 1e-12 * stored);
+    assert!((v.main_pumped_m3 - stored).abs() < 1e-12 * stored);
+}
+
+#[test]
+fn constant_flow_extension_is_q_over_a_with_outflow_ratio() {
+    let mut p = ideal_params();
+    p.hydraulics.cylinder_kind = CylinderKind::SingleRod;
+    let h = p.hydraulics.clone();
+    let q = h.flow_control_m3_per_s.unwrap();
+    let mut plant = Plant::new(p).unwrap();
+    run(&mut plant, DT, 0.5, |_| inputs(RATED, 0.0), |_| {});
+    let o = plant.outputs();
+    let v_expect = q / h.area_a_m2();
+    let v = o.cylinder_velocity_m_per_s;
+    assert!((v - v_expect).abs() / v_expect < 1e-6, "v {v} vs {v_expect}");
+    // Outflow from B to tank over inflow to A = A_B/A_A.
+    let ratio = -o.flow_into_b_m3_per_s / o.flow_into_a_m3_per_s;
+    let expect = h.area_b_m2() / h.area_a_m2();
+    assert!((ratio - expect).abs() < 1e-6, "{ratio} vs {expect}");
+    assert!((o.flow_into_a_m3_per_s - q).abs() < 1e-6 * q);
+}
+
+#[test]
+fn ring_down_frequency_matches_hydraulic_spring() {
+    // Closed valve, no friction, no leakage: the loaded piston on the two oil columns
+    // rings at ω = √(β·A²·(1/V1 + 1/V2)/m).
+    let mut p = ideal_params();
+    p.hydraulics.seal_viscous_friction_n_s_per_m = 0.0;
+    let h = p.hydraulics.clone();
+    let m = h.piston_mass_kg + p.linkage.steered_mass_kg;
+    let mut plant = Plant::new(p).unwrap();
+    let mut st = *plant.state();
+    st.chamber_a_pa = 50.0 * BAR;
+    st.chamber_b_pa = 50.0 * BAR;
+    st.rod_velocity_m_per_s = 0.01;
+    plant.set_state(st);
+    let a = h.area_a_m2();
+    let v1 = h.cylinder_dead_volume_m3 + a * h.cylinder_half_stroke_m;
+    let w = libm::sqrt(h.bulk_modulus_pa * a * a * (2.0 / v1) / m);
+    let mut crossings = Vec::new();
+    let mut last = plant.state().rod_velocity_m_per_s;
+    run(&mut plant, 1e-5, 0.1, |_| PlantInputs::default(), |pl| {
+        let v = pl.state().rod_velocity_m_per_s;
+        if last > 0.0 && v <= 0.0 {
+            // Linear interpolation of the downward zero crossing.
+            crossings.push(pl.time_s() - 1e-5 * v / (v - last));
+        }
+        last = v;
+    });
+    assert!(crossings.len() >= 5);
+    let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    let w_sim = 2.0 * core::f64::consts::PI / period;
+    assert!((w_sim - w).abs() / w < 2e-3, "ω sim {w_sim} vs {w}");
+}
+
+#[test]
+fn relief_pressure_and_full_bypass_at_end_stop() {
+    let p = ideal_params();
+    let h = p.hydraulics.clone();
+    let mut plant = Plant::new(p).unwrap();
+    run(&mut plant, DT, 1.6, |_| inputs(RATED, 0.0), |_| {});
+    let o = plant.outputs();
+    assert!(o.cylinder_position_m > h.cylinder_half_stroke_m, "at the stop");
+    let q_pump = h.pump_displacement_m3_per_rev * 2000.0 / 60.0;
+    let g = h.relief_rated_flow_m3_per_s / h.relief_override_pa;
+    let p_expect = h.relief_pressure_pa + q_pump / g;
+    assert!((o.pump_pressure_pa - p_expect).abs() < 1e-6 * p_expect);
+    // All the pump flow goes over the relief valve; the chamber is at pump pressure.
+    assert!((o.relief_flow_m3_per_s - q_pump).abs() < 1e-6 * q_pump);
+    assert!((o.chamber_a_pa - p_expect).abs() < 1e-3 * p_expect);
+    assert!(o.cylinder_velocity_m_per_s.abs() < 1e-9);
+}
+
+/// Time from the left stop to the right stop: (time between ±0.12 m, whole stroke).
+fn lock_to_lock(p: PlantParams) -> (f64, f64) {
+    let half = p.hydraulics.cylinder_half_stroke_m;
+    let mut plant = Plant::new(p).unwrap();
+    run(&mut plant, DT, 1.5, |_| inputs(RATED, 0.0), |_| {});
+    let t0 = plant.time_s();
+    let (mut t_in, mut t_out, mut t_end) = (None, None, None);
+    run(&mut plant, DT, 3.0, |_| inputs(0.0, RATED), |pl| {
+        let s = pl.state().rod_position_m;
+        let t = pl.time_s();
+        if t_in.is_none() && s < 0.12 {
+            t_in = Some(t);
+        }
+        if t_out.is_none() && s < -0.12 {
+            t_out = Some(t);
+        }
+        if t_end.is_none() && s < -half {
+            t_end = Some(t - t0);
+        }
+    });
+    (t_out.unwrap() - t_in.unwrap(), t_end.unwrap())
+}
+
+#[test]
+fn lock_to_lock_time_is_swept_volume_over_net_flow() {
+    let h = HydraulicsParams::default();
+    let q = h.flow_control_m3_per_s.unwrap();
+    let a = h.area_b_m2();
+    let expect_mid = a * 0.24 / q;
+    let expect = a * 2.0 * h.cylinder_half_stroke_m / q;
+    // Leak-free: the net flow is the flow control setting.
+    let (mid, lock) = lock_to_lock(ideal_params());
+    assert!((mid - expect_mid).abs() / expect_mid < 1e-3, "{mid} vs {expect_mid}");
+    // Whole stroke, plus the ≈ 20 ms the valve takes to open.
+    assert!(lock > expect && lock < expect + 0.03, "{lock} vs {expect}");
+    // Default plant: valve-edge and cross-piston leakage (≈ 5e-7 m³/s, 0.4 % of the
+    // flow) slow it slightly.
+    let (mid, _) = lock_to_lock(PlantParams::default());
+    assert!(mid > expect_mid && mid < 1.01 * expect_mid, "{mid} vs {expect_mid}");
+}
+
+#[test]
+fn volume_balance_closes_to_round_off() {
+    // Single rod (so the piston displaces net volume), main then auxiliary steering.
+    let mut p = PlantParams::default();
+    p.hydraulics.cylinder_kind = CylinderKind::SingleRod;
+    let mut plant = Plant::new(p).unwrap();
+    run(
+        &mut plant,
+        DT,
+        6.0,
+        |t| {
+            if t < 1.0 {
+                inputs(RATED, 0.0)
+            } else if t < 2.5 {
+                inputs(0.0, RATED)
+            } else if t < 3.0 {
+                inputs(0.0, 0.0)
+            } else {
+                PlantInputs {
+                    aux_left_current_a: RATED,
+                    shutoff_current_a: RATED,
+                    aux_motor_voltage_v: 24.0,
+                    ..PlantInputs::default()
+                }
+            }
+        },
+        |_| {},
+    );
+    let v = plant.volumes();
+    let pumped = v.main_pumped_m3 + v.aux_pumped_m3;
+    assert!(v.aux_pumped_m3 > 1e-5 && v.main_pumped_m3 > 1e-4);
+    assert!(v.displaced_m3.abs() > 1e-6);
+    assert!(v.residual_m3().abs() < 1e-13 * pumped, "residual {:e}", v.residual_m3());
+    let st = plant.state();
+    // Secondary reservoir lost exactly what the aux pump delivered minus returns.
+    let res = plant.params().hydraulics.secondary_reservoir_volume_m3;
+    let drop = res - st.secondary_reservoir_m3;
+    assert!((drop - (v.aux_pumped_m3 - v.reservoir_return_m3)).abs() < 1e-15);
+}
+
+fn turn_trace(dt: f64) -> Vec<f64> {
+    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    let every = (0.01 / dt).round() as usize;
+    let mut out = Vec::new();
+    let mut i = 0usize;
+    run(
+        &mut plant,
+        dt,
+        3.0,
+        |t| {
+            if t < 0.8 {
+                inputs(RATED, 0.0)
+            } else if t < 1.5 {
+                inputs(0.0, 0.0)
+            } else {
+                inputs(0.0, RATED)
+            }
+        },
+        |pl| {
+            i += 1;
+            if i % every == 0 {
+                out.push(pl.outputs().wheel_angle_mean_rad);
+            }
+        },
+    );
+    out
+}
+
+#[test]
+fn halving_the_step_changes_wheel_angle_trace_below_0_1_percent() {
+    let a = turn_trace(1e-4);
+    let b = turn_trace(5e-5);
+    assert_eq!(a.len(), b.len());
+    let peak = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst = a
+        .iter()
+        .zip(&b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(worst / peak < 1e-3, "max change {:.3e} of peak", worst / peak);
+}
+
+#[test]
+fn default_vehicle_does_sixty_degrees_in_one_second() {
+    // DESIGN.md §4 / paper NUMERICAL ANALYSES: 60° in 1 s with the valve fully open.
+    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    let mut t60 = None;
+    run(&mut plant, DT, 1.2, |_| inputs(RATED, 0.0), |pl| {
+        if t60.is_none() && pl.outputs().wheel_angle_mean_rad >= 60f64.to_radians() {
+            t60 = Some(pl.time_s());
+        }
+    });
+    let t = t60.unwrap();
+    assert!((t - 1.0).abs() < 0.01, "60° at {t} s");
+    // ... and P1 sees the ring at that moment (left limit sensor).
+    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    run(&mut plant, DT, t, |_| inputs(RATED, 0.0), |_| {});
+    assert!(plant.outputs().target_in_front[0]);
+}
+
+#[test]
+fn sensors_see_the_ring_at_centre_and_limits_only() {
+    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    assert_eq!(plant.outputs().target_in_front, [false, false, true]);
+    let mut seen = [false; 3];
+    let mut p3_left_centre_at = None;
+    run(&mut plant, DT, 0.5, |_| inputs(RATED, 0.0), |pl| {
+        let o = pl.outputs();
+        for k in 0..3 {
+            seen[k] |= o.target_in_front[k];
+        }
+        if p3_left_centre_at.is_none() && !o.target_in_front[2] {
+            p3_left_centre_at = Some(o.ring_position_m);
+        }
+    });
+    assert_eq!(seen, [false, false, true]);
+    let sp = SensorParams::default();
+    let edge = 0.5 * (sp.ring_width_m + sp.beam_width_m);
+    let s = p3_left_centre_at.unwrap();
+    assert!(s > edge && s < edge + 2e-4, "P3 released at {s}");
+}
+
+#[test]
+fn auxiliary_circuit_steers_with_main_pump_stopped() {
+    let p = PlantParams::default();
+    let h = p.hydraulics.clone();
+    let mut plant = Plant::new(p).unwrap();
+    let aux_left = PlantInputs {
+        aux_left_current_a: RATED,
+        shutoff_current_a: RATED,
+        aux_motor_voltage_v: 24.0,
+        engine_speed_rpm: 0.0,
+        ..PlantInputs::default()
+    };
+    run(&mut plant, DT, 1.0, |_| aux_left, |_| {});
+    let o = plant.outputs();
+    assert!(o.cylinder_position_m > 0.03, "moved {}", o.cylinder_position_m);
+    assert_eq!(o.pump_flow_m3_per_s.max(0.0), 0.0);
+    // Steady speed = aux pump delivery / A (motor slows a little under load).
+    let v = o.cylinder_velocity_m_per_s;
+    let q = o.aux_pump_flow_m3_per_s;
+    assert!((v - q / h.area_a_m2()).abs() / v < 0.01, "v {v} q/A {}", q / h.area_a_m2());
+    // The motor is up to speed well inside 0.1 s (DESIGN.md §6) and draws current.
+    let mut pl2 = Plant::new(PlantParams::default()).unwrap();
+    run(&mut pl2, DT, 0.1, |_| aux_left, |_| {});
+    let no_load = h.aux_motor_no_load_speed_rad_per_s;
+    assert!(pl2.outputs().aux_motor_speed_rad_per_s > 0.8 * no_load);
+    assert!(pl2.outputs().aux_motor_current_a > 1.0);
+}
+
+#[test]
+fn shutoff_valves_isolate_the_main_circuit() {
+    // Failure case: the main spool is stuck towards B (A→T open) and the engine is off.
+    // Without the shut-off valves the auxiliary oil for chamber A escapes to the main
+    // tank through A→T; with them closed, the auxiliary circuit steers.
+    let aux_left = |shut: f64| PlantInputs {
+        sb_current_a: RATED,
+        aux_left_current_a: RATED,
+        shutoff_current_a: shut,
+        aux_motor_voltage_v: 24.0,
+        engine_speed_rpm: 0.0,
+        ..PlantInputs::default()
+    };
+    let travel = |shut: f64| {
+        let mut plant = Plant::new(PlantParams::default()).unwrap();
+        run(&mut plant, DT, 1.0, |_| aux_left(shut), |_| {});
+        (plant.state().rod_position_m, plant.outputs().tank_return_m3_per_s)
+    };
+    let (s_open, tank_open) = travel(0.0);
+    let (s_closed, tank_closed) = travel(RATED);
+    assert!(s_closed > 0.03, "isolated aux steers: {s_closed}");
+    assert!(s_open < 0.2 * s_closed, "leaky main lines: {s_open}");
+    // Flow lost to the main tank once the shut-off valves have closed.
+    assert!(tank_closed < 1e-3 * tank_open, "{tank_closed} vs {tank_open}");
+
+    // And with the shut-off valves closed the main valve cannot move the cylinder.
+    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    let closed = PlantInputs {
+        shutoff_current_a: RATED,
+        ..inputs(0.0, 0.0)
+    };
+    run(&mut plant, DT, 0.2, |_| closed, |_| {});
+    let main_only = PlantInputs {
+        sa_current_a: RATED,
+        ..closed
+    };
+    run(&mut plant, DT, 0.5, |_| main_only, |_| {});
+    assert!(plant.state().rod_position_m.abs() < 1e-4, "{}", plant.state().rod_position_m);
+    assert!(plant.outputs().pump_pressure_pa > plant.params().hydraulics.relief_pressure_pa);
+}
+
+#[test]
+fn check_valve_keeps_aux_line_charged_when_motor_stops() {
+    // Leaky pump but leak-free aux valve: once the motor stops, the inlet check valve
+    // stops the line draining back through the pump; only the relief valve lets the
+    // pressure down to its cracking pressure, where it stays.
+    let mut p = PlantParams::default();
+    p.hydraulics.aux_valve.leakage_area_m2 = 0.0;
+    assert!(p.hydraulics.aux_pump_leakage_m3_per_s_per_pa > 0.0);
+    let mut plant = Plant::new(p).unwrap();
+    let on = PlantInputs {
+        shutoff_current_a: RATED,
+        aux_motor_voltage_v: 24.0,
+        ..PlantInputs::default()
+    };
+    run(&mut plant, DT, 0.3, |_| on, |_| {});
+    let crack = plant.params().hydraulics.aux_relief_pressure_pa;
+    assert!(plant.state().aux_pressure_pa > crack);
+    run(&mut plant, DT, 1.0, |_| PlantInputs::default(), |_| {});
+    let st = plant.state();
+    assert!((st.aux_pressure_pa - crack).abs() < 1e-3 * crack, "{}", st.aux_pressure_pa);
+    assert!(st.aux_motor_speed_rad_per_s.abs() < 1.0);
+    assert_eq!(plant.outputs().aux_pump_flow_m3_per_s, 0.0);
+}
+
+#[test]
+fn scrub_torque_decays_with_speed_and_aligning_torque_centres() {
+    let plant = Plant::new(PlantParams::default()).unwrap();
+    let t0 = plant.scrub_torque_nm(0.0);
+    assert_eq!(t0, PlantParams::default().linkage.standstill_kingpin_torque_nm());
+    let t_half = plant.scrub_torque_nm(0.5);
+    let f = PlantParams::default().linkage.scrub_residual_fraction;
+    assert!((t_half / t0 - (f + (1.0 - f) / core::f64::consts::E)).abs() < 1e-12);
+    assert!((plant.scrub_torque_nm(50.0) / t0 - f).abs() < 1e-12);
+    // At speed, a steered wheel with no pressure is pushed back towards centre.
+    let mut st = *plant.state();
+    st.rod_position_m = 0.05;
+    let u = PlantInputs {
+        vehicle_speed_m_per_s: 5.0,
+        ..PlantInputs::default()
+    };
+    let d = plant.derivatives(&st, &u);
+    assert!(d[5] < 0.0);
+    let d0 = plant.derivatives(&st, &PlantInputs::default());
+    assert_eq!(d0[5], 0.0);
+}
+
+#[test]
+fn held_angle_drifts_back_under_aligning_torque() {
+    // Closed-centre valve, vehicle at 4 m/s: cross-piston and spool leakage let the
+    // aligning torque slowly straighten the wheels (what the driver would feel as drift).
+    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    run(&mut plant, DT, 0.5, |_| inputs(RATED, 0.0), |_| {});
+    let hold = PlantInputs {
+        vehicle_speed_m_per_s: 4.0,
+        ..inputs(0.0, 0.0)
+    };
+    run(&mut plant, DT, 0.2, |_| hold, |_| {});
+    let a0 = plant.outputs().wheel_angle_mean_rad;
+    run(&mut plant, DT, 2.0, |_| hold, |_| {});
+    let a1 = plant.outputs().wheel_angle_mean_rad;
+    assert!(a1 < a0 && a0 - a1 < 2f64.to_radians(), "{a0} -> {a1}");
+}
+
+#[test]
+fn runs_are_bit_for_bit_deterministic() {
+    let trace = || {
+        let mut plant = Plant::new(PlantParams::default()).unwrap();
+        let mut h = 0u64;
+        run(&mut plant, DT, 1.0, |t| inputs(if t < 0.6 { RATED } else { 0.0 }, 0.0), |pl| {
+            h = h.rotate_left(7) ^ pl.state().chamber_a_pa.to_bits();
+        });
+        (h, plant.state().to_array().map(f64::to_bits))
+    };
+    assert_eq!(trace(), trace());
+}
+
+#[test]
+fn vehicle_circles_at_wheelbase_over_tan_delta() {
+    // Turn to a held angle, then drive: the path is a circle of radius L / tan δ.
+    // Leak-free, so the held angle stays put (drift has its own test).
+    let mut plant = Plant::new(ideal_params()).unwrap();
+    run(&mut plant, DT, 0.4, |_| inputs(RATED, 0.0), |_| {});
+    // Let the lightly damped ring-down after the valve closes die out.
+    run(&mut plant, DT, 1.5, |_| inputs(0.0, 0.0), |_| {});
+    let o = plant.outputs();
+    let r = o.turning_radius_m;
+    let l = plant.params().vehicle.wheelbase_m;
+    assert!((r - l / libm::tan(o.wheel_angle_mean_rad)).abs() < 1e-12 * r);
+    // Centre of curvature from the current pose.
+    let (x0, y0, psi0) = (o.vehicle_x_m, o.vehicle_y_m, o.heading_rad);
+    let (cx, cy) = (x0 - r * libm::sin(psi0), y0 + r * libm::cos(psi0));
+    let drive = PlantInputs {
+        vehicle_speed_m_per_s: 0.5,
+        ..inputs(0.0, 0.0)
+    };
+    let mut worst = 0.0f64;
+    let a_start = o.wheel_angle_mean_rad;
+    run(&mut plant, DT, 4.0, |_| drive, |pl| {
+        let o = pl.outputs();
+        let d = libm::hypot(o.vehicle_x_m - cx, o.vehicle_y_m - cy);
+        worst = worst.max((d - r).abs());
+    });
+    let drift = (plant.outputs().wheel_angle_mean_rad - a_start).abs() / a_start;
+    assert!(drift < 1e-6, "angle drift {drift}");
+    assert!(worst < 1e-6 * r, "radius error {worst} of {r}");
+}
+
+#[test]
+fn trapezoid_linkage_plant_runs_with_short_stroke() {
+    let mut p = PlantParams::default();
+    p.linkage.kind = LinkageKind::Trapezoid;
+    assert!(p.validate().is_err(), "the 0.14 m stroke would toggle the arms");
+    p.hydraulics.cylinder_half_stroke_m = 0.05;
+    p.sensors.p1_position_m = 0.048;
+    p.sensors.p2_position_m = -0.048;
+    let mut plant = Plant::new(p).unwrap();
+    run(&mut plant, DT, 0.5, |_| inputs(RATED, 0.0), |_| {});
+    let o = plant.outputs();
+    assert!(o.wheel_angle_left_rad > o.wheel_angle_right_rad);
+    assert!(o.wheel_angle_mean_rad > o.wheel_angle_right_rad);
+    assert!(o.wheel_angle_mean_rad < o.wheel_angle_left_rad);
+}
+
+#[test]
+fn flow_control_sets_the_rate_independent_of_engine_speed() {
+    let speed_at = |rpm: f64| {
+        let mut plant = Plant::new(PlantParams::default()).unwrap();
+        let u = PlantInputs {
+            engine_speed_rpm: rpm,
+            ..inputs(RATED, 0.0)
+        };
+        run(&mut plant, DT, 0.3, |_| u, |_| {});
+        plant.state().rod_velocity_m_per_s
+    };
+    let (a, b) = (speed_at(1800.0), speed_at(2500.0));
+    assert!((a - b).abs() / b < 1e-3, "{a} vs {b}");
+    // Below the setting the pump limits: at 1000 rpm ≈ 5 L/min.
+    let slow = speed_at(1000.0);
+    let h = HydraulicsParams::default();
+    let q = h.pump_displacement_m3_per_rev * 1000.0 / 60.0;
+    assert!(slow < 0.99 * q / h.area_a_m2());
+    assert!(slow > 0.9 * q / h.area_a_m2());
+    let _ = L_PER_MIN;
+}

@@ -517,6 +517,62 @@ enum Bound {
     Fraction,
 }
 
+/// Reads and checks the numeric parameters of one element.
+struct Params<'s> {
+    loc: Locator<'s>,
+    element: &'s str,
+    /// Where a missing parameter is reported (the element's name).
+    at: usize,
+}
+
+impl Params<'_> {
+    fn check(&self, v: &S<f64>, key: &str, bound: Bound) -> Result<f64, SourceError> {
+        let x = *v.get_ref();
+        let (ok, expected) = match bound {
+            Bound::Positive => (x.is_finite() && x > 0.0, "a finite number > 0"),
+            Bound::NonNegative => (x.is_finite() && x >= 0.0, "a finite number ≥ 0"),
+            Bound::Finite => (x.is_finite(), "a finite number"),
+            Bound::Fraction => (x.is_finite() && x > 0.0 && x <= 1.0, "a fraction in (0, 1]"),
+        };
+        if ok {
+            Ok(x)
+        } else {
+            Err(self.loc.at(
+                v.span().start,
+                format!(
+                    "element `{}` key `{key}`: expected {expected}, got {x}",
+                    self.element
+                ),
+            ))
+        }
+    }
+
+    /// A required parameter that serde already made present.
+    fn req(&self, v: &S<f64>, key: &str, bound: Bound) -> Result<f64, SourceError> {
+        self.check(v, key, bound)
+    }
+
+    /// An optional key that this element needs after all (e.g. an AC
+    /// supply's frequency).
+    fn need(&self, v: &Option<S<f64>>, key: &str, bound: Bound) -> Result<f64, SourceError> {
+        match v {
+            Some(v) => self.check(v, key, bound),
+            None => Err(self.loc.at(
+                self.at,
+                format!("element `{}`: missing parameter `{key}`", self.element),
+            )),
+        }
+    }
+
+    /// An optional parameter with its default.
+    fn opt(&self, v: &Option<S<f64>>, key: &str, default: f64, bound: Bound) -> Result<f64, SourceError> {
+        match v {
+            Some(v) => self.check(v, key, bound),
+            None => Ok(default),
+        }
+    }
+}
+
 struct Builder<'a> {
     loc: Locator<'a>,
     node_index: HashMap<String, usize>,
@@ -609,40 +665,69 @@ impl<'a> Builder<'a> {
         Ok(())
     }
 
-    fn param(
-        &self,
-        v: Option<&S<f64>>,
-        default: Option<f64>,
-        element: &str,
-        key: &str,
-        bound: Bound,
-        at: usize,
-    ) -> Result<f64, SourceError> {
-        let (x, span) = match v {
-            Some(s) => (*s.get_ref(), s.span().start),
-            None => match default {
-                Some(d) => return Ok(d),
-                None => return Err(self.err(at, format!("element `{element}`: missing parameter `{key}`"))),
-            },
-        };
-        let (ok, expected) = match bound {
-            Bound::Positive => (x.is_finite() && x > 0.0, "a finite number > 0"),
-            Bound::NonNegative => (x.is_finite() && x >= 0.0, "a finite number ≥ 0"),
-            Bound::Finite => (x.is_finite(), "a finite number"),
-            Bound::Fraction => (x.is_finite() && x > 0.0 && x <= 1.0, "a fraction in (0, 1]"),
-        };
-        if ok {
-            Ok(x)
-        } else {
-            Err(self.err(
-                span,
-                format!("element `{element}` key `{key}`: expected {expected}, got {x}"),
-            ))
+    /// Parameter reader for element `element` (errors without a value
+    /// point at `at`, the element's name).
+    fn params<'s>(&'s self, element: &'s str, at: usize) -> Params<'s> {
+        Params {
+            loc: self.loc,
+            element,
+            at,
         }
     }
 
-    fn req(&self, v: &S<f64>, element: &str, key: &str, bound: Bound) -> Result<f64, SourceError> {
-        self.param(Some(v), None, element, key, bound, v.span().start)
+    /// Name, two terminal nodes and their edge: the common start of a
+    /// two-terminal element. Returns (name, name offset, node a, node b).
+    fn two(
+        &mut self,
+        name: &S<String>,
+        what: &str,
+        a: (&S<String>, &str),
+        b: (&S<String>, &str),
+    ) -> Result<(String, usize, NodeId, NodeId), SourceError> {
+        let at = name.span().start;
+        let n = self.name(name, what)?;
+        let x = self.node(a.0, &n, a.1)?;
+        let y = self.node(b.0, &n, b.1)?;
+        self.edge(x, y, &n, at)?;
+        Ok((n, at, x, y))
+    }
+
+    /// One `[[button.contact]]` or `[[contactor.contact]]` of `owner`;
+    /// `taken` are the labels already used on it.
+    #[allow(clippy::too_many_arguments)]
+    fn contact(
+        &mut self,
+        owner: &str,
+        taken: &[&str],
+        label: &S<String>,
+        from: &S<String>,
+        to: &S<String>,
+        kind: &S<String>,
+        resistance_ohm: &Option<S<f64>>,
+    ) -> Result<Contact, SourceError> {
+        let l = label.get_ref().trim().to_string();
+        let at = label.span().start;
+        if taken.contains(&l.as_str()) {
+            return Err(self.err(at, format!("element `{owner}`: duplicate contact label `{l}`")));
+        }
+        let full = format!("{owner}.{l}");
+        let from = self.node(from, &full, "from")?;
+        let to = self.node(to, &full, "to")?;
+        self.edge(from, to, &full, at)?;
+        let kind = self.contact_kind(kind, &full)?;
+        let resistance_ohm = self.params(&full, at).opt(
+            resistance_ohm,
+            "resistance_ohm",
+            DEFAULT_CONTACT_RESISTANCE_OHM,
+            Bound::Positive,
+        )?;
+        Ok(Contact {
+            label: l,
+            from,
+            to,
+            kind,
+            resistance_ohm,
+        })
     }
 
     fn contact_kind(&self, k: &S<String>, element: &str) -> Result<ContactKind, SourceError> {
@@ -696,8 +781,9 @@ impl<'a> Builder<'a> {
         // Explicit actuators.
         for a in &raw.actuator {
             let name = self.name(&a.name, "actuator")?;
-            let min = self.req(&a.min_mm, &name, "min_mm", Bound::Finite)?;
-            let max = self.req(&a.max_mm, &name, "max_mm", Bound::Finite)?;
+            let p = self.params(&name, 0);
+            let min = p.req(&a.min_mm, "min_mm", Bound::Finite)?;
+            let max = p.req(&a.max_mm, "max_mm", Bound::Finite)?;
             if max <= min {
                 return Err(self.err(
                     a.max_mm.span().start,
@@ -714,21 +800,17 @@ impl<'a> Builder<'a> {
         }
 
         let explicit = self.actuators.len();
-        let mut kind_seen: Option<(SupplyKind, usize)> = None;
+        let mut kind_seen: Option<SupplyKind> = None;
         for s in &raw.supply {
-            let at = s.name.span().start;
-            let name = self.name(&s.name, "supply")?;
-            let plus = self.node(&s.plus, &name, "plus")?;
-            let minus = self.node(&s.minus, &name, "minus")?;
-            self.edge(plus, minus, &name, at)?;
-            let voltage_v = self.req(&s.voltage_v, &name, "voltage_v", Bound::Positive)?;
-            let internal_resistance_ohm = self.param(
-                s.internal_resistance_ohm.as_ref(),
-                Some(DEFAULT_SUPPLY_INTERNAL_RESISTANCE_OHM),
-                &name,
+            let (name, at, plus, minus) =
+                self.two(&s.name, "supply", (&s.plus, "plus"), (&s.minus, "minus"))?;
+            let p = self.params(&name, at);
+            let voltage_v = p.req(&s.voltage_v, "voltage_v", Bound::Positive)?;
+            let internal_resistance_ohm = p.opt(
+                &s.internal_resistance_ohm,
                 "internal_resistance_ohm",
+                DEFAULT_SUPPLY_INTERNAL_RESISTANCE_OHM,
                 Bound::Positive,
-                at,
             )?;
             let kind = match s.kind.as_ref().map(|k| (k.get_ref().as_str(), k.span().start)) {
                 None | Some(("dc", _)) => {
@@ -740,17 +822,9 @@ impl<'a> Builder<'a> {
                     }
                     SupplyKind::Dc
                 }
-                Some(("ac", _)) => {
-                    let f = self.param(
-                        s.frequency_hz.as_ref(),
-                        None,
-                        &name,
-                        "frequency_hz",
-                        Bound::Positive,
-                        at,
-                    )?;
-                    SupplyKind::Ac { frequency_hz: f }
-                }
+                Some(("ac", _)) => SupplyKind::Ac {
+                    frequency_hz: p.need(&s.frequency_hz, "frequency_hz", Bound::Positive)?,
+                },
                 Some((other, sp)) => {
                     return Err(self.err(
                         sp,
@@ -758,88 +832,61 @@ impl<'a> Builder<'a> {
                     ))
                 }
             };
-            if let Some((k0, _)) = kind_seen {
-                if k0 != kind {
-                    return Err(self.err(
-                        at,
-                        format!("supply `{name}`: all supplies of a circuit must be of the same kind and frequency"),
-                    ));
-                }
+            if kind_seen.is_some_and(|k0| k0 != kind) {
+                return Err(self.err(
+                    at,
+                    format!(
+                        "supply `{name}`: all supplies of a circuit must be of the same kind and frequency"
+                    ),
+                ));
             }
-            kind_seen = Some((kind, at));
-            self.push(
-                at,
-                name,
-                ElementKind::Supply(Supply {
-                    plus,
-                    minus,
-                    voltage_v,
-                    kind,
-                    internal_resistance_ohm,
-                }),
-            );
+            kind_seen = Some(kind);
+            let e = Supply {
+                plus,
+                minus,
+                voltage_v,
+                kind,
+                internal_resistance_ohm,
+            };
+            self.push(at, name, ElementKind::Supply(e));
         }
-        let is_ac = matches!(kind_seen, Some((SupplyKind::Ac { .. }, _)));
+        let is_ac = matches!(kind_seen, Some(SupplyKind::Ac { .. }));
 
         for f in &raw.fuse {
-            let at = f.name.span().start;
-            let name = self.name(&f.name, "fuse")?;
-            let from = self.node(&f.from, &name, "from")?;
-            let to = self.node(&f.to, &name, "to")?;
-            self.edge(from, to, &name, at)?;
-            let rating_a = self.req(&f.rating_a, &name, "rating_a", Bound::Positive)?;
-            let melting_i2t_a2s = self.param(
-                f.melting_i2t_a2s.as_ref(),
-                Some(rating_a * rating_a * DEFAULT_FUSE_MELTING_S),
-                &name,
-                "melting_i2t_a2s",
-                Bound::Positive,
-                at,
-            )?;
-            let resistance_ohm = self.param(
-                f.resistance_ohm.as_ref(),
-                Some(DEFAULT_FUSE_RESISTANCE_OHM),
-                &name,
-                "resistance_ohm",
-                Bound::Positive,
-                at,
-            )?;
-            self.push(
-                at,
-                name,
-                ElementKind::Fuse(Fuse {
-                    from,
-                    to,
-                    rating_a,
-                    melting_i2t_a2s,
-                    resistance_ohm,
-                }),
-            );
+            let (name, at, from, to) = self.two(&f.name, "fuse", (&f.from, "from"), (&f.to, "to"))?;
+            let p = self.params(&name, at);
+            let rating_a = p.req(&f.rating_a, "rating_a", Bound::Positive)?;
+            let melt = rating_a * rating_a * DEFAULT_FUSE_MELTING_S;
+            let e = Fuse {
+                from,
+                to,
+                rating_a,
+                melting_i2t_a2s: p.opt(&f.melting_i2t_a2s, "melting_i2t_a2s", melt, Bound::Positive)?,
+                resistance_ohm: p.opt(
+                    &f.resistance_ohm,
+                    "resistance_ohm",
+                    DEFAULT_FUSE_RESISTANCE_OHM,
+                    Bound::Positive,
+                )?,
+            };
+            self.push(at, name, ElementKind::Fuse(e));
         }
 
         for w in &raw.wire {
-            let at = w.name.span().start;
-            let name = self.name(&w.name, "wire")?;
-            let from = self.node(&w.from, &name, "from")?;
-            let to = self.node(&w.to, &name, "to")?;
-            self.edge(from, to, &name, at)?;
-            let resistance_ohm = self.param(
-                w.resistance_ohm.as_ref(),
-                Some(DEFAULT_WIRE_RESISTANCE_OHM),
-                &name,
+            let (name, at, from, to) = self.two(&w.name, "wire", (&w.from, "from"), (&w.to, "to"))?;
+            let p = self.params(&name, at);
+            let resistance_ohm = p.opt(
+                &w.resistance_ohm,
                 "resistance_ohm",
+                DEFAULT_WIRE_RESISTANCE_OHM,
                 Bound::Positive,
-                at,
             )?;
-            self.push(
-                at,
-                name,
-                ElementKind::Wire(Wire {
-                    from,
-                    to,
-                    resistance_ohm,
-                }),
-            );
+            let e = Wire {
+                from,
+                to,
+                resistance_ohm,
+            };
+            self.push(at, name, ElementKind::Wire(e));
         }
 
         for b in &raw.button {
@@ -858,15 +905,12 @@ impl<'a> Builder<'a> {
                 }
                 Some(a) => {
                     // Only explicit [[actuator]]s (declared first) can be shared.
-                    let pos = self.actuators[..explicit]
-                        .iter()
-                        .position(|x| &x.name == a.get_ref());
-                    match pos {
+                    match self.actuators[..explicit].iter().position(|x| &x.name == a.get_ref()) {
                         Some(i) => {
                             self.actuator_used[i] = true;
                             i
                         }
-                        _ => {
+                        None => {
                             return Err(self.err(
                                 a.span().start,
                                 format!(
@@ -892,13 +936,11 @@ impl<'a> Builder<'a> {
                     ))
                 }
             };
-            let travel_mm = self.param(
-                b.travel_mm.as_ref(),
-                Some(DEFAULT_BUTTON_TRAVEL_MM),
-                &name,
+            let travel_mm = self.params(&name, at).opt(
+                &b.travel_mm,
                 "travel_mm",
+                DEFAULT_BUTTON_TRAVEL_MM,
                 Bound::Positive,
-                at,
             )?;
             if b.actuator.is_none() {
                 self.actuators[actuator].max_mm = travel_mm;
@@ -909,21 +951,20 @@ impl<'a> Builder<'a> {
                     format!("button `{name}`: has no contacts (add [[button.contact]] tables)"),
                 ));
             }
-            let mut contacts = Vec::new();
+            let mut contacts: Vec<ButtonContact> = Vec::new();
             for c in &b.contact {
-                let label = c.label.get_ref().trim().to_string();
-                let full = format!("{name}.{label}");
-                if contacts.iter().any(|x: &ButtonContact| x.contact.label == label) {
-                    return Err(self.err(
-                        c.label.span().start,
-                        format!("button `{name}`: duplicate contact label `{label}`"),
-                    ));
-                }
-                let from = self.node(&c.from, &full, "from")?;
-                let to = self.node(&c.to, &full, "to")?;
-                self.edge(from, to, &full, c.label.span().start)?;
-                let kind = self.contact_kind(&c.kind, &full)?;
-                let at_mm = self.req(&c.at_mm, &full, "at_mm", Bound::Positive)?;
+                let labels: Vec<&str> = contacts.iter().map(|x| x.contact.label.as_str()).collect();
+                let contact = self.contact(
+                    &name,
+                    &labels,
+                    &c.label,
+                    &c.from,
+                    &c.to,
+                    &c.kind,
+                    &c.resistance_ohm,
+                )?;
+                let full = format!("{name}.{}", contact.label);
+                let at_mm = self.params(&full, at).req(&c.at_mm, "at_mm", Bound::Positive)?;
                 if at_mm > travel_mm {
                     return Err(self.err(
                         c.at_mm.span().start,
@@ -932,242 +973,159 @@ impl<'a> Builder<'a> {
                         ),
                     ));
                 }
-                let resistance_ohm = self.param(
-                    c.resistance_ohm.as_ref(),
-                    Some(DEFAULT_CONTACT_RESISTANCE_OHM),
-                    &full,
-                    "resistance_ohm",
-                    Bound::Positive,
-                    c.label.span().start,
-                )?;
-                contacts.push(ButtonContact {
-                    contact: Contact {
-                        label,
-                        from,
-                        to,
-                        kind,
-                        resistance_ohm,
-                    },
-                    at_mm,
-                });
+                contacts.push(ButtonContact { contact, at_mm });
             }
-            self.push(
-                at,
-                name,
-                ElementKind::Button(Button {
-                    actuator,
-                    sign,
-                    travel_mm,
-                    contacts,
-                }),
-            );
+            let e = Button {
+                actuator,
+                sign,
+                travel_mm,
+                contacts,
+            };
+            self.push(at, name, ElementKind::Button(e));
         }
         for (i, used) in self.actuator_used.iter().enumerate() {
             if !used {
+                let n = &self.actuators[i].name;
                 return Err(self.err(
                     self.actuator_span[i],
-                    format!(
-                        "actuator `{}` drives no button (set `actuator = \"{}\"` on a [[button]])",
-                        self.actuators[i].name, self.actuators[i].name
-                    ),
+                    format!("actuator `{n}` drives no button (set `actuator = \"{n}\"` on a [[button]])"),
                 ));
             }
         }
 
         for d in &raw.diode {
-            let at = d.name.span().start;
-            let name = self.name(&d.name, "diode")?;
             if is_ac {
                 return Err(self.err(
-                    at,
-                    format!("diode `{name}`: diodes are not supported in an AC circuit (the rms model cannot represent rectification)"),
+                    d.name.span().start,
+                    format!(
+                        "diode `{}`: diodes are not supported in an AC circuit (the rms model cannot represent rectification)",
+                        d.name.get_ref()
+                    ),
                 ));
             }
-            let anode = self.node(&d.anode, &name, "anode")?;
-            let cathode = self.node(&d.cathode, &name, "cathode")?;
-            self.edge(anode, cathode, &name, at)?;
-            let forward_drop_v = self.param(
-                d.forward_drop_v.as_ref(),
-                Some(DEFAULT_DIODE_FORWARD_DROP_V),
-                &name,
-                "forward_drop_v",
-                Bound::NonNegative,
-                at,
-            )?;
-            let on_resistance_ohm = self.param(
-                d.on_resistance_ohm.as_ref(),
-                Some(DEFAULT_DIODE_ON_RESISTANCE_OHM),
-                &name,
-                "on_resistance_ohm",
-                Bound::Positive,
-                at,
-            )?;
-            self.push(
-                at,
-                name,
-                ElementKind::Diode(Diode {
-                    anode,
-                    cathode,
-                    forward_drop_v,
-                    on_resistance_ohm,
-                }),
-            );
+            let (name, at, anode, cathode) =
+                self.two(&d.name, "diode", (&d.anode, "anode"), (&d.cathode, "cathode"))?;
+            let p = self.params(&name, at);
+            let e = Diode {
+                anode,
+                cathode,
+                forward_drop_v: p.opt(
+                    &d.forward_drop_v,
+                    "forward_drop_v",
+                    DEFAULT_DIODE_FORWARD_DROP_V,
+                    Bound::NonNegative,
+                )?,
+                on_resistance_ohm: p.opt(
+                    &d.on_resistance_ohm,
+                    "on_resistance_ohm",
+                    DEFAULT_DIODE_ON_RESISTANCE_OHM,
+                    Bound::Positive,
+                )?,
+            };
+            self.push(at, name, ElementKind::Diode(e));
         }
 
         for c in &raw.contactor {
-            let at = c.name.span().start;
-            let name = self.name(&c.name, "contactor")?;
-            let a1 = self.node(&c.a1, &name, "a1")?;
-            let a2 = self.node(&c.a2, &name, "a2")?;
-            self.edge(a1, a2, &name, at)?;
-            let rated = self.req(&c.rated_voltage_v, &name, "rated_voltage_v", Bound::Positive)?;
-            let coil_resistance_ohm = self.param(
-                c.coil_resistance_ohm.as_ref(),
-                Some(rated * rated / DEFAULT_COIL_POWER_W),
-                &name,
-                "coil_resistance_ohm",
-                Bound::Positive,
-                at,
-            )?;
-            let coil_inductance_h = self.param(
-                c.coil_inductance_h.as_ref(),
-                Some(0.0),
-                &name,
-                "coil_inductance_h",
-                Bound::NonNegative,
-                at,
-            )?;
-            let pickup_fraction = self.param(
-                c.pickup_fraction.as_ref(),
-                Some(DEFAULT_PICKUP_FRACTION),
-                &name,
+            let (name, at, a1, a2) = self.two(&c.name, "contactor", (&c.a1, "a1"), (&c.a2, "a2"))?;
+            let p = self.params(&name, at);
+            let rated = p.req(&c.rated_voltage_v, "rated_voltage_v", Bound::Positive)?;
+            let r_default = rated * rated / DEFAULT_COIL_POWER_W;
+            let pickup = p.opt(
+                &c.pickup_fraction,
                 "pickup_fraction",
+                DEFAULT_PICKUP_FRACTION,
                 Bound::Fraction,
-                at,
             )?;
-            let dropout_fraction = self.param(
-                c.dropout_fraction.as_ref(),
-                Some(DEFAULT_DROPOUT_FRACTION),
-                &name,
+            let dropout = p.opt(
+                &c.dropout_fraction,
                 "dropout_fraction",
+                DEFAULT_DROPOUT_FRACTION,
                 Bound::Fraction,
-                at,
             )?;
-            if dropout_fraction >= pickup_fraction {
-                let sp = c.dropout_fraction.as_ref().map_or(at, |s| s.span().start);
+            if dropout >= pickup {
                 return Err(self.err(
-                    sp,
-                    format!("contactor `{name}` key `dropout_fraction`: expected less than pickup_fraction ({pickup_fraction}), got {dropout_fraction}"),
+                    c.dropout_fraction.as_ref().map_or(at, |s| s.span().start),
+                    format!(
+                        "contactor `{name}` key `dropout_fraction`: expected less than pickup_fraction ({pickup}), got {dropout}"
+                    ),
                 ));
             }
-            let pickup_delay_s = self.param(
-                c.pickup_delay_s.as_ref(),
-                Some(DEFAULT_PICKUP_DELAY_S),
-                &name,
-                "pickup_delay_s",
-                Bound::NonNegative,
-                at,
-            )?;
-            let dropout_delay_s = self.param(
-                c.dropout_delay_s.as_ref(),
-                Some(DEFAULT_DROPOUT_DELAY_S),
-                &name,
-                "dropout_delay_s",
-                Bound::NonNegative,
-                at,
-            )?;
-            let mut contacts: Vec<Contact> = Vec::new();
-            for k in &c.contact {
-                let label = k.label.get_ref().trim().to_string();
-                let full = format!("{name}.{label}");
-                if contacts.iter().any(|x| x.label == label) {
-                    return Err(self.err(
-                        k.label.span().start,
-                        format!("contactor `{name}`: duplicate contact label `{label}`"),
-                    ));
-                }
-                let from = self.node(&k.from, &full, "from")?;
-                let to = self.node(&k.to, &full, "to")?;
-                self.edge(from, to, &full, k.label.span().start)?;
-                let kind = self.contact_kind(&k.kind, &full)?;
-                let resistance_ohm = self.param(
-                    k.resistance_ohm.as_ref(),
-                    Some(DEFAULT_CONTACT_RESISTANCE_OHM),
-                    &full,
-                    "resistance_ohm",
+            let mut e = Contactor {
+                a1,
+                a2,
+                rated_voltage_v: rated,
+                coil_resistance_ohm: p.opt(
+                    &c.coil_resistance_ohm,
+                    "coil_resistance_ohm",
+                    r_default,
                     Bound::Positive,
-                    k.label.span().start,
+                )?,
+                coil_inductance_h: p.opt(
+                    &c.coil_inductance_h,
+                    "coil_inductance_h",
+                    0.0,
+                    Bound::NonNegative,
+                )?,
+                pickup_fraction: pickup,
+                dropout_fraction: dropout,
+                pickup_delay_s: p.opt(
+                    &c.pickup_delay_s,
+                    "pickup_delay_s",
+                    DEFAULT_PICKUP_DELAY_S,
+                    Bound::NonNegative,
+                )?,
+                dropout_delay_s: p.opt(
+                    &c.dropout_delay_s,
+                    "dropout_delay_s",
+                    DEFAULT_DROPOUT_DELAY_S,
+                    Bound::NonNegative,
+                )?,
+                contacts: Vec::new(),
+            };
+            for k in &c.contact {
+                let labels: Vec<&str> = e.contacts.iter().map(|x| x.label.as_str()).collect();
+                let contact = self.contact(
+                    &name,
+                    &labels,
+                    &k.label,
+                    &k.from,
+                    &k.to,
+                    &k.kind,
+                    &k.resistance_ohm,
                 )?;
-                contacts.push(Contact {
-                    label,
-                    from,
-                    to,
-                    kind,
-                    resistance_ohm,
-                });
+                e.contacts.push(contact);
             }
-            self.push(
-                at,
-                name,
-                ElementKind::Contactor(Contactor {
-                    a1,
-                    a2,
-                    rated_voltage_v: rated,
-                    coil_resistance_ohm,
-                    coil_inductance_h,
-                    pickup_fraction,
-                    dropout_fraction,
-                    pickup_delay_s,
-                    dropout_delay_s,
-                    contacts,
-                }),
-            );
+            self.push(at, name, ElementKind::Contactor(e));
         }
 
         for s in &raw.sensor {
-            let at = s.name.span().start;
-            let name = self.name(&s.name, "sensor")?;
-            let from = self.node(&s.from, &name, "from")?;
-            let to = self.node(&s.to, &name, "to")?;
-            self.edge(from, to, &name, at)?;
-            let position_mm = self.req(&s.position_mm, &name, "position_mm", Bound::Finite)?;
-            let window_mm = self.param(
-                s.window_mm.as_ref(),
-                Some(DEFAULT_SENSOR_WINDOW_MM),
-                &name,
-                "window_mm",
-                Bound::Positive,
-                at,
-            )?;
-            let response_s = self.param(
-                s.response_s.as_ref(),
-                Some(DEFAULT_SENSOR_RESPONSE_S),
-                &name,
-                "response_s",
-                Bound::NonNegative,
-                at,
-            )?;
-            let resistance_ohm = self.param(
-                s.resistance_ohm.as_ref(),
-                Some(DEFAULT_CONTACT_RESISTANCE_OHM),
-                &name,
-                "resistance_ohm",
-                Bound::Positive,
-                at,
-            )?;
-            self.push(
-                at,
-                name,
-                ElementKind::Sensor(Sensor {
-                    label: s.label.clone().unwrap_or_default(),
-                    from,
-                    to,
-                    position_mm,
-                    window_mm,
-                    response_s,
-                    resistance_ohm,
-                }),
-            );
+            let (name, at, from, to) = self.two(&s.name, "sensor", (&s.from, "from"), (&s.to, "to"))?;
+            let p = self.params(&name, at);
+            let e = Sensor {
+                label: s.label.clone().unwrap_or_default(),
+                from,
+                to,
+                position_mm: p.req(&s.position_mm, "position_mm", Bound::Finite)?,
+                window_mm: p.opt(
+                    &s.window_mm,
+                    "window_mm",
+                    DEFAULT_SENSOR_WINDOW_MM,
+                    Bound::Positive,
+                )?,
+                response_s: p.opt(
+                    &s.response_s,
+                    "response_s",
+                    DEFAULT_SENSOR_RESPONSE_S,
+                    Bound::NonNegative,
+                )?,
+                resistance_ohm: p.opt(
+                    &s.resistance_ohm,
+                    "resistance_ohm",
+                    DEFAULT_CONTACT_RESISTANCE_OHM,
+                    Bound::Positive,
+                )?,
+            };
+            self.push(at, name, ElementKind::Sensor(e));
         }
 
         for (list, kind, what) in [
@@ -1176,31 +1134,16 @@ impl<'a> Builder<'a> {
             (&raw.lamp, LoadKind::Lamp, "lamp"),
         ] {
             for l in list {
-                let at = l.name.span().start;
-                let name = self.name(&l.name, what)?;
-                let from = self.node(&l.from, &name, "from")?;
-                let to = self.node(&l.to, &name, "to")?;
-                self.edge(from, to, &name, at)?;
-                let resistance_ohm = self.req(&l.resistance_ohm, &name, "resistance_ohm", Bound::Positive)?;
-                let inductance_h = self.param(
-                    l.inductance_h.as_ref(),
-                    Some(0.0),
-                    &name,
-                    "inductance_h",
-                    Bound::NonNegative,
-                    at,
-                )?;
-                self.push(
-                    at,
-                    name,
-                    ElementKind::Load(Load {
-                        kind,
-                        from,
-                        to,
-                        resistance_ohm,
-                        inductance_h,
-                    }),
-                );
+                let (name, at, from, to) = self.two(&l.name, what, (&l.from, "from"), (&l.to, "to"))?;
+                let p = self.params(&name, at);
+                let e = Load {
+                    kind,
+                    from,
+                    to,
+                    resistance_ohm: p.req(&l.resistance_ohm, "resistance_ohm", Bound::Positive)?,
+                    inductance_h: p.opt(&l.inductance_h, "inductance_h", 0.0, Bound::NonNegative)?,
+                };
+                self.push(at, name, ElementKind::Load(e));
             }
         }
 

@@ -203,41 +203,30 @@ fn trace_writes_the_left_manoeuvre_as_csv() {
 #[test]
 fn trace_to_stdout_with_step_and_duration() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("ev.toml"), EVENTS).unwrap();
-    let o = sbs(
-        &[
-            "circuit",
-            "trace",
-            "fig7-lever",
-            "--events",
-            "lever.toml",
-            "--step-ms",
-            "2",
-            "--duration-s",
-            "0.5",
-        ],
-        dir.path(),
-    );
+    let args = [
+        "circuit",
+        "trace",
+        "fig7-lever",
+        "--events",
+        "lever.toml",
+        "--step-ms",
+        "2",
+        "--duration-s",
+        "0.5",
+    ];
+    let o = sbs(&args, dir.path());
     assert_eq!(o.status.code(), Some(2), "missing events file is bad input");
+    assert!(
+        stderr(&o).contains("cannot read events file lever.toml"),
+        "{}",
+        stderr(&o)
+    );
     std::fs::write(
         dir.path().join("lever.toml"),
         "[[event]]\nt_s = 0\nset = { lever = -10 }\n",
     )
     .unwrap();
-    let o = sbs(
-        &[
-            "circuit",
-            "trace",
-            "fig7-lever",
-            "--events",
-            "lever.toml",
-            "--step-ms",
-            "2",
-            "--duration-s",
-            "0.5",
-        ],
-        dir.path(),
-    );
+    let o = sbs(&args, dir.path());
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
     let lines: Vec<&str> = out.lines().collect();

@@ -680,6 +680,9 @@ fn p3_stuck_open_loses_the_hold_and_stuck_closed_overshoots_the_centre() {
         s.on("C1") && s.a("SB") > ON_A,
         "return does not stop at the centre"
     );
+    s.target(-120.0).run_ms(100);
+    assert!(s.a("SB") < OFF_A, "P2 stops the overshoot at the right limit");
+    s.target(0.0);
     sensor_fault(&mut s, "P3", SensorFault::None);
     s.run_ms(20);
     assert!(!s.on("C1"), "cleared fault: P3 sees the ring again");

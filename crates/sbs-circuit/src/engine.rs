@@ -19,7 +19,7 @@
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
-use crate::netlist::{ContactKind, ElementKind, LoadKind, Netlist, SupplyKind};
+use crate::netlist::{ContactKind, ElementKind, LoadKind, Netlist, NodeId, SupplyKind};
 
 /// Conductance tying every node to ground, S (1 GΩ). Small enough to carry
 /// < 25 nA at 24 V (invisible in every output), large enough to keep the
@@ -1083,6 +1083,34 @@ impl Circuit {
     pub fn node_voltage_v(&self, node: &str) -> Option<f64> {
         let i = self.netlist.nodes.iter().position(|n| n == node)?;
         Some(volt(&self.v, i))
+    }
+
+    /// Voltage of a node by its index in [`Netlist::nodes`], V (0 for an
+    /// index out of range). The allocation-free form of
+    /// [`Circuit::node_voltage_v`] for hot loops.
+    pub fn node_voltage(&self, node: NodeId) -> f64 {
+        if node.0 < self.netlist.nodes.len() {
+            volt(&self.v, node.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// Voltage across a two-terminal element, V: from − to (plus − minus for
+    /// a supply, anode − cathode for a diode, A1 − A2 for a contactor's
+    /// coil). `None` for a button or an unknown handle.
+    pub fn element_voltage_v(&self, id: ElementId) -> Option<f64> {
+        let (a, b) = match &self.netlist.elements.get(id.0)?.kind {
+            ElementKind::Supply(x) => (x.plus, x.minus),
+            ElementKind::Fuse(x) => (x.from, x.to),
+            ElementKind::Wire(x) => (x.from, x.to),
+            ElementKind::Button(_) => return None,
+            ElementKind::Diode(x) => (x.anode, x.cathode),
+            ElementKind::Contactor(x) => (x.a1, x.a2),
+            ElementKind::Sensor(x) => (x.from, x.to),
+            ElementKind::Load(x) => (x.from, x.to),
+        };
+        Some(volt(&self.v, a.0) - volt(&self.v, b.0))
     }
 
     /// Element ids in netlist order.

@@ -459,6 +459,13 @@ fn fig8_start_switch_energises_motor_shutoff_valves_and_its_own_coil_side() {
         s.a("SB")
     );
     assert!(!s.c.fuse_blown("e").unwrap());
+    // The motor sees the supply less the fuse, switch and diode drops.
+    let m = s.c.element("M").unwrap();
+    let um = s.c.element_voltage_v(m).unwrap();
+    assert!(um > 21.5 && um < 23.5, "motor voltage {um}");
+    let mv = s.c.netlist().nodes.iter().position(|n| n == "mv").unwrap();
+    assert_eq!(s.c.node_voltage(crate::netlist::NodeId(mv)), um);
+    assert!((s.a("M") - um / 1.15).abs() < 0.05);
     s.set("b1", 0.0).set("b2", 10.0).run_ms(200);
     assert!(s.a("SB") > ON_A && s.a("SA") < OFF_A && s.a("M") > 15.0);
     s.set("b2", 0.0).run_ms(200);

@@ -8,6 +8,7 @@ mod circuit_cmd;
 mod exit;
 mod figures;
 mod output;
+mod report;
 mod sim_figures;
 mod simulate_cmd;
 
@@ -59,6 +60,15 @@ enum Command {
     /// Built-in scenarios.
     #[command(subcommand)]
     Scenario(ScenarioCommand),
+    /// The full report for a vehicle: analysis, every built-in scenario, circuit variants (report.html).
+    Report {
+        /// Vehicle file (TOML) or built-in name; default: the paper's tractor.
+        #[arg(long, value_name = "FILE")]
+        vehicle: Option<String>,
+        /// Output directory.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -128,6 +138,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Some(Command::Circuit(cmd)) => circuit_cmd::run(cmd),
         Some(Command::Simulate(args)) => simulate_cmd::run(args),
+        Some(Command::Report { vehicle, out }) => {
+            let v = load_vehicle(vehicle.as_deref())?;
+            let (path, data) = report::write_report(&v, vehicle.as_deref(), &out)?;
+            print!("{}", data.terminal_summary());
+            println!("Report: {}", path.display());
+            Ok(())
+        }
         Some(Command::Scenario(ScenarioCommand::List)) => {
             for name in sbs_sim::scenario::builtin_names() {
                 let s = sbs_sim::Scenario::load(name)?;
@@ -209,17 +226,18 @@ fn write_analysis_figures(v: &Vehicle, dir: &Path) -> anyhow::Result<Vec<PathBuf
     Ok(paths)
 }
 
-/// The main job on the default vehicle: the analysis table and the figures under `out/`.
+/// The main job on the default vehicle: the analysis table, then the report (every
+/// built-in scenario, the circuit variants, the figures) under `out/`.
 fn main_job() -> anyhow::Result<()> {
     let v = Vehicle::builtin_default();
     let a = sbs_core::effort::analyze(&v.core_params());
     print!("{}", analysis::text(&v, &a));
-    let out = Path::new("out");
-    let paths = write_analysis_figures(&v, &out.join("figures"))?;
+    println!("\nSimulating the built-in scenarios on {} ...", v.name());
+    let (path, data) = report::write_report(&v, None, Path::new("out"))?;
+    print!("{}", data.terminal_summary());
     println!(
-        "\nWrote {} figure files under {}",
-        paths.len(),
-        out.join("figures").display()
+        "\nReport: {} (figures under out/figures, traces under out/scenarios)",
+        path.display()
     );
     Ok(())
 }

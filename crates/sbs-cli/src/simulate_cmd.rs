@@ -99,6 +99,8 @@ pub fn summary_json(run: &TimedRun) -> Json {
         "peak_pump_pressure_bar": s.peak_pump_pressure_bar,
         "peak_aux_pressure_bar": s.peak_aux_pressure_bar,
         "driver_energy_j": s.driver_energy_j,
+        "path_radius_m": opt(s.path_radius_m),
+        "kinematic_radius_m": opt(s.kinematic_radius_m),
         "simulated_s": s.simulated_s,
         "wall_s": run.wall_s,
         "realtime_factor": if run.wall_s > 0.0 { s.simulated_s / run.wall_s } else { f64::INFINITY },

@@ -20,6 +20,6 @@ fn main() {
             r.pump_pressure_bar, r.aux_pressure_bar, r.aux_motor_on as u8
         );
     }
-    let sum = sbs_sim::trace::summarize(&s, &rows);
+    let sum = sbs_sim::trace::summarize(&s, &rows, sys.plant().params().vehicle.wheelbase_m);
     println!("{sum:?}");
 }

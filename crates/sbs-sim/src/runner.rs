@@ -119,7 +119,7 @@ impl Prepared {
         )
         .expect("checked by prepare");
         let rows = sys.run(progress);
-        let summary = summarize(&self.scenario, &rows);
+        let summary = summarize(&self.scenario, &rows, sys.plant().params().vehicle.wheelbase_m);
         RunResult { rows, summary }
     }
 }

@@ -172,10 +172,39 @@ pub struct Summary {
     pub driver_energy_j: f64,
     /// Simulated time, s.
     pub simulated_s: f64,
+    /// Radius of the vehicle's path over the last quarter of the run, from the path
+    /// itself (speed / heading rate), m; `None` at standstill or driving straight.
+    pub path_radius_m: Option<f64>,
+    /// Radius a kinematic single-track vehicle drives at the mean wheel angle of the
+    /// same interval, wheelbase / tan δ, m.
+    pub kinematic_radius_m: Option<f64>,
+}
+
+/// Radius of the path over `rows` (speed / heading rate) and wheelbase / tan δ at
+/// their mean wheel angle, if the vehicle moves and turns.
+fn radii(rows: &[TraceRow], wheelbase_m: f64) -> (Option<f64>, Option<f64>) {
+    let (Some(a), Some(b)) = (rows.first(), rows.last()) else {
+        return (None, None);
+    };
+    let dt = b.t_s - a.t_s;
+    let dpsi = (b.heading_deg - a.heading_deg).to_radians();
+    let dist: f64 = rows
+        .windows(2)
+        .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
+        .sum();
+    if dt <= 0.0 || dist < 1e-3 || dpsi.abs() < 1e-6 {
+        return (None, None);
+    }
+    let mean_delta = rows.iter().map(|r| r.wheel_angle_deg).sum::<f64>() / rows.len() as f64;
+    let tan = mean_delta.to_radians().tan();
+    (
+        Some(dist / dpsi.abs()),
+        (tan.abs() > 1e-9).then(|| wheelbase_m / tan.abs()),
+    )
 }
 
 /// Summarise `rows` (in time order) for `scenario`.
-pub fn summarize(scenario: &Scenario, rows: &[TraceRow]) -> Summary {
+pub fn summarize(scenario: &Scenario, rows: &[TraceRow], wheelbase_m: f64) -> Summary {
     let angles = || rows.iter().map(|r| r.wheel_angle_deg);
     let max = angles().fold(f64::NEG_INFINITY, f64::max);
     let min = angles().fold(f64::INFINITY, f64::min);
@@ -205,6 +234,9 @@ pub fn summarize(scenario: &Scenario, rows: &[TraceRow]) -> Summary {
         .rev()
         .find(|(i, e)| is_neutral(&e.target) && scenario.lever[..*i].iter().any(|p| !is_neutral(&p.target)))
         .map(|(_, e)| e.t_s);
+    // Auxiliary steering after the return command moves the wheels for another reason:
+    // no centring figure then.
+    let last_return = last_return.filter(|t| scenario.aux.iter().all(|a| a.t_s < *t));
     let (centring_error_deg, return_time_s) = match last_return {
         None => (None, None),
         Some(t_cmd) => {
@@ -238,7 +270,10 @@ pub fn summarize(scenario: &Scenario, rows: &[TraceRow]) -> Summary {
         energy += 0.5 * (w[0].driver_power_w.max(0.0) + w[1].driver_power_w.max(0.0)) * dt;
     }
 
+    let (path_radius_m, kinematic_radius_m) = radii(&rows[rows.len() * 3 / 4..], wheelbase_m);
     Summary {
+        path_radius_m,
+        kinematic_radius_m,
         max_wheel_angle_deg: max,
         min_wheel_angle_deg: min,
         final_wheel_angle_deg: last.wheel_angle_deg,
@@ -295,7 +330,7 @@ mod tests {
         let s = scenario(
             "[[lever]]\nt_s = 0.5\nposition = \"left\"\n[[lever]]\nt_s = 2.0\nposition = \"neutral\"\n",
         );
-        let sum = summarize(&s, &trace());
+        let sum = summarize(&s, &trace(), 1.82);
         assert_eq!(sum.max_wheel_angle_deg, 30.0);
         assert_eq!(sum.min_wheel_angle_deg, 0.0);
         // 0.5° of motion at 60 °/s after 0.55 s: 0.55 + 0.5/60 − 0.5
@@ -311,12 +346,36 @@ mod tests {
             sum.driver_energy_j
         );
         assert_eq!(sum.simulated_s, 4.0);
+        assert!(sum.path_radius_m.is_none(), "standstill has no path radius");
+    }
+
+    #[test]
+    fn radius_of_a_hand_made_circle() {
+        // 10 m circle at 2 m/s, wheel angle such that L/tan δ = 10 m
+        let delta = (1.82_f64 / 10.0).atan().to_degrees();
+        let rows: Vec<TraceRow> = (0..=1000)
+            .map(|i| {
+                let t = i as f64 * 0.01;
+                let psi = 2.0 * t / 10.0;
+                TraceRow {
+                    t_s: t,
+                    x_m: 10.0 * psi.sin(),
+                    y_m: 10.0 * (1.0 - psi.cos()),
+                    heading_deg: psi.to_degrees(),
+                    wheel_angle_deg: delta,
+                    ..Default::default()
+                }
+            })
+            .collect();
+        let (path, kin) = radii(&rows, 1.82);
+        assert!((path.unwrap() - 10.0).abs() < 1e-3, "{path:?}");
+        assert!((kin.unwrap() - 10.0).abs() < 1e-9);
     }
 
     #[test]
     fn no_return_command_means_no_centring_figures() {
         let s = scenario("[[lever]]\nt_s = 0.5\nposition = \"left\"\n");
-        let sum = summarize(&s, &trace());
+        let sum = summarize(&s, &trace(), 1.82);
         assert!(sum.centring_error_deg.is_none() && sum.return_time_s.is_none());
     }
 

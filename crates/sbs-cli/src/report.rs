@@ -1,0 +1,465 @@
+//! `sbs report` and the main job: the analysis, every built-in scenario and the
+//! circuit-variant comparison for one vehicle, in one self-contained HTML page
+//! (figures embedded as inline SVG) plus the files behind it.
+//!
+//! The page holds no time stamps and no wall-clock figures, so the same vehicle gives
+//! the same bytes; the run times are in each scenario's `summary.json`.
+
+use crate::analysis;
+use crate::figures;
+use crate::output::write_atomic;
+use crate::sim_figures;
+use crate::simulate_cmd::{self, TimedRun};
+use anyhow::Context;
+use sbs_config::Vehicle;
+use sbs_sim::system::Steps;
+use sbs_sim::trace::TraceRow;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Circuit variants compared on `turn-and-return`.
+pub const VARIANTS: [&str; 3] = ["fig5-dc", "fig6-triplet", "fig5-no-diodes"];
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// Strip the XML prologue so an SVG document can be inlined in HTML.
+fn inline_svg(svg: &str) -> &str {
+    match svg.find("<svg") {
+        Some(i) => &svg[i..],
+        None => svg,
+    }
+}
+
+fn fmt_opt(x: Option<f64>, digits: usize, unit: &str) -> String {
+    x.map_or("–".into(), |v| format!("{v:.digits$}{unit}"))
+}
+
+/// The mean wheel angle at the first sample at or after `t_s`.
+fn angle_at(rows: &[TraceRow], t_s: f64) -> f64 {
+    rows.iter()
+        .find(|r| r.t_s >= t_s - 1e-9)
+        .or(rows.last())
+        .map_or(0.0, |r| r.wheel_angle_deg)
+}
+
+/// Everything the report shows, computed.
+pub struct ReportData {
+    vehicle_name: String,
+    analysis_text: String,
+    analysis_html: String,
+    figures_svg: Vec<(String, String)>,
+    runs: Vec<TimedRun>,
+    variants: Vec<TimedRun>,
+}
+
+/// Run the analysis, every built-in scenario and the variants for `vehicle`.
+pub fn compute(vehicle: &Vehicle, vehicle_arg: Option<&str>) -> anyhow::Result<ReportData> {
+    let a = sbs_core::effort::analyze(&vehicle.core_params());
+    let mut figures_svg = vec![];
+    for f in figures::analysis_figures(vehicle.name(), &vehicle.core_params()) {
+        figures_svg.push((f.stem.to_string(), f.chart.to_svg()?));
+    }
+    let mut prepared = vec![];
+    for name in sbs_sim::scenario::builtin_names() {
+        let s = simulate_cmd::load_scenario(name)?;
+        prepared.push(simulate_cmd::prepare_run(&s, vehicle_arg, None)?);
+    }
+    let base = simulate_cmd::load_scenario("turn-and-return")?;
+    let mut prepared_variants = vec![];
+    for c in VARIANTS {
+        prepared_variants.push(simulate_cmd::prepare_run(&base, vehicle_arg, Some(c))?);
+    }
+    let runs = prepared
+        .into_iter()
+        .map(|p| simulate_cmd::run_timed(p, Steps::default()))
+        .collect();
+    let variants = prepared_variants
+        .into_iter()
+        .map(|p| simulate_cmd::run_timed(p, Steps::default()))
+        .collect();
+    Ok(ReportData {
+        vehicle_name: vehicle.name().to_string(),
+        analysis_text: analysis::text(vehicle, &a),
+        analysis_html: analysis_html(vehicle, &a),
+        figures_svg,
+        runs,
+        variants,
+    })
+}
+
+fn analysis_html(v: &Vehicle, a: &sbs_core::effort::EffortAnalysis) -> String {
+    let show_paper = analysis::is_paper_vehicle(v);
+    let mut notes = vec![];
+    let mut h = String::new();
+    for (system, title) in analysis::SYSTEMS {
+        let _ = write!(
+            h,
+            "<h3>{}</h3><table><tr><th>quantity</th><th>unit</th><th>computed</th>",
+            esc(title)
+        );
+        if show_paper {
+            h.push_str("<th>paper</th><th>deviation</th><th>note</th>");
+        }
+        h.push_str("</tr>");
+        for r in analysis::rows(a).iter().filter(|r| r.system == system) {
+            let _ = write!(
+                h,
+                "<tr><td>{}</td><td>{}</td><td class=n>{}</td>",
+                r.quantity,
+                esc(r.unit),
+                analysis::sig(r.value)
+            );
+            if show_paper {
+                match sbs_core::paper::printed(r.system, r.quantity) {
+                    Some(p) => {
+                        let dev = (r.value - p.value) / p.value * 100.0;
+                        let note = p.note.map_or(String::new(), |n| {
+                            if !notes.contains(&n) {
+                                notes.push(n);
+                            }
+                            format!("[{}]", notes.iter().position(|x| *x == n).unwrap() + 1)
+                        });
+                        let _ = write!(
+                            h,
+                            "<td class=n>{}</td><td class=n>{:+.2} %</td><td>{note}</td>",
+                            analysis::sig(p.value),
+                            if dev.abs() < 0.005 { 0.0 } else { dev }
+                        );
+                    }
+                    None => h.push_str("<td>–</td><td></td><td></td>"),
+                }
+            }
+            h.push_str("</tr>");
+        }
+        h.push_str("</table>");
+    }
+    if !notes.is_empty() {
+        h.push_str("<ol class=notes>");
+        for n in notes {
+            let _ = write!(h, "<li>{}</li>", esc(n.text()));
+        }
+        h.push_str("</ol><p>The computations behind each note are in <code>docs/paper-notes.md</code>.</p>");
+    }
+    h
+}
+
+impl ReportData {
+    fn run(&self, name: &str) -> Option<&TimedRun> {
+        self.runs.iter().find(|r| r.prepared.scenario.name == name)
+    }
+
+    /// Rows of the "paper says / simulation shows" table.
+    fn claims(&self) -> Vec<(String, String)> {
+        let mut c = vec![];
+        if let Some(r) = self.run("turn-and-return") {
+            let s = &r.result.summary;
+            c.push((
+                "Pressing the button turns the front wheels (DESCRIPTION OF THE MECHANISM).".into(),
+                format!(
+                    "The wheels move 0.5° within {} of the lever command and turn at up to {:.1}°.",
+                    fmt_opt(s.response_delay_s, 3, " s"),
+                    s.max_wheel_angle_deg
+                ),
+            ));
+            c.push((
+                "P1 and P2 limit the turning of the front wheels (STEERING PROCESS).".into(),
+                format!(
+                    "P1 stops the turn at {:.2}°: the sensor opens at the limit position, then the coil current decays, \
+                     the spool closes and the moving mass runs on; the overshoot past the sensor position is the price of those delays.",
+                    s.max_wheel_angle_deg
+                ),
+            ));
+            c.push((
+                "Releasing the button returns the wheels automatically to straight (STEERING PROCESS).".into(),
+                format!(
+                    "They return in {} and stop at {} from straight: P3's window, the contactor drop-out delay and the valve's closing \
+                     time let the cylinder run past the centre sensor before the valve is shut.",
+                    fmt_opt(s.return_time_s, 2, " s"),
+                    fmt_opt(s.centring_error_deg, 2, "°")
+                ),
+            ));
+        }
+        if let (Some(l), Some(r)) = (self.run("turn-and-return"), self.run("right-turn-and-return")) {
+            let (a, b) = (&l.result.summary, &r.result.summary);
+            c.push((
+                "Right steering is the mirror of left (\"similarly for right steering\").".into(),
+                format!(
+                    "Left limit {:.2}°, right limit {:.2}° (difference {:.3}°); centring {} and {}.",
+                    a.max_wheel_angle_deg,
+                    b.min_wheel_angle_deg,
+                    a.max_wheel_angle_deg + b.min_wheel_angle_deg,
+                    fmt_opt(a.centring_error_deg, 2, "°"),
+                    fmt_opt(b.centring_error_deg, 2, "°")
+                ),
+            ));
+        }
+        if let Some(r) = self.run("hold") {
+            let rows = &r.result.rows;
+            let t0 = r.prepared.scenario.lever.get(1).map_or(1.0, |e| e.t_s) + 0.3;
+            let t1 = r.prepared.scenario.lever.get(2).map_or(6.5, |e| e.t_s);
+            let drift = angle_at(rows, t1) - angle_at(rows, t0);
+            c.push((
+                "The third step: the staggered stop/start tongues stop the turn and hold the angle (STEERING PROCESS).".into(),
+                format!(
+                    "Held at {:.2}° for {:.1} s, the angle drifts by {:+.4}° (cylinder internal leakage under the scrub load); \
+                     release still returns to straight ({}).",
+                    angle_at(rows, t0),
+                    t1 - t0,
+                    drift,
+                    fmt_opt(r.result.summary.centring_error_deg, 2, "°")
+                ),
+            ));
+        }
+        if self.variants.len() == 3 {
+            let dc = &self.variants[0].result;
+            let tri = &self.variants[1].result;
+            let nod = &self.variants[2].result;
+            let max_diff = dc
+                .rows
+                .iter()
+                .zip(&tri.rows)
+                .map(|(a, b)| (a.wheel_angle_deg - b.wheel_angle_deg).abs())
+                .fold(0.0, f64::max);
+            c.push((
+                "Fig 6: triplet switches without diodes work the same (DC and AC).".into(),
+                format!("On turn-and-return the triplet circuit's wheel angle differs from Fig 5's by at most {max_diff:.4}°."),
+            ));
+            c.push((
+                "Diodes d1 and d2 prevent the return of current to the solenoid valve through L1→T1 (STEERING PROCESS).".into(),
+                format!(
+                    "Without them, after the release both S-A and S-B carry current (the holding current sneaks back through L1→T1 into S-A), \
+                     the spool stays centred and the wheels stay at {:.1}° instead of returning (Fig 5 with diodes: {}).",
+                    nod.summary.final_wheel_angle_deg,
+                    fmt_opt(dc.summary.centring_error_deg, 2, "°")
+                ),
+            ));
+        }
+        if let Some(r) = self.run("engine-off-aux") {
+            let s = &r.result.summary;
+            let sc = &r.prepared.scenario;
+            let before_aux = sc.aux.first().map_or(sc.duration_s, |e| e.t_s);
+            let main_only = r
+                .result
+                .rows
+                .iter()
+                .filter(|x| x.t_s < before_aux)
+                .map(|x| x.wheel_angle_deg.abs())
+                .fold(0.0, f64::max);
+            c.push((
+                "The auxiliary system steers with the engine off (PROTECTION AGAINST FAILURE).".into(),
+                format!(
+                    "With the engine stopped the main lever moves the wheels by at most {main_only:.3}°; the auxiliary switches steer to \
+                     {:.1}° left and {:.1}° right, at up to {:.0} bar from the auxiliary pump.",
+                    s.max_wheel_angle_deg, -s.min_wheel_angle_deg, s.peak_aux_pressure_bar
+                ),
+            ));
+        }
+        if let Some(r) = self.run("circle-10kmh") {
+            let s = &r.result.summary;
+            c.push((
+                "(Vehicle check) A held angle at speed drives a circle of radius wheelbase / tan δ.".into(),
+                format!(
+                    "At 10 km/h the path radius is {} against {} from wheelbase / tan δ.",
+                    fmt_opt(s.path_radius_m, 2, " m"),
+                    fmt_opt(s.kinematic_radius_m, 2, " m")
+                ),
+            ));
+        }
+        if let Some(r) = self.run("supply-interruption") {
+            let s = &r.result.summary;
+            c.push((
+                "(Not in the paper) A short supply interruption during the return to straight.".into(),
+                format!(
+                    "A 50 ms loss of supply drops C1, which held the return direction; when the supply comes back nothing picks it up \
+                     again and the wheels stop at {:.1}° instead of straight. The relay circuit has no memory that survives a dropout.",
+                    s.final_wheel_angle_deg
+                ),
+            ));
+        }
+        if let Some(r) = self.run("turn-and-return") {
+            c.push((
+                "The driver's effort is negligible (Conclusions 2).".into(),
+                format!(
+                    "The driver's work on the lever for the whole turn-and-return is {:.3} J (the switch spring), against {:.0} J for \
+                     the same 60° turn with the mechanical steering (analysis).",
+                    r.result.summary.driver_energy_j,
+                    0.0_f64.max(sbs_core::effort::analyze(&r.prepared.vehicle.core_params()).mechanical.driver_work_j)
+                ),
+            ));
+        }
+        c
+    }
+
+    /// The HTML page.
+    pub fn html(&self) -> anyhow::Result<String> {
+        let mut h = String::new();
+        let _ = write!(
+            h,
+            "<!DOCTYPE html><html lang=en><head><meta charset=utf-8><title>steer-by-switch report: {name}</title>\
+             <style>body{{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}}\
+             table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:3px 8px;text-align:left;vertical-align:top}}\
+             td.n{{text-align:right;font-variant-numeric:tabular-nums}}svg{{max-width:100%;height:auto;display:block;margin:1em 0}}\
+             .notes{{font-size:90%}}code{{background:#f3f3f3}}</style></head><body>\
+             <h1>steer-by-switch report</h1><p>Vehicle: <b>{name}</b>. Produced by <code>sbs report</code> \
+             (or <code>cargo run --release</code> for the built-in tractor). Every number below is computed by the tool; \
+             the scenario files are under <code>scenarios/</code>, the circuits under <code>circuits/</code>.</p>",
+            name = esc(&self.vehicle_name)
+        );
+        h.push_str("<h2>1. The paper's claims beside the simulation</h2><table><tr><th>the paper says</th><th>the simulation shows</th></tr>");
+        for (claim, shows) in self.claims() {
+            let _ = write!(h, "<tr><td>{}</td><td>{}</td></tr>", esc(&claim), esc(&shows));
+        }
+        h.push_str("</table>");
+
+        h.push_str("<h2>2. Steering effort (paper Eqs 1–18)</h2>");
+        h.push_str(&self.analysis_html);
+        for (stem, svg) in &self.figures_svg {
+            let _ = write!(h, "<figure id=\"{stem}\">{}</figure>", inline_svg(svg));
+        }
+
+        h.push_str("<h2>3. Scenarios</h2><table><tr><th>scenario</th><th>max °</th><th>min °</th><th>final °</th>\
+                    <th>response s</th><th>centring °</th><th>return s</th><th>peak pump bar</th><th>driver J</th></tr>");
+        for r in &self.runs {
+            let s = &r.result.summary;
+            let _ = write!(
+                h,
+                "<tr><td><a href=\"#s-{n}\">{n}</a></td><td class=n>{:.2}</td><td class=n>{:.2}</td><td class=n>{:.2}</td>\
+                 <td class=n>{}</td><td class=n>{}</td><td class=n>{}</td><td class=n>{:.1}</td><td class=n>{:.3}</td></tr>",
+                s.max_wheel_angle_deg,
+                s.min_wheel_angle_deg,
+                s.final_wheel_angle_deg,
+                fmt_opt(s.response_delay_s, 3, ""),
+                fmt_opt(s.centring_error_deg, 2, ""),
+                fmt_opt(s.return_time_s, 2, ""),
+                s.peak_pump_pressure_bar,
+                s.driver_energy_j,
+                n = esc(&r.prepared.scenario.name)
+            );
+        }
+        h.push_str("</table>");
+        for r in &self.runs {
+            let sc = &r.prepared.scenario;
+            let title = format!("{} ({})", sc.name, sc.control);
+            let _ = write!(
+                h,
+                "<h3 id=\"s-{}\">{}</h3><p>{}</p>",
+                esc(&sc.name),
+                esc(&title),
+                esc(&sc.description)
+            );
+            let _ = write!(
+                h,
+                "{}",
+                inline_svg(&sim_figures::wheel_angle(&title, &r.result.rows).to_svg()?)
+            );
+            if sc.name == "engine-off-aux" || sc.name == "turn-and-return" {
+                let _ = write!(
+                    h,
+                    "{}",
+                    inline_svg(&sim_figures::pressures(&title, &r.result.rows).to_svg()?)
+                );
+            }
+            if sc.name == "circle-10kmh" {
+                let _ = write!(
+                    h,
+                    "{}",
+                    inline_svg(&sim_figures::path(&title, &r.result.rows).to_svg()?)
+                );
+            }
+        }
+
+        h.push_str("<h2>4. Circuit variants on turn-and-return</h2><p>Fig 5 (DC, double switches, diodes), Fig 6 (triplet switches, \
+                    no diodes) and Fig 5 without its diodes d1/d2 on the same scenario. Without the diodes, the current that holds C1 \
+                    through P3 and 13→14 also flows back through the start node and L1→T1 into S-A while 2→1 feeds S-B: both coils pull, \
+                    the closed-centre spool stays shut, and the wheels stay turned.</p>");
+        let traces: Vec<(String, &[TraceRow])> = self
+            .variants
+            .iter()
+            .map(|r| (r.prepared.scenario.control.clone(), r.result.rows.as_slice()))
+            .collect();
+        let _ = write!(
+            h,
+            "{}",
+            inline_svg(&sim_figures::comparison("turn-and-return", &traces).to_svg()?)
+        );
+
+        let st = Steps::default();
+        let _ = write!(
+            h,
+            "<h2>5. How this was computed</h2><p>Circuit logic step {} ms, plant step {} ms (fixed-step, linearly implicit), output every {} ms. \
+             The circuit is solved by nodal analysis; the plant integrates the pump, relief and flow control valves, the 4/3 \
+             closed-centre valve, the cylinder and linkage, and the single-track vehicle. Models and their sources: \
+             <code>docs/circuits.md</code>, <code>docs/plant.md</code>, <code>docs/simulation.md</code>.</p></body></html>\n",
+            st.logic_s * 1e3,
+            st.logic_s * 1e3 / st.plant_substeps as f64,
+            st.logic_s * 1e3 * st.output_every as f64
+        );
+        Ok(h)
+    }
+
+    /// Every file of the report, rendered in memory: (path relative to the output
+    /// directory, bytes).
+    pub fn files(&self) -> anyhow::Result<Vec<(PathBuf, Vec<u8>)>> {
+        let mut files = vec![(PathBuf::from("report.html"), self.html()?.into_bytes())];
+        files.push(("analysis.txt".into(), self.analysis_text.clone().into_bytes()));
+        for r in &self.runs {
+            let dir = Path::new("scenarios").join(&r.prepared.scenario.name);
+            files.extend(
+                simulate_cmd::run_files(r)?
+                    .into_iter()
+                    .map(|(p, b)| (dir.join(p), b)),
+            );
+        }
+        Ok(files)
+    }
+
+    /// A few lines for the terminal.
+    pub fn terminal_summary(&self) -> String {
+        let mut s = String::new();
+        for r in &self.runs {
+            let x = &r.result.summary;
+            let _ = writeln!(
+                s,
+                "  {:<24} max {:6.2}°  min {:6.2}°  final {:6.2}°  centring {:>7}  {:>6.0}× real time",
+                r.prepared.scenario.name,
+                x.max_wheel_angle_deg,
+                x.min_wheel_angle_deg,
+                x.final_wheel_angle_deg,
+                fmt_opt(x.centring_error_deg, 2, "°"),
+                x.simulated_s / r.wall_s.max(1e-9)
+            );
+        }
+        s
+    }
+}
+
+/// Compute the report for `vehicle` and write it under `dir`; also writes the analysis
+/// figures under `dir/figures`. Returns the report's path.
+pub fn write_report(
+    vehicle: &Vehicle,
+    vehicle_arg: Option<&str>,
+    dir: &Path,
+) -> anyhow::Result<(PathBuf, ReportData)> {
+    let data = compute(vehicle, vehicle_arg)?;
+    let mut files = data.files()?;
+    for f in figures::analysis_figures(vehicle.name(), &vehicle.core_params()) {
+        files.push((
+            Path::new("figures").join(format!("{}.svg", f.stem)),
+            f.chart.to_svg()?.into_bytes(),
+        ));
+        files.push((
+            Path::new("figures").join(format!("{}.png", f.stem)),
+            f.chart.to_png()?,
+        ));
+    }
+    for (p, b) in &files {
+        write_atomic(&dir.join(p), b)
+            .with_context(|| format!("writing the report into {}", dir.display()))?;
+    }
+    Ok((dir.join("report.html"), data))
+}

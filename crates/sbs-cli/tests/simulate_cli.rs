@@ -1,0 +1,402 @@
+//! System tests of `sbs simulate`, `sbs report` and the scenarios, through the real
+//! binary, on the default vehicle (the paper's tractor) at standstill unless stated.
+
+use serde_json::Value as Json;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn sbs(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sbs"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run sbs")
+}
+
+/// One parsed trace.csv.
+struct Trace {
+    columns: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Trace {
+    fn read(path: &Path) -> Trace {
+        let text = std::fs::read_to_string(path).unwrap();
+        let mut lines = text.lines();
+        let columns = lines.next().unwrap().split(',').map(String::from).collect();
+        let rows = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        Trace { columns, rows }
+    }
+
+    fn col(&self, name: &str) -> usize {
+        self.columns
+            .iter()
+            .position(|c| c == name)
+            .unwrap_or_else(|| panic!("no column {name}"))
+    }
+
+    /// Value of `name` at the first sample at or after `t_s`.
+    fn at(&self, name: &str, t_s: f64) -> f64 {
+        let (t, c) = (self.col("t_s"), self.col(name));
+        self.rows
+            .iter()
+            .find(|r| r[t] >= t_s - 1e-9)
+            .map(|r| r[c])
+            .unwrap()
+    }
+
+    fn max_over(&self, name: &str, from: f64, to: f64) -> f64 {
+        let (t, c) = (self.col("t_s"), self.col(name));
+        self.rows
+            .iter()
+            .filter(|r| r[t] >= from && r[t] <= to)
+            .map(|r| r[c])
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    fn min_over(&self, name: &str, from: f64, to: f64) -> f64 {
+        let (t, c) = (self.col("t_s"), self.col(name));
+        self.rows
+            .iter()
+            .filter(|r| r[t] >= from && r[t] <= to)
+            .map(|r| r[c])
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Run `sbs simulate` with `args` into a fresh directory; return it with the summary.
+fn simulate(args: &[&str]) -> (tempfile::TempDir, Json) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let mut all = vec!["simulate"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", out.to_str().unwrap()]);
+    let o = sbs(&all, dir.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    (dir, summary)
+}
+
+fn trace_of(dir: &tempfile::TempDir) -> Trace {
+    Trace::read(&dir.path().join("o").join("trace.csv"))
+}
+
+/// The wheel angle at which the target ring reaches P1 on the default vehicle:
+/// sensor at r_K·sin 60° + 2.5 mm with a 5 mm window (ring 4 mm + beam 1 mm), so the
+/// ring's leading edge meets the beam at 60°, the paper's θ_W.
+const LIMIT_DEG: f64 = 60.0;
+
+#[test]
+fn full_left_turns_fast_stops_at_p1_holds_and_returns_to_straight() {
+    let (dir, s) = simulate(&["turn-and-return"]);
+    let t = trace_of(&dir);
+    // the columns the issue asks for, in its order
+    let expected = "t_s,lever_travel_mm,wheel_angle_deg,wheel_left_deg,wheel_right_deg,cylinder_position_mm,sa_a,sb_a,c1_on,c2_on,pump_pressure_bar,chamber_a_bar,chamber_b_bar,aux_motor_on,speed_kmh,x_m,y_m,heading_deg,driver_power_w";
+    assert!(t.columns.join(",").starts_with(expected));
+    // 1 ms output interval
+    assert!((t.at("t_s", 1.0) - 1.0).abs() < 1e-9 && (t.rows[1][0] - 0.001).abs() < 1e-12);
+
+    let delay = s["response_delay_s"].as_f64().unwrap();
+    assert!(
+        delay > 0.0 && delay < 0.1,
+        "wheels move within 0.1 s of the lever: {delay}"
+    );
+    // stops at the left limit set by P1 (a little past it: sensor, coil and valve delays)
+    let max = s["max_wheel_angle_deg"].as_f64().unwrap();
+    assert!(max > LIMIT_DEG && max < LIMIT_DEG + 4.0, "{max}");
+    // S-A is cut at the limit while C1 stays on
+    assert!(t.at("sa_a", 2.5) < 0.01 && t.at("c1_on", 2.5) == 1.0);
+    // stays there while the lever is held
+    let held = t.at("wheel_angle_deg", 2.9) - t.at("wheel_angle_deg", 1.9);
+    assert!(held.abs() < 0.5, "held: {held}");
+    // release: S-B returns the wheels, then all stops near straight
+    assert!(t.at("sb_a", 3.3) > 1.0);
+    let centring = s["centring_error_deg"].as_f64().unwrap();
+    assert!(centring.abs() < 1.0, "stops within the centre window: {centring}");
+    assert!(t.at("c1_on", 5.9) == 0.0 && t.at("sa_a", 5.9) < 0.01 && t.at("sb_a", 5.9) < 0.01);
+    assert!((t.at("wheel_angle_deg", 5.99) - centring).abs() < 0.1);
+    let ret = s["return_time_s"].as_f64().unwrap();
+    assert!(
+        ret > 0.8 && ret < 1.6,
+        "60° back at about the turning rate: {ret}"
+    );
+    // the summary's required keys
+    for k in [
+        "scenario",
+        "control",
+        "max_wheel_angle_deg",
+        "min_wheel_angle_deg",
+        "final_wheel_angle_deg",
+        "response_delay_s",
+        "centring_error_deg",
+        "return_time_s",
+        "peak_pump_pressure_bar",
+        "driver_energy_j",
+        "simulated_s",
+        "wall_s",
+        "realtime_factor",
+    ] {
+        assert!(s.get(k).is_some(), "summary has {k}");
+    }
+    assert_eq!(s["simulated_s"].as_f64().unwrap(), 6.0);
+    // the driver's work is the switch spring's energy ½·K·x² = 0.05 J for 10 mm at 1000 N/m
+    let e = s["driver_energy_j"].as_f64().unwrap();
+    assert!((e - 0.05).abs() < 0.003, "{e}");
+    for f in [
+        "wheel-angle.svg",
+        "wheel-angle.png",
+        "pressures.svg",
+        "pressures.png",
+        "path.svg",
+        "path.png",
+    ] {
+        assert!(
+            std::fs::metadata(dir.path().join("o").join(f)).unwrap().len() > 1000,
+            "{f}"
+        );
+    }
+}
+
+#[test]
+fn left_hold_keeps_the_angle_for_five_seconds_then_neutral_returns() {
+    let (dir, s) = simulate(&["hold"]);
+    let t = trace_of(&dir);
+    let a0 = t.at("wheel_angle_deg", 1.3);
+    assert!(a0 > 10.0, "turned before the hold: {a0}");
+    let drift = t.max_over("wheel_angle_deg", 1.3, 6.3) - t.min_over("wheel_angle_deg", 1.3, 6.3);
+    assert!(drift < 0.5, "within 0.5° for 5 s: {drift}");
+    // both solenoids off while holding
+    assert!(t.max_over("sa_a", 1.3, 6.3) < 0.01 && t.max_over("sb_a", 1.3, 6.3) < 0.01);
+    let centring = s["centring_error_deg"].as_f64().unwrap();
+    assert!(centring.abs() < 1.0, "{centring}");
+}
+
+#[test]
+fn right_mirrors_left_within_a_tenth_of_a_degree() {
+    let (l, _) = simulate(&["turn-and-return"]);
+    let (r, _) = simulate(&["right-turn-and-return"]);
+    let (tl, tr) = (trace_of(&l), trace_of(&r));
+    let c = tl.col("wheel_angle_deg");
+    let worst = tl
+        .rows
+        .iter()
+        .zip(&tr.rows)
+        .map(|(a, b)| (a[c] + b[c]).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 0.1, "mirror: {worst}");
+    // and the contactor roles swap
+    assert_eq!(tr.at("c2_on", 2.0), 1.0);
+    assert_eq!(tr.at("c1_on", 2.0), 0.0);
+}
+
+#[test]
+fn triplet_matches_fig5_and_no_diodes_fails_to_return() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cmp");
+    let o = sbs(
+        &[
+            "simulate",
+            "turn-and-return",
+            "--control",
+            "fig5-dc,fig6-triplet,fig5-no-diodes",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "comparison.svg",
+        "comparison.png",
+        "fig5-dc/trace.csv",
+        "fig6-triplet/trace.csv",
+        "fig5-no-diodes/summary.json",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let all: Json =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(all.as_array().unwrap().len(), 3);
+    let dc = Trace::read(&out.join("fig5-dc/trace.csv"));
+    let tri = Trace::read(&out.join("fig6-triplet/trace.csv"));
+    let nod = Trace::read(&out.join("fig5-no-diodes/trace.csv"));
+    let c = dc.col("wheel_angle_deg");
+    let worst = dc
+        .rows
+        .iter()
+        .zip(&tri.rows)
+        .map(|(a, b)| (a[c] - b[c]).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 0.1, "triplet vs fig5: {worst}");
+    // without d1/d2: after release both coils carry current and the wheels stay turned
+    assert!(
+        nod.at("sa_a", 4.0) > 1.0 && nod.at("sb_a", 4.0) > 1.0,
+        "sneak path feeds S-A and S-B"
+    );
+    assert!(
+        nod.at("wheel_angle_deg", 5.9) > 30.0,
+        "no return without the diodes"
+    );
+    assert!(dc.at("wheel_angle_deg", 5.9).abs() < 1.0);
+}
+
+#[test]
+fn engine_off_main_lever_does_nothing_and_aux_switches_steer_both_ways() {
+    let (dir, s) = simulate(&["engine-off-aux"]);
+    let t = trace_of(&dir);
+    assert!(
+        t.max_over("wheel_angle_deg", 0.0, 1.99).abs() < 0.1,
+        "main lever without oil"
+    );
+    assert!(t.min_over("wheel_angle_deg", 0.0, 1.99).abs() < 0.1);
+    assert_eq!(t.at("aux_motor_on", 2.5), 1.0);
+    assert_eq!(t.at("aux_motor_on", 3.5), 0.0);
+    let left = t.at("wheel_angle_deg", 3.0);
+    assert!(left > 5.0, "aux left: {left}");
+    let right = t.at("wheel_angle_deg", 6.0);
+    assert!(right < -5.0, "aux right: {right}");
+    // the angle holds while neither aux switch is pressed
+    assert!((t.at("wheel_angle_deg", 3.9) - t.at("wheel_angle_deg", 3.3)).abs() < 0.5);
+    assert!(s["peak_aux_pressure_bar"].as_f64().unwrap() > 5.0);
+}
+
+#[test]
+fn held_turn_at_10_kmh_drives_the_expected_circle() {
+    let (dir, s) = simulate(&["circle-10kmh"]);
+    let path = s["path_radius_m"].as_f64().unwrap();
+    let kin = s["kinematic_radius_m"].as_f64().unwrap();
+    assert!((path - kin).abs() / kin < 0.02, "path {path} vs L/tan δ {kin}");
+    let t = trace_of(&dir);
+    assert_eq!(t.at("speed_kmh", 5.0), 10.0);
+    // the heading keeps turning left
+    assert!(t.at("heading_deg", 19.0) > t.at("heading_deg", 10.0) + 45.0);
+}
+
+#[test]
+fn same_inputs_give_the_same_trace_bit_for_bit() {
+    let (a, _) = simulate(&["supply-interruption"]);
+    let (b, _) = simulate(&["supply-interruption"]);
+    let read = |d: &tempfile::TempDir| std::fs::read(d.path().join("o").join("trace.csv")).unwrap();
+    assert_eq!(read(&a), read(&b));
+}
+
+#[test]
+fn supply_interruption_during_the_return_loses_the_return_direction() {
+    let (dir, s) = simulate(&["supply-interruption"]);
+    let t = trace_of(&dir);
+    assert_eq!(t.at("c1_on", 1.7), 1.0, "returning, C1 holds");
+    assert_eq!(
+        t.at("c1_on", 2.0),
+        0.0,
+        "dropped out in the gap and not picked up again"
+    );
+    let f = s["final_wheel_angle_deg"].as_f64().unwrap();
+    assert!(f > 10.0, "the wheels stop short of straight: {f}");
+}
+
+#[test]
+fn output_interval_thins_the_trace() {
+    let (dir, _) = simulate(&["turn-and-return", "--output-ms", "10"]);
+    let t = trace_of(&dir);
+    assert_eq!(t.rows.len(), 601);
+    assert!((t.rows[1][0] - 0.01).abs() < 1e-12);
+}
+
+#[test]
+fn bad_scenario_files_get_located_errors_exit_2_and_nothing_written() {
+    let base = "name = \"x\"\nduration_s = 2.0\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\n[[lever]]\nt_s = 0.5\nposition = \"left\"\n";
+    let cases = [
+        (
+            base.replace("position = \"left\"", "position = \"sideways\""),
+            7,
+            "lever[0].position",
+            "left, left-hold",
+        ),
+        (
+            base.replace("t_s = 0.5", "t_s = 5.0"),
+            6,
+            "lever[0].t_s",
+            "0 ≤ t_s ≤ duration_s",
+        ),
+        (
+            base.replace("duration_s = 2.0", "duraton_s = 2.0"),
+            2,
+            "duraton_s",
+            "did you mean `duration_s`",
+        ),
+        (
+            base.replace("duration_s = 2.0", "duration_s = \"long\""),
+            2,
+            "",
+            "invalid type",
+        ),
+        (
+            base.replace("control = \"fig5-dc\"", "control = \"fig99\""),
+            0,
+            "",
+            "fig5-dc",
+        ),
+        (
+            base.replace("vehicle = \"mf135\"", "vehicle = \"no-such-vehicle.toml\""),
+            0,
+            "",
+            "no-such-vehicle.toml",
+        ),
+    ];
+    for (text, line, key, expected) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("bad.toml");
+        std::fs::write(&f, &text).unwrap();
+        let out = dir.path().join("o");
+        let o = sbs(
+            &["simulate", f.to_str().unwrap(), "--out", out.to_str().unwrap()],
+            dir.path(),
+        );
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        if line > 0 {
+            assert!(e.contains(&format!("bad.toml:{line}:")), "line {line}: {e}");
+        }
+        assert!(e.contains(key), "{key}: {e}");
+        assert!(e.contains(expected), "{expected}: {e}");
+        assert!(!out.exists(), "nothing written");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let o = sbs(&["simulate", "no-such-scenario", "--out", "o"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("turn-and-return"));
+}
+
+#[test]
+fn report_is_self_contained_and_deterministic() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str| {
+        let out = dir.path().join(name);
+        let o = sbs(&["report", "--out", out.to_str().unwrap()], dir.path());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stdout).contains("report.html"));
+        std::fs::read_to_string(out.join("report.html")).unwrap()
+    };
+    let a = run("r1");
+    let b = run("r2");
+    assert_eq!(a, b, "same vehicle, same report");
+    assert!(
+        a.contains("<svg") && !a.contains("<img src=\"http"),
+        "figures embedded"
+    );
+    for s in [
+        "turn-and-return",
+        "hold",
+        "engine-off-aux",
+        "circle-10kmh",
+        "fig5-no-diodes",
+        "Fig 19",
+        "388.37",
+    ] {
+        assert!(a.contains(s), "{s}");
+    }
+    assert!(dir.path().join("r1/scenarios/hold/trace.csv").exists());
+    assert!(dir.path().join("r1/figures/fig15-mechanical-power.png").exists());
+}

@@ -271,6 +271,9 @@ impl Circuit {
     /// Build a circuit in its rest state: supplies on, fuses intact,
     /// contactors released, every actuator at 0 mm, target at the centre
     /// (0 mm). The network is solved once.
+    ///
+    /// The netlist is expected to come from [`Netlist::parse`] (or a
+    /// built-in), which guarantees node and actuator indices are in range.
     pub fn from_netlist(netlist: &Netlist) -> Circuit {
         let n = netlist.nodes.len() - 1;
         let omega = netlist.elements.iter().find_map(|e| match &e.kind {
@@ -514,8 +517,11 @@ impl Circuit {
     /// contacts switch at their `at_mm`; the Fig 7 lever presses the button
     /// with `sign = 1` for positive travel and the one with `sign = -1` for
     /// negative travel.
+    /// A handle from another circuit (out of range) is ignored.
     pub fn set_actuator_travel(&mut self, id: ActuatorId, travel_mm: f64) {
-        let a = &self.netlist.actuators[id.0];
+        let Some(a) = self.netlist.actuators.get(id.0) else {
+            return;
+        };
         let t = if travel_mm.is_finite() {
             travel_mm.clamp(a.min_mm, a.max_mm)
         } else {
@@ -552,7 +558,7 @@ impl Circuit {
 
     /// Present travel of an actuator, mm.
     pub fn actuator_travel_mm(&self, id: ActuatorId) -> f64 {
-        self.actuator_travel_mm[id.0]
+        self.actuator_travel_mm.get(id.0).copied().unwrap_or(0.0)
     }
 
     /// Set the target ring position along the cylinder, mm from centre,

@@ -1335,6 +1335,46 @@ resistance_ohm = 18
         assert!(e.message.contains("expected \"no\""), "{e}");
     }
 
+    /// Regression guard for "never a panic": every single-line deletion and
+    /// every number replaced by a hostile value in the Fig 5 netlist either
+    /// parses or yields an error located inside the file.
+    #[test]
+    fn mutated_fig5_never_panics_and_errors_stay_inside_the_file() {
+        let src = include_str!("../../../circuits/fig5-dc.toml");
+        let lines: Vec<&str> = src.lines().collect();
+        let mut variants = Vec::new();
+        for i in 0..lines.len() {
+            let mut v = lines.clone();
+            v.remove(i);
+            variants.push(v.join("\n"));
+            if let Some((key, value)) = lines[i].split_once(" = ") {
+                if value.parse::<f64>().is_ok() {
+                    for hostile in ["-1.0", "0.0", "nan", "inf", "1e308", "\"x\"", "true"] {
+                        let mut v = lines.clone();
+                        let line = format!("{key} = {hostile}");
+                        v[i] = &line;
+                        variants.push(v.join("\n"));
+                    }
+                }
+            }
+        }
+        assert!(variants.len() > 250, "{}", variants.len());
+        let mut rejected = 0;
+        for v in &variants {
+            if let Err(e) = Netlist::parse(v, "m.toml") {
+                rejected += 1;
+                let n_lines = v.lines().count();
+                assert!(e.line >= 1 && e.line <= n_lines + 1, "{e}");
+                assert!(!e.message.is_empty());
+            } else {
+                let n = Netlist::parse(v, "m.toml").unwrap();
+                let mut c = crate::Circuit::from_netlist(&n);
+                c.step(0.001);
+            }
+        }
+        assert!(rejected > 200, "most mutations must be caught: {rejected}");
+    }
+
     #[test]
     fn toml_syntax_error_has_a_location() {
         let e = err_of("[circuit\nname = 1");

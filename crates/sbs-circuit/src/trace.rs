@@ -315,6 +315,37 @@ impl Trace {
     }
 }
 
+/// The elements a trace records, by kind, in netlist order.
+struct Recorded {
+    coils: Vec<ElementId>,
+    contactors: Vec<ElementId>,
+    fuses: Vec<ElementId>,
+}
+
+impl Recorded {
+    fn of(c: &Circuit) -> Recorded {
+        let pick = |f: &dyn Fn(ElementId) -> bool| c.element_ids().filter(|id| f(*id)).collect();
+        Recorded {
+            coils: pick(&|id| c.is_coil_like(id)),
+            contactors: pick(&|id| c.is_contactor(id)),
+            fuses: pick(&|id| c.is_fuse(id)),
+        }
+    }
+}
+
+/// The CSV columns a trace of `circuit` has: `t_s`, `<coil>_a` for every
+/// contactor coil, solenoid, motor and lamp, `<contactor>_on`,
+/// `<fuse>_blown`.
+pub fn columns(circuit: &Circuit) -> Vec<String> {
+    let r = Recorded::of(circuit);
+    let name = |id: &ElementId| circuit.element_name(*id).to_string();
+    let mut cols = vec!["t_s".to_string()];
+    cols.extend(r.coils.iter().map(|id| name(id) + "_a"));
+    cols.extend(r.contactors.iter().map(|id| name(id) + "_on"));
+    cols.extend(r.fuses.iter().map(|id| name(id) + "_blown"));
+    cols
+}
+
 /// Run `circuit` from its present state for `duration_s` with steps of
 /// `step_s`, applying each event at the first step time ≥ its `t_s`
 /// (within 1 ns). Row k is recorded at t = k·step after that instant's
@@ -339,27 +370,12 @@ pub fn run(
         });
     }
     let steps = steps_f as usize;
-    let coils: Vec<ElementId> = circuit
-        .element_ids()
-        .filter(|id| circuit.is_coil_like(*id))
-        .collect();
-    let contactors: Vec<ElementId> = circuit
-        .element_ids()
-        .filter(|id| circuit.is_contactor(*id))
-        .collect();
-    let fuses: Vec<ElementId> = circuit.element_ids().filter(|id| circuit.is_fuse(*id)).collect();
-    let mut columns = vec!["t_s".to_string()];
-    columns.extend(coils.iter().map(|id| format!("{}_a", circuit.element_name(*id))));
-    columns.extend(
-        contactors
-            .iter()
-            .map(|id| format!("{}_on", circuit.element_name(*id))),
-    );
-    columns.extend(
-        fuses
-            .iter()
-            .map(|id| format!("{}_blown", circuit.element_name(*id))),
-    );
+    let Recorded {
+        coils,
+        contactors,
+        fuses,
+    } = Recorded::of(circuit);
+    let columns = columns(circuit);
     let mut rows = Vec::with_capacity(steps + 1);
     let mut next = 0;
     let t0 = circuit.time_s();

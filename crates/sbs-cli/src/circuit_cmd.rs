@@ -49,6 +49,8 @@ pub fn run(cmd: CircuitCommand) -> anyhow::Result<()> {
         CircuitCommand::Check { circuit } => {
             let n = load_netlist(&circuit)?;
             print!("{}", describe(&n));
+            let cols = trace::columns(&Circuit::from_netlist(&n));
+            println!("trace columns: {}", cols.join(", "));
             Ok(())
         }
         CircuitCommand::Trace {

@@ -51,6 +51,10 @@ fn check_builtin_lists_nodes_and_elements() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
     assert!(out.contains("nodes (14): 0 (ground)"), "{out}");
+    assert!(
+        out.contains("trace columns: t_s, C1_a, SA_a, C2_a, SB_a, C1_on, C2_on, e_blown"),
+        "{out}"
+    );
     for needle in [
         "C1     contactor",
         "13-14 NO m-a1",

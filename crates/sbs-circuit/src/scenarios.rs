@@ -567,6 +567,11 @@ fn isolated_nodes_sit_at_zero_volts_and_outputs_stay_finite() {
 #[test]
 fn network_is_resolved_only_on_discrete_change() {
     let mut s = Sim::new("fig5-dc");
+    let n0 = s.c.solve_count();
+    s.set("b1", 10.0);
+    // d1 turns on: one solve finds it in the wrong state, one confirms.
+    assert_eq!(s.c.solve_count() - n0, 2);
+    s.set("b1", 0.0).run_ms(100);
     s.set("b1", 10.0).run_ms(100);
     let n = s.c.solve_count();
     s.run_ms(100);

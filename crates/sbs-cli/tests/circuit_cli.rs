@@ -304,3 +304,61 @@ fn bad_step_exits_2() {
         assert!(stderr(&o).contains("--step-ms"), "{}", stderr(&o));
     }
 }
+
+/// Last row of a trace as (header, values).
+fn last_row(csv: &str) -> (Vec<String>, Vec<f64>) {
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap().split(',').map(str::to_string).collect();
+    let last = lines
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    (header, last)
+}
+
+#[test]
+fn shipped_event_files_run_and_show_the_documented_outcomes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let ev = |n: &str| root.join("circuits/events").join(n).display().to_string();
+    let dir = tempfile::tempdir().unwrap();
+    for circuit in ["fig5-dc", "fig6-triplet", "fig6-triplet-ac"] {
+        let o = sbs(
+            &[
+                "circuit",
+                "trace",
+                circuit,
+                "--events",
+                &ev("fig5-left-turn.toml"),
+            ],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{circuit}: {}", stderr(&o));
+        let (h, last) = last_row(&stdout(&o));
+        let c1 = h.iter().position(|x| x == "C1_on").unwrap();
+        assert_eq!(last[c1], 0.0, "{circuit}: straight ahead at the end");
+    }
+    let both = |circuit: &str| {
+        let o = sbs(
+            &[
+                "circuit",
+                "trace",
+                circuit,
+                "--events",
+                &ev("fig5-b2-during-return.toml"),
+            ],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{circuit}: {}", stderr(&o));
+        let (h, last) = last_row(&stdout(&o));
+        let at = |n: &str| last[h.iter().position(|x| x == n).unwrap()];
+        (at("C1_on"), at("C2_on"), at("SA_a"), at("SB_a"))
+    };
+    let (c1, c2, sa, sb) = both("fig5-dc");
+    assert_eq!((c1, c2), (1.0, 1.0), "literal Fig 5 latches both");
+    assert!(sa > 1.0 && sb > 1.0);
+    let (c1, c2, sa, sb) = both("fig5-interlocked");
+    assert_eq!((c1, c2), (0.0, 1.0), "interlocked: only C2 holds");
+    assert!(sa > 1.0 && sb < 1e-3);
+}

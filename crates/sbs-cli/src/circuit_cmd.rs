@@ -38,6 +38,10 @@ pub enum CircuitCommand {
         /// Length of the trace, s; default: the last event's time.
         #[arg(long, value_name = "S")]
         duration_s: Option<f64>,
+        /// Also draw the trace (valve/motor/lamp currents above contactor states) as SVG or
+        /// PNG, by the file's extension.
+        #[arg(long, value_name = "FILE.svg|FILE.png")]
+        plot: Option<PathBuf>,
     },
     /// List the built-in circuits.
     List,
@@ -59,7 +63,15 @@ pub fn run(cmd: CircuitCommand) -> anyhow::Result<()> {
             out,
             step_ms,
             duration_s,
-        } => trace_cmd(&circuit, &events, out.as_deref(), step_ms, duration_s),
+            plot,
+        } => trace_cmd(
+            &circuit,
+            &events,
+            out.as_deref(),
+            plot.as_deref(),
+            step_ms,
+            duration_s,
+        ),
         CircuitCommand::List => {
             for (name, _, summary) in builtin::BUILTINS {
                 println!("{name}\t{summary}");
@@ -93,6 +105,7 @@ fn trace_cmd(
     circuit: &str,
     events: &Path,
     out: Option<&Path>,
+    plot: Option<&Path>,
     step_ms: f64,
     duration_s: Option<f64>,
 ) -> anyhow::Result<()> {
@@ -108,6 +121,16 @@ fn trace_cmd(
             )));
         }
     }
+    let plot_png = match plot.map(|p| p.extension().and_then(|e| e.to_str()).unwrap_or("")) {
+        None => None,
+        Some("svg") => Some(false),
+        Some("png") => Some(true),
+        Some(other) => {
+            return Err(input_error(format!(
+                "--plot: expected a file ending in .svg or .png, got extension `{other}`"
+            )))
+        }
+    };
     let netlist = load_netlist(circuit)?;
     let mut c = Circuit::from_netlist(&netlist);
     let label = events.display().to_string();
@@ -116,6 +139,21 @@ fn trace_cmd(
     let ev = trace::Events::parse(&src, &label, &c).map_err(|e| input_error(e.to_string()))?;
     let duration = duration_s.unwrap_or_else(|| ev.last_time_s());
     let t = trace::run(&mut c, &ev, step_ms / 1000.0, duration).map_err(|e| input_error(e.to_string()))?;
+    if let (Some(path), Some(png)) = (plot, plot_png) {
+        let stack = plot_trace(&netlist.name, &c, &t);
+        let bytes = if png {
+            stack.to_png()?
+        } else {
+            stack.to_svg()?.into_bytes()
+        };
+        write_atomic(path, &bytes)?;
+        if out.is_none() {
+            // keep stdout pure CSV: report the figure on stderr
+            eprintln!("{}", path.display());
+        } else {
+            println!("{}", path.display());
+        }
+    }
     let csv = t.to_csv();
     match out {
         Some(path) => {
@@ -125,6 +163,37 @@ fn trace_cmd(
         None => print!("{csv}"),
     }
     Ok(())
+}
+
+/// Two panels against time: the currents of solenoids, motors and lamps (what
+/// moves the valve and the pump), then each contactor's state in its own lane.
+fn plot_trace(name: &str, c: &Circuit, t: &trace::Trace) -> sbs_plot::Stack {
+    let column = |col: usize| -> Vec<(f64, f64)> { t.rows.iter().map(|r| (r[0], r[col])).collect() };
+    let mut currents = sbs_plot::Chart::new(format!("{name}: coil currents"), "time [s]", "current [A]");
+    let mut states = sbs_plot::Chart::new(format!("{name}: contactor states"), "time [s]", "state");
+    let mut lane = 0.0;
+    for id in c.element_ids() {
+        let el = c.element_name(id);
+        if c.is_coil_like(id) && !c.is_contactor(id) {
+            if let Some(col) = t.column(&format!("{el}_a")) {
+                currents = currents.with(sbs_plot::Series::line(el, column(col)));
+            }
+        }
+        if c.is_contactor(id) {
+            if let Some(col) = t.column(&format!("{el}_on")) {
+                let pts = column(col).into_iter().map(|(x, y)| (x, y + lane)).collect();
+                states = states.with(sbs_plot::Series::step(format!("{el} (0/1 + {lane})"), pts));
+                // The picked-up level of this lane, so the axis shows it.
+                let span = (t.rows[0][0], t.rows[t.rows.len() - 1][0]);
+                states = states.with(sbs_plot::Series::dashed(
+                    format!("{el} picked up"),
+                    vec![(span.0, lane + 1.0), (span.1, lane + 1.0)],
+                ));
+                lane += 1.5;
+            }
+        }
+    }
+    sbs_plot::Stack::new(vec![currents, states])
 }
 
 fn describe(n: &Netlist) -> String {

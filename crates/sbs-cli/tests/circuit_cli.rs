@@ -362,3 +362,30 @@ fn shipped_event_files_run_and_show_the_documented_outcomes() {
     assert_eq!((c1, c2), (0.0, 1.0), "interlocked: only C2 holds");
     assert!(sa > 1.0 && sb < 1e-3);
 }
+
+#[test]
+fn trace_plot_writes_svg_and_png_and_rejects_other_extensions() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("ev.toml"), EVENTS).unwrap();
+    let run = |plot: &str| {
+        sbs(
+            &[
+                "circuit", "trace", "fig5-dc", "--events", "ev.toml", "--out", "t.csv", "--plot", plot,
+            ],
+            dir.path(),
+        )
+    };
+    let o = run("t.svg");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(dir.path().join("t.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("coil currents") && svg.contains("SA"));
+    let o = run("t.png");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let png = std::fs::read(dir.path().join("t.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    std::fs::remove_file(dir.path().join("t.csv")).unwrap();
+    let o = run("t.pdf");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--plot"), "{}", stderr(&o));
+    assert!(!dir.path().join("t.csv").exists(), "nothing written on bad input");
+}

@@ -93,7 +93,7 @@ struct AuxIds {
     sa: ElementId,
     sb: ElementId,
     shutoff: [Option<ElementId>; 2],
-    motor: Option<(ElementId, usize, usize)>,
+    motor: Option<ElementId>,
 }
 
 /// Where the lever's named positions sit on this circuit: full travel of b1 (or the
@@ -234,7 +234,7 @@ impl System {
             .iter()
             .enumerate()
             .find_map(|(i, e)| match &e.kind {
-                ElementKind::Load(l) if l.kind == LoadKind::Motor => Some((ElementId(i), l.from.0, l.to.0)),
+                ElementKind::Load(l) if l.kind == LoadKind::Motor => Some(ElementId(i)),
                 _ => None,
             });
         let aux_ids = AuxIds {
@@ -365,14 +365,12 @@ impl System {
             .flatten()
             .map(|&id| cur(&self.aux, id))
             .collect();
-        let motor_v = match self.aux_ids.motor {
-            Some((_, from, to)) => {
-                let nodes = &self.aux.netlist().nodes;
-                let v = |n: usize| self.aux.node_voltage_v(&nodes[n]).unwrap_or(0.0);
-                (v(from) - v(to)).max(0.0)
-            }
-            None => 0.0,
-        };
+        let motor_v = self
+            .aux_ids
+            .motor
+            .and_then(|id| self.aux.element_voltage_v(id))
+            .unwrap_or(0.0)
+            .max(0.0);
         let inputs = PlantInputs {
             sa_current_a: cur(&self.main, self.main_ids.sa),
             sb_current_a: cur(&self.main, self.main_ids.sb),
@@ -423,7 +421,7 @@ impl System {
             aux_motor_on: self
                 .aux_ids
                 .motor
-                .is_some_and(|(id, _, _)| cur(&self.aux, id) > 0.5),
+                .is_some_and(|id| cur(&self.aux, id) > 0.5),
             speed_kmh: self.scenario.speed.at_kmh(self.time_s()),
             x_m: o.vehicle_x_m,
             y_m: o.vehicle_y_m,

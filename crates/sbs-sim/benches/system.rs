@@ -1,0 +1,36 @@
+//! The whole system (Fig 5 circuit, Fig 8 auxiliary circuit, plant, vehicle) on a 10 s
+//! turn-and-return; the issue's target is at least 1,000× real time on one core.
+//!
+//! Run: `cargo bench -p sbs-sim --bench system`
+use criterion::{criterion_group, criterion_main, Criterion};
+use sbs_sim::runner::prepare;
+use sbs_sim::system::Steps;
+use sbs_sim::Scenario;
+use std::hint::black_box;
+
+const SCENARIO: &str = r#"
+name = "turn-and-return-10s"
+duration_s = 10.0
+control = "fig5-dc"
+vehicle = "mf135"
+[[lever]]
+t_s = 0.5
+position = "left"
+[[lever]]
+t_s = 5.0
+position = "neutral"
+"#;
+
+fn bench(c: &mut Criterion) {
+    let scenario = Scenario::parse(SCENARIO, "bench").unwrap();
+    let prepared = prepare(&scenario, None, None).unwrap();
+    let mut g = c.benchmark_group("system");
+    g.sample_size(20);
+    g.bench_function("turn_and_return_10s", |b| {
+        b.iter(|| black_box(prepared.run(Steps::default(), |_| {}).summary.final_wheel_angle_deg))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -410,3 +410,60 @@ pub fn run(
     }
     Ok(Trace { columns, rows })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builtin;
+
+    fn fig5() -> Circuit {
+        Circuit::from_netlist(&builtin::load("fig5-dc").unwrap().unwrap())
+    }
+
+    #[test]
+    fn off_grid_events_apply_at_the_next_step_and_late_ones_never() {
+        let mut c = fig5();
+        let ev = Events::parse(
+            "[[event]]\nt_s = 0.0025\nset = { b1 = 10 }\n[[event]]\nt_s = 5.0\nset = { supply = false }\n",
+            "e",
+            &c,
+        )
+        .unwrap();
+        let t = run(&mut c, &ev, 0.001, 0.05).unwrap();
+        let on = t.column("C1_on").unwrap();
+        // pressed at the 3 ms grid point, picked up 10 ms later
+        assert_eq!(t.rows[12][on], 0.0);
+        assert_eq!(t.rows[13][on], 1.0);
+        assert_eq!(t.rows.len(), 51);
+        assert!(
+            t.rows[50][t.column("SA_a").unwrap()] > 1.0,
+            "supply event at 5 s not applied"
+        );
+    }
+
+    #[test]
+    fn bad_steps_and_durations_are_errors_not_panics() {
+        let mut c = fig5();
+        let ev = Events::default();
+        assert_eq!(run(&mut c, &ev, 0.0, 1.0), Err(TraceError::BadStep(0.0)));
+        assert!(matches!(
+            run(&mut c, &ev, 0.001, f64::NAN),
+            Err(TraceError::BadDuration(_))
+        ));
+        assert!(matches!(
+            run(&mut c, &ev, 1e-6, 1e6),
+            Err(TraceError::TooManySteps { .. })
+        ));
+        let t = run(&mut c, &ev, 0.001, 0.0).unwrap();
+        assert_eq!(t.rows.len(), 1, "zero duration: the t = 0 row only");
+    }
+
+    #[test]
+    fn csv_formats_times_currents_and_flags() {
+        let t = Trace {
+            columns: vec!["t_s".into(), "SA_a".into(), "C1_on".into(), "e_blown".into()],
+            rows: vec![vec![0.001, 1.234_567_89, 1.0, 0.0]],
+        };
+        assert_eq!(t.to_csv(), "t_s,SA_a,C1_on,e_blown\n0.001000,1.234568,1,0\n");
+    }
+}

@@ -408,6 +408,26 @@ fn fig6_triplet_behaves_like_fig5_on_ac() {
 }
 
 #[test]
+fn ac_contactor_does_not_chatter_at_zero_crossings() {
+    // Real AC contactors hold through the zero crossings thanks to their
+    // shading rings; the rms model must show one pick-up and nothing else,
+    // even sampled at 0.1 ms (100 samples per 50 Hz half-period).
+    let mut s = Sim::new("fig6-triplet-ac");
+    s.set("b1", 10.0);
+    let mut changes = 0;
+    let mut last = s.on("C1");
+    for _ in 0..5000 {
+        s.c.step(0.0001);
+        if s.on("C1") != last {
+            changes += 1;
+            last = s.on("C1");
+        }
+    }
+    assert_eq!(changes, 1, "one pick-up, no chatter");
+    assert!(last);
+}
+
+#[test]
 fn ac_coil_current_is_the_rms_voltage_over_the_impedance() {
     let mut s = Sim::new("fig6-triplet-ac");
     s.set("b1", 10.0).run_ms(300);

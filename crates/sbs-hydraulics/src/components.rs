@@ -20,19 +20,27 @@ pub struct Flow {
 /// √Δp at r = ±1, is odd and strictly increasing (slope 1.25/√p_t at 0).
 #[inline]
 pub fn orifice(k: f64, area_m2: f64, dp_pa: f64, p_t: f64, sqrt_p_t: f64) -> Flow {
+    if area_m2 == 0.0 {
+        return Flow::default();
+    }
     let c = k * area_m2;
     let a = dp_pa.abs();
     if a >= p_t {
+        // √a and 1/a run in parallel (shorter dependency chain than c/√a).
         let r = libm::sqrt(a);
+        let inv_a = 1.0 / a;
+        let q = c * r;
         Flow {
-            q: c * r * dp_pa.signum(),
-            g: 0.5 * c / r,
+            q: if dp_pa < 0.0 { -q } else { q },
+            g: 0.5 * q * inv_a,
         }
     } else {
-        let r = dp_pa / p_t;
+        // sqrt_p_t / p_t = 1 / sqrt_p_t.
+        let inv_s = 1.0 / sqrt_p_t;
+        let r = dp_pa * inv_s * inv_s;
         Flow {
             q: c * sqrt_p_t * (1.25 * r - 0.25 * r * r * r),
-            g: c * sqrt_p_t / p_t * (1.25 - 0.75 * r * r),
+            g: c * inv_s * (1.25 - 0.75 * r * r),
         }
     }
 }
@@ -48,11 +56,10 @@ pub fn series_area(a1: f64, a2: f64) -> f64 {
 }
 
 /// Opening area of one metering edge for normalised spool travel x
-/// (positive = the direction that opens this edge).
+/// (positive = the direction that opens this edge); 0 inside the overlap.
 #[inline]
-pub fn edge_area(x: f64, overlap: f64, max_area: f64, leak_area: f64) -> f64 {
-    let open = ((x - overlap) / (1.0 - overlap)).clamp(0.0, 1.0);
-    leak_area + open * max_area
+pub fn edge_area(x: f64, overlap: f64, max_area: f64) -> f64 {
+    ((x - overlap) / (1.0 - overlap)).clamp(0.0, 1.0) * max_area
 }
 
 /// Pressure relief valve, static characteristic: no flow below cracking, then a
@@ -93,8 +100,8 @@ pub fn flow_control(unregulated: Flow, setting: Option<f64>) -> Flow {
 #[inline]
 pub fn smooth_sign(v: f64, eps: f64) -> (f64, f64) {
     let d2 = v * v + eps * eps;
-    let r = libm::sqrt(d2);
-    (v / r, eps * eps / (d2 * r))
+    let inv_r = 1.0 / libm::sqrt(d2);
+    (v * inv_r, eps * eps * inv_r * inv_r * inv_r)
 }
 
 /// Atmospheric pressure, Pa: gauge −1 bar is absolute vacuum.

@@ -45,19 +45,27 @@ pub struct LinkagePose {
     pub left: WheelPose,
     /// Right wheel.
     pub right: WheelPose,
+    tan_mean: f64,
 }
 
 impl LinkagePose {
+    /// Both wheels, with the single-track angle computed from them.
+    pub fn new(left: WheelPose, right: WheelPose) -> Self {
+        let (tl, tr) = (left.tan(), right.tan());
+        let s = tl + tr;
+        let tan_mean = if s == 0.0 { 0.0 } else { 2.0 * tl * tr / s };
+        Self {
+            left,
+            right,
+            tan_mean,
+        }
+    }
+
     /// tan of the single-track (bicycle) steering angle: cot δ = (cot δ_L + cot δ_R)/2,
     /// the angle that gives the same path curvature at the axle centre.
+    #[inline]
     pub fn tan_mean(&self) -> f64 {
-        let (tl, tr) = (self.left.tan(), self.right.tan());
-        let s = tl + tr;
-        if s == 0.0 {
-            0.0
-        } else {
-            2.0 * tl * tr / s
-        }
+        self.tan_mean
     }
     /// Single-track steering angle, rad.
     pub fn mean_angle_rad(&self) -> f64 {
@@ -70,6 +78,7 @@ impl LinkagePose {
 pub struct Linkage {
     kind: LinkageKind,
     r: f64,
+    inv_r: f64,
     half_spacing: f64,
     cos_b: f64,
     sin_b: f64,
@@ -90,6 +99,7 @@ impl Linkage {
         Self {
             kind: p.kind,
             r,
+            inv_r: 1.0 / r,
             half_spacing,
             cos_b,
             sin_b,
@@ -111,19 +121,25 @@ impl Linkage {
     pub fn pose(&self, s_m: f64) -> LinkagePose {
         match self.kind {
             LinkageKind::Parallel => {
-                let sin = (s_m / self.r).clamp(-1.0, 1.0);
+                let sin = (s_m * self.inv_r).clamp(-1.0, 1.0);
                 let cos = libm::sqrt(1.0 - sin * sin);
+                let inv_cos = 1.0 / cos;
                 let w = WheelPose {
                     cos,
                     sin,
-                    ratio_rad_per_m: 1.0 / (self.r * cos),
+                    ratio_rad_per_m: self.inv_r * inv_cos,
                 };
-                LinkagePose { left: w, right: w }
+                // Both wheels alike: the single-track angle is the wheel angle.
+                LinkagePose {
+                    left: w,
+                    right: w,
+                    tan_mean: sin * inv_cos,
+                }
             }
-            LinkageKind::Trapezoid => LinkagePose {
-                left: self.trapezoid_wheel(Wheel::Left, s_m),
-                right: self.trapezoid_wheel(Wheel::Right, s_m),
-            },
+            LinkageKind::Trapezoid => LinkagePose::new(
+                self.trapezoid_wheel(Wheel::Left, s_m),
+                self.trapezoid_wheel(Wheel::Right, s_m),
+            ),
         }
     }
 

@@ -86,6 +86,9 @@ impl Default for SolenoidParams {
 impl SolenoidParams {
     /// Commanded travel fraction 0..1 for a coil current in A (either polarity).
     pub fn travel(&self, current_a: f64) -> f64 {
+        if current_a == 0.0 {
+            return 0.0;
+        }
         let f = (current_a / self.rated_current_a) * (current_a / self.rated_current_a);
         ((f - self.pull_start_fraction) / (self.pull_full_fraction - self.pull_start_fraction))
             .clamp(0.0, 1.0)
@@ -113,9 +116,10 @@ pub struct DirectionalValveParams {
     /// Positive overlap as a fraction of spool travel, 0..1. Default 0.15: the edges
     /// open only past 15 % travel (closed centre that really closes).
     pub overlap_fraction: f64,
-    /// Leakage area of a closed edge, m². Default 2e-9 m²: ≈ 18 cm³/min at 100 bar,
-    /// typical spool clearance leakage of a size-6 valve.
-    pub leakage_area_m2: f64,
+    /// Leakage of each metering edge through the spool clearance, m³/(s·Pa): laminar
+    /// (annular gap) flow, in parallel with the edge opening. Default 3e-14:
+    /// 18 cm³/min at 100 bar, typical of a size-6 spool valve.
+    pub leakage_m3_per_s_per_pa: f64,
     /// The two coils.
     pub solenoid: SolenoidParams,
 }
@@ -127,7 +131,7 @@ impl Default for DirectionalValveParams {
             spool_damping_ratio: 1.0,
             max_area_m2: 12.0e-6,
             overlap_fraction: 0.15,
-            leakage_area_m2: 2.0e-9,
+            leakage_m3_per_s_per_pa: 3.0e-14,
             solenoid: SolenoidParams::default(),
         }
     }
@@ -487,7 +491,7 @@ fn check_valve(v: &DirectionalValveParams, name: &'static str) -> Result<(), Par
     positive(v.spool_natural_frequency_rad_per_s, name)?;
     positive(v.spool_damping_ratio, name)?;
     positive(v.max_area_m2, name)?;
-    non_negative(v.leakage_area_m2, name)?;
+    non_negative(v.leakage_m3_per_s_per_pa, name)?;
     if !(0.0..0.95).contains(&v.overlap_fraction) {
         return Err(ParamError {
             field: name,

@@ -264,6 +264,12 @@ struct Consts {
     mass: f64,
     torque_scrub_standstill: f64,
     motor_k: f64,
+    inv_beta: f64,
+    inv_resistance: f64,
+    inv_wheelbase: f64,
+    pump_m3_per_rpm: f64,
+    aux_pump_m3_per_rad: f64,
+    axle_mass_kg: f64,
 }
 
 /// Everything the rates depend on, evaluated at one state.
@@ -295,6 +301,32 @@ struct Eval {
     curvature: f64,
 }
 
+/// Flows of the last step (linearised, i.e. at the new state), m³/s, for the outputs.
+#[derive(Clone, Copy, Debug, Default)]
+struct LastFlows {
+    pump: f64,
+    relief: f64,
+    into_a: f64,
+    into_b: f64,
+    tank: f64,
+    aux_pump: f64,
+    motor_current: f64,
+}
+
+/// Valve areas, m², which depend only on the spool positions and shut-off closure
+/// (cached between steps while those do not change).
+#[derive(Clone, Copy, Debug, Default)]
+struct Areas {
+    key: [u64; 3],
+    pa: f64,
+    pb: f64,
+    at: f64,
+    bt: f64,
+    xa: f64,
+    xb: f64,
+    main_leak: f64,
+}
+
 /// The hydraulic, linkage and vehicle plant. Deterministic: the same inputs and
 /// steps give the same outputs bit for bit; no clock is read.
 #[derive(Clone, Debug)]
@@ -306,7 +338,7 @@ pub struct Plant {
     pose: LinkagePose,
     time_s: f64,
     ledger: VolumeLedger,
-    last: Eval,
+    last: LastFlows,
     // Step-size dependent discretisations, recomputed when dt changes.
     dt_cached: f64,
     main_lag: SecondOrderLag,
@@ -315,6 +347,10 @@ pub struct Plant {
     // Speed-dependent scrub torque, recomputed when the speed input changes.
     speed_cached: f64,
     scrub_torque: f64,
+    areas: Areas,
+    // Coil commands, recomputed when a coil current changes.
+    commands_key: [u64; 5],
+    commands_cached: (f64, f64, f64),
 }
 
 impl Plant {
@@ -336,6 +372,12 @@ impl Plant {
             mass: h.piston_mass_kg + params.linkage.steered_mass_kg,
             torque_scrub_standstill: params.linkage.standstill_kingpin_torque_nm(),
             motor_k: h.aux_motor_rated_voltage_v / h.aux_motor_no_load_speed_rad_per_s,
+            inv_beta: 1.0 / h.bulk_modulus_pa,
+            inv_resistance: 1.0 / h.aux_motor_resistance_ohm,
+            inv_wheelbase: 1.0 / params.vehicle.wheelbase_m,
+            pump_m3_per_rpm: h.pump_displacement_m3_per_rev * h.pump_drive_ratio / 60.0,
+            aux_pump_m3_per_rad: h.aux_pump_displacement_m3_per_rev / (2.0 * PI),
+            axle_mass_kg: params.linkage.axle_load_n / G_STANDARD,
         };
         let linkage = Linkage::new(&params.linkage);
         let state = PlantState::initial(&params);
@@ -349,15 +391,18 @@ impl Plant {
             pose,
             time_s: 0.0,
             ledger: VolumeLedger::default(),
-            last: Eval::default(),
+            last: LastFlows::default(),
             dt_cached: f64::NAN,
             main_lag: lag,
             aux_lag: lag,
             shutoff_decay: 1.0,
             speed_cached: f64::NAN,
             scrub_torque: 0.0,
+            areas: Areas::default(),
+            commands_key: [u64::MAX; 5],
+            commands_cached: (0.0, 0.0, 0.0),
         };
-        plant.last = plant.evaluate(&plant.state, &PlantInputs::default(), plant.pose, 0.0);
+        plant.areas = plant.areas(&plant.state);
         Ok(plant)
     }
 
@@ -365,6 +410,7 @@ impl Plant {
     pub fn set_state(&mut self, state: PlantState) {
         self.state = state;
         self.pose = self.linkage.pose(state.rod_position_m);
+        self.areas = self.areas(&state);
     }
 
     /// The state.
@@ -403,8 +449,15 @@ impl Plant {
     }
 
     /// Flows, capacitances and forces at a state.
-    #[inline]
-    fn evaluate(&self, st: &PlantState, u: &PlantInputs, pose: LinkagePose, scrub: f64) -> Eval {
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        st: &PlantState,
+        u: &PlantInputs,
+        pose: LinkagePose,
+        scrub: f64,
+        areas: &Areas,
+    ) -> Eval {
         let h = &self.params.hydraulics;
         let c = &self.c;
         let (k, pt, spt) = (c.k, c.p_t, c.sqrt_p_t);
@@ -415,49 +468,40 @@ impl Plant {
             st.chamber_b_pa,
         );
 
-        // Main valve edges, shut-off valves, flow control valve.
-        let mv = &h.main_valve;
-        let xm = st.main_spool;
-        let a_pa = edge_area(xm, mv.overlap_fraction, mv.max_area_m2, mv.leakage_area_m2);
-        let a_pb = edge_area(-xm, mv.overlap_fraction, mv.max_area_m2, mv.leakage_area_m2);
-        let a_so = h.shutoff_leakage_area_m2
-            + (1.0 - st.shutoff_closure.clamp(0.0, 1.0)) * h.shutoff_open_area_m2;
-        let a_pa_s = series_area(a_pa, a_so);
-        let a_pb_s = series_area(a_pb, a_so);
-        // P→A and B→T open together (and P→B with A→T), same spool edge geometry.
-        let (a_pa_eff, a_pb_eff) = match c.fcv_area {
-            Some(af) => (series_area(a_pa_s, af), series_area(a_pb_s, af)),
-            None => (a_pa_s, a_pb_s),
-        };
+        // Main valve: turbulent flow through the open edges (in series with the
+        // shut-off valve, and the flow control valve on the P side), laminar clearance
+        // leakage across every edge (through the shut-off valve's opening).
+        let ar = areas;
         let fcv = h.flow_control_m3_per_s;
-        let q_pa = flow_control(orifice(k, a_pa_eff, pp - pa, pt, spt), fcv);
-        let q_pb = flow_control(orifice(k, a_pb_eff, pp - pb, pt, spt), fcv);
-        let q_at = orifice(k, a_pb_s, pa, pt, spt);
-        let q_bt = orifice(k, a_pa_s, pb, pt, spt);
+        let lm = ar.main_leak;
+        let lam = |f: Flow, c_l: f64, dp: f64| Flow {
+            q: f.q + c_l * dp,
+            g: f.g + c_l,
+        };
+        let q_pa = lam(flow_control(orifice(k, ar.pa, pp - pa, pt, spt), fcv), lm, pp - pa);
+        let q_pb = lam(flow_control(orifice(k, ar.pb, pp - pb, pt, spt), fcv), lm, pp - pb);
+        let q_at = lam(orifice(k, ar.at, pa, pt, spt), lm, pa);
+        let q_bt = lam(orifice(k, ar.bt, pb, pt, spt), lm, pb);
 
         // Main pump and relief.
-        let n_rev_s = u.engine_speed_rpm * h.pump_drive_ratio / 60.0;
         let q_pump = Flow {
-            q: h.pump_displacement_m3_per_rev * n_rev_s - h.pump_leakage_m3_per_s_per_pa * pp,
+            q: c.pump_m3_per_rpm * u.engine_speed_rpm - h.pump_leakage_m3_per_s_per_pa * pp,
             g: h.pump_leakage_m3_per_s_per_pa,
         };
         let q_rel = relief(pp, h.relief_pressure_pa, c.relief_g);
 
         // Auxiliary valve: its A/B ports go straight to the chambers, T to the
         // secondary reservoir.
-        let av = &h.aux_valve;
-        let xa = st.aux_spool;
-        let a_xa = edge_area(xa, av.overlap_fraction, av.max_area_m2, av.leakage_area_m2);
-        let a_xb = edge_area(-xa, av.overlap_fraction, av.max_area_m2, av.leakage_area_m2);
-        let q_xa = orifice(k, a_xa, px - pa, pt, spt);
-        let q_xb = orifice(k, a_xb, px - pb, pt, spt);
-        let q_axt = orifice(k, a_xb, pa, pt, spt);
-        let q_bxt = orifice(k, a_xa, pb, pt, spt);
+        let lx = h.aux_valve.leakage_m3_per_s_per_pa;
+        let q_xa = lam(orifice(k, ar.xa, px - pa, pt, spt), lx, px - pa);
+        let q_xb = lam(orifice(k, ar.xb, px - pb, pt, spt), lx, px - pb);
+        let q_axt = lam(orifice(k, ar.xb, pa, pt, spt), lx, pa);
+        let q_bxt = lam(orifice(k, ar.xa, pb, pt, spt), lx, pb);
 
         // Auxiliary pump with inlet check valve: no reverse flow through the pump,
         // and no delivery once the secondary reservoir is empty.
         let w = st.aux_motor_speed_rad_per_s;
-        let q_x_raw = h.aux_pump_displacement_m3_per_rev * w / (2.0 * PI)
+        let q_x_raw = c.aux_pump_m3_per_rad * w
             - h.aux_pump_leakage_m3_per_s_per_pa * px;
         let flowing = q_x_raw > 0.0 && st.secondary_reservoir_m3 > 0.0;
         let q_xp = if flowing {
@@ -470,11 +514,11 @@ impl Plant {
         };
         let q_xrel = relief(px, h.aux_relief_pressure_pa, c.aux_relief_g);
         let pump_torque = if flowing {
-            h.aux_pump_displacement_m3_per_rev / (2.0 * PI) * px
+            c.aux_pump_m3_per_rad * px
         } else {
             0.0
         };
-        let motor_current = (u.aux_motor_voltage_v - c.motor_k * w) / h.aux_motor_resistance_ohm;
+        let motor_current = (u.aux_motor_voltage_v - c.motor_k * w) * c.inv_resistance;
 
         // Capacitances V/β.
         let beta = h.bulk_modulus_pa;
@@ -483,10 +527,18 @@ impl Plant {
         let dead = h.cylinder_dead_volume_m3;
         let vol_a = (dead + c.area_a * (half + s)).max(0.1 * dead);
         let vol_b = (dead + c.area_b * (half - s)).max(0.1 * dead);
-        let cap_p = h.pump_line_volume_m3 / bulk_modulus(beta, pp);
-        let cap_x = h.aux_line_volume_m3 / bulk_modulus(beta, px);
-        let cap_a = vol_a / bulk_modulus(beta, pa);
-        let cap_b = vol_b / bulk_modulus(beta, pb);
+        let ib = c.inv_beta;
+        let cap = |v: f64, p: f64| {
+            if p >= 0.0 {
+                v * ib
+            } else {
+                v / bulk_modulus(beta, p)
+            }
+        };
+        let cap_p = cap(h.pump_line_volume_m3, pp);
+        let cap_x = cap(h.aux_line_volume_m3, px);
+        let cap_a = cap(vol_a, pa);
+        let cap_b = cap(vol_b, pb);
         let c_ab = h.cylinder_leakage_m3_per_s_per_pa;
 
         // Forces on the rod (+ = towards left steering).
@@ -494,11 +546,11 @@ impl Plant {
         let (sg, dsg) = smooth_sign(v, h.friction_velocity_scale_m_per_s);
         let l = &self.params.linkage;
         let n_sum = pose.left.ratio_rad_per_m + pose.right.ratio_rad_per_m;
-        let curvature = pose.tan_mean() / self.params.vehicle.wheelbase_m;
+        let curvature = pose.tan_mean() * c.inv_wheelbase;
         let speed = u.vehicle_speed_m_per_s;
         // Lateral force on the front axle for the kinematic path, half per wheel;
         // aligning torque = (pneumatic + caster trail) · lateral force.
-        let lateral = l.axle_load_n / G_STANDARD * speed * speed * curvature;
+        let lateral = c.axle_mass_kg * speed * speed * curvature;
         let align_each = (l.pneumatic_trail_m + l.caster_trail_m) * 0.5 * lateral;
         let scrub_each = 0.5 * scrub;
         let road = (scrub_each * sg + align_each) * n_sum;
@@ -549,6 +601,39 @@ impl Plant {
         }
     }
 
+    /// Valve opening areas at the given spool positions and shut-off closure.
+    #[inline]
+    fn areas(&self, st: &PlantState) -> Areas {
+        let h = &self.params.hydraulics;
+        let mv = &h.main_valve;
+        let av = &h.aux_valve;
+        let xm = st.main_spool;
+        let openness = 1.0 - st.shutoff_closure.clamp(0.0, 1.0);
+        let a_so = h.shutoff_leakage_area_m2 + openness * h.shutoff_open_area_m2;
+        let a_pa = series_area(edge_area(xm, mv.overlap_fraction, mv.max_area_m2), a_so);
+        let a_pb = series_area(edge_area(-xm, mv.overlap_fraction, mv.max_area_m2), a_so);
+        // P→A opens with B→T, P→B with A→T (same spool lands).
+        let (pa, pb) = match self.c.fcv_area {
+            Some(af) => (series_area(a_pa, af), series_area(a_pb, af)),
+            None => (a_pa, a_pb),
+        };
+        let xa = st.aux_spool;
+        Areas {
+            key: [
+                st.main_spool.to_bits(),
+                st.aux_spool.to_bits(),
+                st.shutoff_closure.to_bits(),
+            ],
+            pa,
+            pb,
+            at: a_pb,
+            bt: a_pa,
+            xa: edge_area(xa, av.overlap_fraction, av.max_area_m2),
+            xb: edge_area(-xa, av.overlap_fraction, av.max_area_m2),
+            main_leak: mv.leakage_m3_per_s_per_pa * a_so / (h.shutoff_leakage_area_m2 + h.shutoff_open_area_m2),
+        }
+    }
+
     /// Spool, shut-off valve targets from the coil currents.
     #[inline]
     fn commands(&self, u: &PlantInputs) -> (f64, f64, f64) {
@@ -567,7 +652,13 @@ impl Plant {
     pub fn derivatives(&self, state: &PlantState, u: &PlantInputs) -> [f64; N_STATES] {
         let h = &self.params.hydraulics;
         let pose = self.linkage.pose(state.rod_position_m);
-        let e = self.evaluate(state, u, pose, self.scrub_torque_nm(u.vehicle_speed_m_per_s));
+        let e = self.evaluate(
+            state,
+            u,
+            pose,
+            self.scrub_torque_nm(u.vehicle_speed_m_per_s),
+            &self.areas(state),
+        );
         let (um, ua, us) = self.commands(u);
         let c = &self.c;
         let v = state.rod_velocity_m_per_s;
@@ -625,7 +716,15 @@ impl Plant {
             self.speed_cached = u.vehicle_speed_m_per_s;
         }
         let st = self.state;
-        let e = self.evaluate(&st, u, self.pose, self.scrub_torque);
+        let key = [
+            st.main_spool.to_bits(),
+            st.aux_spool.to_bits(),
+            st.shutoff_closure.to_bits(),
+        ];
+        if key[0] != self.areas.key[0] || key[1] != self.areas.key[1] || key[2] != self.areas.key[2] {
+            self.areas = self.areas(&st);
+        }
+        let e = self.evaluate(&st, u, self.pose, self.scrub_torque, &self.areas);
         let (aa, ab) = (self.c.area_a, self.c.area_b);
         let v = st.rod_velocity_m_per_s;
 
@@ -636,10 +735,10 @@ impl Plant {
         let q_b = e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q + e.q_ab + ab * v;
 
         // Pump nodes: Δp_P = e_P + a_PA Δp_A + a_PB Δp_B (and likewise X).
-        let d_p = e.cap_p + h * (e.q_pump.g + e.q_rel.g + e.q_pa.g + e.q_pb.g);
-        let (e_p, a_pa, a_pb) = (h * q_p / d_p, h * e.q_pa.g / d_p, h * e.q_pb.g / d_p);
-        let d_x = e.cap_x + h * (e.q_xp.g + e.q_xrel.g + e.q_xa.g + e.q_xb.g);
-        let (e_x, a_xa, a_xb) = (h * q_x / d_x, h * e.q_xa.g / d_x, h * e.q_xb.g / d_x);
+        let hd_p = h / (e.cap_p + h * (e.q_pump.g + e.q_rel.g + e.q_pa.g + e.q_pb.g));
+        let (e_p, a_pa, a_pb) = (hd_p * q_p, hd_p * e.q_pa.g, hd_p * e.q_pb.g);
+        let hd_x = h / (e.cap_x + h * (e.q_xp.g + e.q_xrel.g + e.q_xa.g + e.q_xb.g));
+        let (e_x, a_xa, a_xb) = (hd_x * q_x, hd_x * e.q_xa.g, hd_x * e.q_xb.g);
 
         // Chamber rows.
         let g_a = e.q_pa.g + e.q_xa.g + e.q_at.g + e.q_axt.g + e.c_ab;
@@ -654,18 +753,18 @@ impl Plant {
         let r2 = h * q_b + h * e.q_pb.g * e_p + h * e.q_xb.g * e_x;
 
         // Rod: (m + h D + h² K) Δv = h (F − K h v) + h A_A Δp_A − h A_B Δp_B.
-        let m_v = self.c.mass + h * e.force_dv + h * h * e.force_ds;
-        let f_v = h * (e.force - e.force_ds * h * v) / m_v;
-        let (b_a, b_b) = (h * aa / m_v, -h * ab / m_v);
+        let h_mv = h / (self.c.mass + h * e.force_dv + h * h * e.force_ds);
+        let f_v = h_mv * (e.force - e.force_ds * h * v);
+        let (b_a, b_b) = (h_mv * aa, -h_mv * ab);
         let n11 = m11 + m13 * b_a;
         let n12 = m12 + m13 * b_b;
         let s1 = r1 - m13 * f_v;
         let n21 = m21 + m23 * b_a;
         let n22 = m22 + m23 * b_b;
         let s2 = r2 - m23 * f_v;
-        let det = n11 * n22 - n12 * n21;
-        let d_a = (s1 * n22 - n12 * s2) / det;
-        let d_b = (n11 * s2 - n21 * s1) / det;
+        let inv_det = 1.0 / (n11 * n22 - n12 * n21);
+        let d_a = (s1 * n22 - n12 * s2) * inv_det;
+        let d_b = (n11 * s2 - n21 * s1) * inv_det;
         let d_v = f_v + b_a * d_a + b_b * d_b;
         let d_s = h * (v + d_v);
         let d_p_p = e_p + a_pa * d_a + a_pb * d_b;
@@ -673,32 +772,30 @@ impl Plant {
 
         // Linearised element flows over the step (= flows at the new state to first order).
         let lin = |f: Flow, d: f64| f.q + f.g * d;
-        let mut out = e;
-        out.q_pump.q = e.q_pump.q - e.q_pump.g * d_p_p;
-        out.q_rel.q = lin(e.q_rel, d_p_p);
-        out.q_pa.q = lin(e.q_pa, d_p_p - d_a);
-        out.q_pb.q = lin(e.q_pb, d_p_p - d_b);
-        out.q_at.q = lin(e.q_at, d_a);
-        out.q_bt.q = lin(e.q_bt, d_b);
-        out.q_xp.q = e.q_xp.q - e.q_xp.g * d_p_x;
-        out.q_xrel.q = lin(e.q_xrel, d_p_x);
-        out.q_xa.q = lin(e.q_xa, d_p_x - d_a);
-        out.q_xb.q = lin(e.q_xb, d_p_x - d_b);
-        out.q_axt.q = lin(e.q_axt, d_a);
-        out.q_bxt.q = lin(e.q_bxt, d_b);
-        out.q_ab = e.q_ab + e.c_ab * (d_a - d_b);
+        let q_pump = e.q_pump.q - e.q_pump.g * d_p_p;
+        let q_rel = lin(e.q_rel, d_p_p);
+        let q_pa = lin(e.q_pa, d_p_p - d_a);
+        let q_pb = lin(e.q_pb, d_p_p - d_b);
+        let q_at = lin(e.q_at, d_a);
+        let q_bt = lin(e.q_bt, d_b);
+        let q_xp = e.q_xp.q - e.q_xp.g * d_p_x;
+        let q_xrel = lin(e.q_xrel, d_p_x);
+        let q_xa = lin(e.q_xa, d_p_x - d_a);
+        let q_xb = lin(e.q_xb, d_p_x - d_b);
+        let q_axt = lin(e.q_axt, d_a);
+        let q_bxt = lin(e.q_bxt, d_b);
 
+        let tank = q_rel + q_at + q_bt;
+        let to_reservoir = h * (q_xrel + q_axt + q_bxt);
         let lg = &mut self.ledger;
-        lg.main_pumped_m3 += h * out.q_pump.q;
-        lg.aux_pumped_m3 += h * out.q_xp.q;
-        lg.tank_return_m3 += h * (out.q_rel.q + out.q_at.q + out.q_bt.q);
-        let to_reservoir = h * (out.q_xrel.q + out.q_axt.q + out.q_bxt.q);
+        lg.main_pumped_m3 += h * q_pump;
+        lg.aux_pumped_m3 += h * q_xp;
+        lg.tank_return_m3 += h * tank;
         lg.reservoir_return_m3 += to_reservoir;
         lg.compressed_m3 += e.cap_p * d_p_p + e.cap_x * d_p_x + e.cap_a * d_a + e.cap_b * d_b;
         lg.displaced_m3 += (aa - ab) * d_s;
         lg.swept_a_m3 += aa * d_s;
 
-        // New state.
         // Pressures from the stored volumes (identical to p + Δp unless cavitating).
         let beta = self.params.hydraulics.bulk_modulus_pa;
         let mut ns = st;
@@ -708,9 +805,20 @@ impl Plant {
         ns.chamber_b_pa = pressure_after(beta, st.chamber_b_pa, d_b);
         ns.rod_velocity_m_per_s += d_v;
         ns.rod_position_m += d_s;
-        ns.secondary_reservoir_m3 += to_reservoir - h * out.q_xp.q;
+        ns.secondary_reservoir_m3 += to_reservoir - h * q_xp;
 
-        let (um, ua, us) = self.commands(u);
+        let ckey = [
+            u.sa_current_a.to_bits(),
+            u.sb_current_a.to_bits(),
+            u.aux_left_current_a.to_bits(),
+            u.aux_right_current_a.to_bits(),
+            u.shutoff_current_a.to_bits(),
+        ];
+        if ckey.iter().zip(&self.commands_key).any(|(a, b)| a != b) {
+            self.commands_cached = self.commands(u);
+            self.commands_key = ckey;
+        }
+        let (um, ua, us) = self.commands_cached;
         self.main_lag
             .step(&mut ns.main_spool, &mut ns.main_spool_rate_per_s, um);
         self.aux_lag
@@ -719,21 +827,27 @@ impl Plant {
 
         // Auxiliary motor: J ω̇ = k (V − k ω)/R − T_pump, implicit in the back-EMF.
         let hp = &self.params.hydraulics;
-        let (km, r, j) = (self.c.motor_k, hp.aux_motor_resistance_ohm, hp.aux_motor_inertia_kg_m2);
+        let (km, ir, j) = (self.c.motor_k, self.c.inv_resistance, hp.aux_motor_inertia_kg_m2);
         ns.aux_motor_speed_rad_per_s = (j * st.aux_motor_speed_rad_per_s
-            + h * (km * u.aux_motor_voltage_v / r - e.pump_torque))
-            / (j + h * km * km / r);
+            + h * (km * u.aux_motor_voltage_v * ir - e.pump_torque))
+            / (j + h * km * km * ir);
 
         let new_pose = self.linkage.pose(ns.rod_position_m);
-        let k1 = new_pose.tan_mean() / self.params.vehicle.wheelbase_m;
+        let k1 = new_pose.tan_mean() * self.c.inv_wheelbase;
         ns.vehicle
             .step(h, u.vehicle_speed_m_per_s, e.curvature, k1);
-        out.curvature = k1;
-        out.motor_current = (u.aux_motor_voltage_v - km * ns.aux_motor_speed_rad_per_s) / r;
+        self.last = LastFlows {
+            pump: q_pump,
+            relief: q_rel,
+            into_a: q_pa + q_xa - q_at - q_axt,
+            into_b: q_pb + q_xb - q_bt - q_bxt,
+            tank,
+            aux_pump: q_xp,
+            motor_current: (u.aux_motor_voltage_v - km * ns.aux_motor_speed_rad_per_s) * ir,
+        };
 
         self.state = ns;
         self.pose = new_pose;
-        self.last = out;
         self.time_s += h;
     }
 
@@ -763,12 +877,12 @@ impl Plant {
             aux_pressure_pa: st.aux_pressure_pa,
             chamber_a_pa: st.chamber_a_pa,
             chamber_b_pa: st.chamber_b_pa,
-            pump_flow_m3_per_s: e.q_pump.q,
-            relief_flow_m3_per_s: e.q_rel.q,
-            flow_into_a_m3_per_s: e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q,
-            flow_into_b_m3_per_s: e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q,
-            tank_return_m3_per_s: e.q_rel.q + e.q_at.q + e.q_bt.q,
-            aux_pump_flow_m3_per_s: e.q_xp.q,
+            pump_flow_m3_per_s: e.pump,
+            relief_flow_m3_per_s: e.relief,
+            flow_into_a_m3_per_s: e.into_a,
+            flow_into_b_m3_per_s: e.into_b,
+            tank_return_m3_per_s: e.tank,
+            aux_pump_flow_m3_per_s: e.aux_pump,
             aux_motor_current_a: e.motor_current,
             aux_motor_speed_rad_per_s: st.aux_motor_speed_rad_per_s,
             main_spool: st.main_spool,

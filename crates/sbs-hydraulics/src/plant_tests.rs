@@ -38,8 +38,8 @@ fn ideal_params() -> PlantParams {
     let h = &mut p.hydraulics;
     h.pump_leakage_m3_per_s_per_pa = 0.0;
     h.aux_pump_leakage_m3_per_s_per_pa = 0.0;
-    h.main_valve.leakage_area_m2 = 0.0;
-    h.aux_valve.leakage_area_m2 = 0.0;
+    h.main_valve.leakage_m3_per_s_per_pa = 0.0;
+    h.aux_valve.leakage_m3_per_s_per_pa = 0.0;
     h.shutoff_leakage_area_m2 = 0.0;
     h.cylinder_leakage_m3_per_s_per_pa = 0.0;
     h.seal_coulomb_friction_n = 0.0;
@@ -380,7 +380,7 @@ fn check_valve_keeps_aux_line_charged_when_motor_stops() {
     // stops the line draining back through the pump; only the relief valve lets the
     // pressure down to its cracking pressure, where it stays.
     let mut p = PlantParams::default();
-    p.hydraulics.aux_valve.leakage_area_m2 = 0.0;
+    p.hydraulics.aux_valve.leakage_m3_per_s_per_pa = 0.0;
     assert!(p.hydraulics.aux_pump_leakage_m3_per_s_per_pa > 0.0);
     let mut plant = Plant::new(p).unwrap();
     let on = PlantInputs {

@@ -26,9 +26,13 @@ impl Default for VehicleState {
 /// i.e. round-off for the |a| ≲ 1e-3 rad of one step), avoiding sin/cos per step.
 #[inline]
 fn rotate(c: f64, s: f64, a: f64) -> (f64, f64) {
+    const C4: f64 = 1.0 / 24.0;
+    const C6: f64 = 1.0 / 720.0;
+    const S3: f64 = 1.0 / 6.0;
+    const S5: f64 = 1.0 / 120.0;
     let a2 = a * a;
-    let ca = 1.0 - a2 * (0.5 - a2 * (1.0 / 24.0 - a2 / 720.0));
-    let sa = a * (1.0 - a2 * (1.0 / 6.0 - a2 / 120.0));
+    let ca = 1.0 - a2 * (0.5 - a2 * (C4 - a2 * C6));
+    let sa = a * (1.0 - a2 * (S3 - a2 * S5));
     (c * ca - s * sa, s * ca + c * sa)
 }
 
@@ -47,9 +51,12 @@ impl VehicleState {
     /// Advance by `dt_s` at speed `speed_m_per_s` with path curvature changing
     /// linearly from `k0` to `k1` (1/m, = tan δ / L) over the step: heading by the
     /// trapezoidal rule, position along the chord of the arc (exact for constant
-    /// curvature, 2nd order otherwise).
+    /// curvature, 2nd order otherwise). Does nothing at zero speed.
     #[inline]
     pub fn step(&mut self, dt_s: f64, speed_m_per_s: f64, k0: f64, k1: f64) {
+        if speed_m_per_s == 0.0 {
+            return;
+        }
         let dpsi = dt_s * speed_m_per_s * 0.5 * (k0 + k1);
         if libm::fabs(dpsi) > 1.0e-3 {
             // Large step (not the 1e-4 s plant step): exact trigonometry.
@@ -60,15 +67,25 @@ impl VehicleState {
             *self = Self::new(self.x_m, self.y_m, self.heading_rad + dpsi);
             return;
         }
-        let (cm, sm) = rotate(self.cos_h, self.sin_h, 0.5 * dpsi);
-        // Chord of the arc: length sinc(dψ/2)·V·dt along the midpoint heading (exact
-        // for constant curvature).
+        if dpsi == 0.0 {
+            let d = dt_s * speed_m_per_s;
+            self.x_m += d * self.cos_h;
+            self.y_m += d * self.sin_h;
+            return;
+        }
+        let (c0, s0) = (self.cos_h, self.sin_h);
+        let (c1, s1) = rotate(c0, s0, dpsi);
+        // The chord of the arc runs along (u0 + u1)/2, which has length cos(dψ/2); the
+        // chord is V·dt·sinc(dψ/2) long, so the step is (u0 + u1)/2 · V·dt·tan(b)/b,
+        // b = dψ/2 (exact for constant curvature).
+        const T3: f64 = 1.0 / 3.0;
+        const T5: f64 = 2.0 / 15.0;
         let b2 = 0.25 * dpsi * dpsi;
-        let chord = dt_s * speed_m_per_s * (1.0 - b2 / 6.0 * (1.0 - b2 / 20.0));
-        self.x_m += chord * cm;
-        self.y_m += chord * sm;
-        let (c1, s1) = rotate(cm, sm, 0.5 * dpsi);
-        // Keep the unit vector on the circle (one sqrt; drift would be O(n·ε)).
+        let f = 0.5 * dt_s * speed_m_per_s * (1.0 + b2 * (T3 + b2 * T5));
+        self.x_m += f * (c0 + c1);
+        self.y_m += f * (s0 + s1);
+        // Keep the unit vector on the circle (first-order Newton step; drift would be
+        // O(n·ε) otherwise).
         let n = 1.5 - 0.5 * (c1 * c1 + s1 * s1);
         self.cos_h = c1 * n;
         self.sin_h = s1 * n;

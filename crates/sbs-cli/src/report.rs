@@ -394,11 +394,12 @@ impl ReportData {
             "<h2>5. How this was computed</h2><p>Circuit logic step {} ms, plant step {} ms (fixed-step, linearly implicit), output every {} ms. \
              The circuit is solved by nodal analysis; the plant integrates the pump, relief and flow control valves, the 4/3 \
              closed-centre valve, the cylinder and linkage, and the single-track vehicle. Models and their sources: \
-             <code>docs/circuits.md</code>, <code>docs/plant.md</code>, <code>docs/simulation.md</code>.</p></body></html>\n",
+             <code>docs/circuits.md</code>, <code>docs/plant.md</code>, <code>docs/simulation.md</code>.</p></body></html>",
             st.logic_s * 1e3,
             st.logic_s * 1e3 / st.plant_substeps as f64,
             st.logic_s * 1e3 * st.output_every as f64
         );
+        h.push('\n');
         Ok(h)
     }
 

@@ -64,7 +64,7 @@ pub fn run_timed(prepared: Prepared, steps: Steps) -> TimedRun {
     let duration = prepared.scenario.duration_s;
     let start = Instant::now();
     let result = prepared.run(steps, |t| {
-        if long && (t.round() as u64) % 5 == 0 {
+        if long && (t.round() as u64).is_multiple_of(5) {
             eprintln!("  {label}: {t:.0} of {duration:.0} s simulated");
         }
     });

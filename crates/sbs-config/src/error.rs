@@ -4,9 +4,28 @@ use core::fmt;
 use core::ops::Range;
 
 /// A problem with an input file or a command-line value, located as precisely as the
-/// input allows.
+/// input allows. Boxed so that `Result<_, ConfigError>` stays one pointer wide; the
+/// fields are reached through `Deref` ([`ConfigErrorData`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub struct ConfigError {
+#[error("{0}")]
+pub struct ConfigError(Box<ConfigErrorData>);
+
+impl core::ops::Deref for ConfigError {
+    type Target = ConfigErrorData;
+    fn deref(&self) -> &ConfigErrorData {
+        &self.0
+    }
+}
+
+impl core::ops::DerefMut for ConfigError {
+    fn deref_mut(&mut self) -> &mut ConfigErrorData {
+        &mut self.0
+    }
+}
+
+/// The contents of a [`ConfigError`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigErrorData {
     /// File name as given by the user (or `<built-in NAME>`, or `--sweep` for arguments).
     pub file: String,
     /// 1-based line, where there is one.
@@ -24,14 +43,14 @@ pub struct ConfigError {
 impl ConfigError {
     /// A new error in `file` with no location yet.
     pub fn new(file: impl Into<String>, message: impl Into<String>) -> Self {
-        Self {
+        Self(Box::new(ConfigErrorData {
             file: file.into(),
             line: None,
             column: None,
             key: None,
             message: message.into(),
             expected: None,
-        }
+        }))
     }
 
     /// Locate the error at byte offset `offset` of `text`.
@@ -63,7 +82,7 @@ impl ConfigError {
     }
 }
 
-impl fmt::Display for ConfigError {
+impl fmt::Display for ConfigErrorData {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.file)?;
         if let Some(line) = self.line {

@@ -397,7 +397,7 @@ mod tests {
         let line = text.lines().position(|l| l.starts_with("lod_n")).unwrap() + 1;
         assert_eq!((e.line, e.column), (Some(line), Some(1)));
         assert_eq!(e.key.as_deref(), Some("axle.lod_n"));
-        assert!(e.expected.unwrap().contains("`load_n`"));
+        assert!(e.expected.as_deref().unwrap().contains("`load_n`"));
     }
 
     #[test]
@@ -482,7 +482,7 @@ mod tests {
         v.set_number("axle.load_n", 2000.0, "--sweep").unwrap();
         assert_eq!(v.core_params().axle.load_n, 2000.0);
         let e = v.set_number("axle.lod_n", 1.0, "--sweep").unwrap_err();
-        assert!(e.expected.unwrap().contains("axle.load_n"));
+        assert!(e.expected.as_deref().unwrap().contains("axle.load_n"));
         assert!(v.set_number("axle.load_n", -1.0, "--sweep").is_err());
         assert!(v.set_number("name", 1.0, "--sweep").is_err());
     }

@@ -27,7 +27,14 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("system");
     g.sample_size(20);
     g.bench_function("turn_and_return_10s", |b| {
-        b.iter(|| black_box(prepared.run(Steps::default(), |_| {}).summary.final_wheel_angle_deg))
+        b.iter(|| {
+            black_box(
+                prepared
+                    .run(Steps::default(), |_| {})
+                    .summary
+                    .final_wheel_angle_deg,
+            )
+        })
     });
     g.finish();
 }

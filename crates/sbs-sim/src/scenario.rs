@@ -639,7 +639,7 @@ engine = false
     fn unknown_key_is_located_with_suggestion() {
         let e = err(&BASE.replace("position = \"left\"", "possition = \"left\""));
         assert_eq!(e.key.as_deref(), Some("possition"));
-        assert!(e.expected.unwrap().contains("did you mean `position`"));
+        assert!(e.expected.as_deref().unwrap().contains("did you mean `position`"));
         assert_eq!(e.line, Some(10));
     }
 

@@ -418,10 +418,7 @@ impl System {
             pump_pressure_bar: o.pump_pressure_pa / 1e5,
             chamber_a_bar: o.chamber_a_pa / 1e5,
             chamber_b_bar: o.chamber_b_pa / 1e5,
-            aux_motor_on: self
-                .aux_ids
-                .motor
-                .is_some_and(|id| cur(&self.aux, id) > 0.5),
+            aux_motor_on: self.aux_ids.motor.is_some_and(|id| cur(&self.aux, id) > 0.5),
             speed_kmh: self.scenario.speed.at_kmh(self.time_s()),
             x_m: o.vehicle_x_m,
             y_m: o.vehicle_y_m,
@@ -445,10 +442,10 @@ impl System {
         let per_second = (1.0 / self.steps.logic_s).round().max(1.0) as u64;
         while self.tick < n {
             self.step();
-            if self.tick % self.steps.output_every as u64 == 0 || self.tick == n {
+            if self.tick.is_multiple_of(self.steps.output_every as u64) || self.tick == n {
                 rows.push(self.row());
             }
-            if self.tick % per_second == 0 {
+            if self.tick.is_multiple_of(per_second) {
                 progress(self.time_s());
             }
         }

@@ -250,7 +250,7 @@ pub fn summarize(scenario: &Scenario, rows: &[TraceRow], wheelbase_m: f64) -> Su
                         && ((w[1].wheel_angle_deg - w[0].wheel_angle_deg) / dt).abs() >= STOPPED_RATE_DEG_S
                 })
                 .map(|w| w[1])
-                .last();
+                .next_back();
             match moving_until {
                 Some(stop) if last.t_s - stop.t_s >= 0.2 => {
                     (Some(stop.wheel_angle_deg), Some(stop.t_s - t_cmd))

@@ -100,7 +100,7 @@ fn spring(v: &Vehicle) -> f64 {
 
 /// A finished run.
 pub struct RunResult {
-    /// The trace.
+    /// The trace at the output interval.
     pub rows: Vec<TraceRow>,
     /// Its summary.
     pub summary: Summary,
@@ -118,8 +118,19 @@ impl Prepared {
             steps,
         )
         .expect("checked by prepare");
-        let rows = sys.run(progress);
-        let summary = summarize(&self.scenario, &rows, sys.plant().params().vehicle.wheelbase_m);
+        let all = sys.run(progress);
+        let summary = summarize(&self.scenario, &all, sys.plant().params().vehicle.wheelbase_m);
+        let every = steps.output_every.max(1) as usize;
+        let rows = if every == 1 {
+            all
+        } else {
+            let last = all.len() - 1;
+            all.into_iter()
+                .enumerate()
+                .filter(|(i, _)| i % every == 0 || *i == last)
+                .map(|(_, r)| r)
+                .collect()
+        };
         RunResult { rows, summary }
     }
 }

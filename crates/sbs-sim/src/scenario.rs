@@ -180,6 +180,10 @@ pub struct Scenario {
 /// Default lever move time, s (see [`Scenario::lever_move_time_s`]).
 pub const DEFAULT_LEVER_MOVE_TIME_S: f64 = 0.05;
 
+/// Longest scenario, s: the run keeps every 1 ms sample in memory for the summary
+/// (about 200 bytes each, 120 MB at this length).
+pub const MAX_DURATION_S: f64 = 600.0;
+
 /// Default engine speed, rpm (see [`Scenario::engine_speed_rpm`]).
 pub const DEFAULT_ENGINE_SPEED_RPM: f64 = 2000.0;
 
@@ -340,12 +344,12 @@ impl Scenario {
         };
 
         let duration_s = *raw.duration_s.get_ref();
-        if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= 3600.0) {
+        if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= MAX_DURATION_S) {
             return Err(at(
                 format!("duration {duration_s} s is not usable"),
                 "duration_s",
                 raw.duration_s.span(),
-                "a finite number 0 < x ≤ 3600 s".into(),
+                format!("a finite number 0 < x ≤ {MAX_DURATION_S} s"),
             ));
         }
         let name = raw.name.get_ref().trim().to_string();

@@ -35,7 +35,8 @@ pub struct Steps {
     pub logic_s: f64,
     /// Plant sub-steps per logic step. Default 10 (0.1 ms).
     pub plant_substeps: u32,
-    /// Output interval in logic steps. Default 1 (every 1 ms).
+    /// Output interval of the returned trace in logic steps. Default 1 (every 1 ms).
+    /// The summary is always computed from every logic step.
     pub output_every: u32,
 }
 
@@ -432,19 +433,16 @@ impl System {
         }
     }
 
-    /// Run the scenario to its end, recording a row every `output_every` logic steps
-    /// (and at t = 0). `progress` is called with the simulated time about every
-    /// simulated second.
+    /// Run the scenario to its end, recording a row at t = 0 and after every logic
+    /// step. `progress` is called with the simulated time every simulated second.
     pub fn run(&mut self, mut progress: impl FnMut(f64)) -> Vec<TraceRow> {
         let n = (self.scenario.duration_s / self.steps.logic_s).round() as u64;
-        let mut rows = Vec::with_capacity((n / self.steps.output_every as u64 + 2) as usize);
+        let mut rows = Vec::with_capacity(n as usize + 1);
         rows.push(self.row());
         let per_second = (1.0 / self.steps.logic_s).round().max(1.0) as u64;
         while self.tick < n {
             self.step();
-            if self.tick.is_multiple_of(self.steps.output_every as u64) || self.tick == n {
-                rows.push(self.row());
-            }
+            rows.push(self.row());
             if self.tick.is_multiple_of(per_second) {
                 progress(self.time_s());
             }

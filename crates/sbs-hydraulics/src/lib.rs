@@ -7,6 +7,8 @@
 //! - [`linkage`]: cylinder travel ↔ wheel angles (parallel or Ackermann trapezoid).
 //! - [`vehicle`]: kinematic single-track model.
 //! - [`plant`]: [`Plant`] — `step(dt, &inputs)` and `outputs()`.
+//! - [`keys`]: the vehicle-file keys (`[hydraulics]`, `[linkage]`, `[sensors]`,
+//!   `[vehicle]`) with units, ranges and their mapping to [`PlantParams`].
 //!
 //! `no_std`, no allocation, deterministic: time is passed in, never read.
 //!
@@ -28,6 +30,7 @@
 #![warn(missing_docs)]
 
 pub mod components;
+pub mod keys;
 pub mod linkage;
 pub mod params;
 pub mod plant;

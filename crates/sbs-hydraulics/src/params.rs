@@ -152,13 +152,16 @@ pub struct HydraulicsParams {
     /// working drop, and it keeps the flow derivative finite at Δp = 0.
     pub orifice_transition_pressure_pa: f64,
 
-    /// Main pump displacement, m³/rev. Default 5 cm³/rev: ≈ 9.5 L/min at
-    /// 2000 rpm, above the 7.75 L/min the flow control valve passes, so the steering
-    /// rate does not depend on engine speed above ≈ 1650 rpm.
-    pub pump_displacement_m3_per_rev: f64,
-    /// Pump shaft speed per engine speed. Default 1.0 (pump on the engine timing
-    /// gear). For an electric main motor-pump pass the motor speed as engine speed.
-    pub pump_drive_ratio: f64,
+    /// Main pump geometric flow at [`Self::pump_rated_speed_rpm`] of the engine, m³/s
+    /// (displacement × pump speed; the flow scales with engine speed). Default
+    /// 10 L/min (5 cm³/rev on the engine timing gear at 2000 rpm), above the 7.75 L/min
+    /// the flow control valve passes, so the steering rate does not depend on engine
+    /// speed above ≈ 1650 rpm.
+    pub pump_flow_m3_per_s: f64,
+    /// Engine speed at which the pump delivers [`Self::pump_flow_m3_per_s`], rpm.
+    /// Default 2000 rpm (the MF135's rated speed). For an electric main motor-pump,
+    /// pass the motor speed as the engine speed input.
+    pub pump_rated_speed_rpm: f64,
     /// Pump internal leakage, m³/(s·Pa), back to the tank. Default 8e-13: 5 % volumetric
     /// loss at 100 bar and 2000 rpm (gear pump).
     pub pump_leakage_m3_per_s_per_pa: f64,
@@ -261,8 +264,8 @@ impl Default for HydraulicsParams {
             bulk_modulus_pa: 1.0e9,
             discharge_coefficient: 0.67,
             orifice_transition_pressure_pa: 0.1 * BAR,
-            pump_displacement_m3_per_rev: 5.0e-6,
-            pump_drive_ratio: 1.0,
+            pump_flow_m3_per_s: 10.0 * L_PER_MIN,
+            pump_rated_speed_rpm: 2000.0,
             pump_leakage_m3_per_s_per_pa: 8.0e-13,
             pump_line_volume_m3: 0.1e-3,
             relief_pressure_pa: 125.0 * BAR,
@@ -523,8 +526,8 @@ impl PlantParams {
             h.orifice_transition_pressure_pa,
             "hydraulics.orifice_transition_pressure",
         )?;
-        non_negative(h.pump_displacement_m3_per_rev, "hydraulics.pump_displacement")?;
-        non_negative(h.pump_drive_ratio, "hydraulics.pump_drive_ratio")?;
+        non_negative(h.pump_flow_m3_per_s, "hydraulics.pump_flow")?;
+        positive(h.pump_rated_speed_rpm, "hydraulics.pump_rated_speed")?;
         non_negative(h.pump_leakage_m3_per_s_per_pa, "hydraulics.pump_leakage")?;
         positive(h.pump_line_volume_m3, "hydraulics.pump_line_volume")?;
         positive(h.relief_pressure_pa, "hydraulics.relief_pressure")?;

@@ -375,7 +375,7 @@ impl Plant {
             inv_beta: 1.0 / h.bulk_modulus_pa,
             inv_resistance: 1.0 / h.aux_motor_resistance_ohm,
             inv_wheelbase: 1.0 / params.vehicle.wheelbase_m,
-            pump_m3_per_rpm: h.pump_displacement_m3_per_rev * h.pump_drive_ratio / 60.0,
+            pump_m3_per_rpm: h.pump_flow_m3_per_s / h.pump_rated_speed_rpm,
             aux_pump_m3_per_rad: h.aux_pump_displacement_m3_per_rev / (2.0 * PI),
             axle_mass_kg: params.linkage.axle_load_n / G_STANDARD,
         };

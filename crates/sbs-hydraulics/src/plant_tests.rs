@@ -55,7 +55,7 @@ fn closed_volume_pressure_build_up_is_beta_q_t_over_v() {
     let plant_params = p.clone();
     let mut plant = Plant::new(p).unwrap();
     let h = &plant_params.hydraulics;
-    let q = h.pump_displacement_m3_per_rev * 2000.0 / 60.0;
+    let q = h.pump_flow_m3_per_s * 2000.0 / h.pump_rated_speed_rpm;
     let mut worst = 0.0f64;
     run(&mut plant, DT, 0.02, |_| inputs(0.0, 0.0), |pl| {
         let expect = h.bulk_modulus_pa * q * pl.time_s() / h.pump_line_volume_m3;
@@ -63,9 +63,9 @@ fn closed_volume_pressure_build_up_is_beta_q_t_over_v() {
         worst = worst.max((got - expect).abs() / expect);
     });
     assert!(worst < 1e-9, "relative error {worst}");
-    // 20 ms at 9.5 L/min into 0.1 L: 317 bar.
+    // 20 ms at 10 L/min into 0.1 L: 333 bar.
     let p_end = plant.state().pump_pressure_pa;
-    assert!(p_end > 300.0 * BAR);
+    assert!(p_end > 330.0 * BAR);
     // Everything pumped is stored by compression, V·Δp/β.
     let v = plant.volumes();
     let stored = h.pump_line_volume_m3 * p_end / h.bulk_modulus_pa;
@@ -133,7 +133,7 @@ fn relief_pressure_and_full_bypass_at_end_stop() {
     run(&mut plant, DT, 1.6, |_| inputs(RATED, 0.0), |_| {});
     let o = plant.outputs();
     assert!(o.cylinder_position_m > h.cylinder_half_stroke_m, "at the stop");
-    let q_pump = h.pump_displacement_m3_per_rev * 2000.0 / 60.0;
+    let q_pump = h.pump_flow_m3_per_s * 2000.0 / h.pump_rated_speed_rpm;
     let g = h.relief_rated_flow_m3_per_s / h.relief_override_pa;
     let p_expect = h.relief_pressure_pa + q_pump / g;
     assert!((o.pump_pressure_pa - p_expect).abs() < 1e-6 * p_expect);
@@ -513,7 +513,7 @@ fn flow_control_sets_the_rate_independent_of_engine_speed() {
     // Below the setting the pump limits: at 1000 rpm ≈ 5 L/min.
     let slow = speed_at(1000.0);
     let h = HydraulicsParams::default();
-    let q = h.pump_displacement_m3_per_rev * 1000.0 / 60.0;
+    let q = h.pump_flow_m3_per_s * 1000.0 / h.pump_rated_speed_rpm;
     assert!(slow < 0.99 * q / h.area_a_m2());
     assert!(slow > 0.9 * q / h.area_a_m2());
     let _ = L_PER_MIN;

@@ -108,6 +108,47 @@ pub struct SetEvent {
     pub aux_supply: Option<bool>,
 }
 
+/// Which circuit a fault is injected into.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FaultCircuit {
+    /// The main control circuit (`control`).
+    Main,
+    /// The auxiliary circuit (`aux_control`).
+    Aux,
+}
+
+/// A fault injected at a time (DESIGN.md §6: the relay failure modes FluidSIM offers,
+/// plus photo-sensor and supply faults).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultEvent {
+    /// Time, s.
+    pub t_s: f64,
+    /// Circuit the element is in.
+    pub circuit: FaultCircuit,
+    /// Element name: a contactor (`C1`), a photo sensor (`P3`) or a supply (`V`).
+    pub element: String,
+    /// Contactor: `ok`, `coil-open`, `coil-short`, `welded`, `wont-pick-up`,
+    /// `wont-drop-out`; sensor: `ok`, `stuck-open`, `stuck-closed`; supply: `voltage`.
+    pub kind: String,
+    /// For `kind = "voltage"`: the supply's new voltage, V.
+    pub voltage_v: Option<f64>,
+    /// 1-based line of the `[[fault]]` entry in the scenario file, for later errors.
+    pub line: usize,
+}
+
+/// Every fault kind a scenario may name (see [`FaultEvent::kind`]).
+pub const FAULT_KINDS: [&str; 9] = [
+    "ok",
+    "coil-open",
+    "coil-short",
+    "welded",
+    "wont-pick-up",
+    "wont-drop-out",
+    "stuck-open",
+    "stuck-closed",
+    "voltage",
+];
+
 /// Vehicle speed over time.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Speed {
@@ -175,6 +216,10 @@ pub struct Scenario {
     pub aux: Vec<AuxEvent>,
     /// Machine state changes in time order.
     pub set: Vec<SetEvent>,
+    /// Injected faults in time order.
+    pub fault: Vec<FaultEvent>,
+    /// The file the scenario came from (for errors found when its names are resolved).
+    pub file: String,
 }
 
 /// Default lever move time, s (see [`Scenario::lever_move_time_s`]).
@@ -217,6 +262,20 @@ struct RawScenario {
     aux: Vec<Spanned<RawAux>>,
     #[serde(default)]
     set: Vec<Spanned<RawSet>>,
+    #[serde(default)]
+    fault: Vec<Spanned<RawFault>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFault {
+    t_s: Spanned<f64>,
+    #[serde(default)]
+    circuit: Option<Spanned<String>>,
+    element: Spanned<String>,
+    kind: Spanned<String>,
+    #[serde(default)]
+    voltage_v: Option<Spanned<f64>>,
 }
 
 fn default_true() -> bool {
@@ -281,6 +340,14 @@ pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
     (
         "supply-interruption",
         include_str!("../../../scenarios/supply-interruption.toml"),
+    ),
+    (
+        "fault-c1-welded",
+        include_str!("../../../scenarios/fault-c1-welded.toml"),
+    ),
+    (
+        "fault-p3-stuck-closed",
+        include_str!("../../../scenarios/fault-p3-stuck-closed.toml"),
     ),
 ];
 
@@ -543,6 +610,79 @@ impl Scenario {
         }
         ordered(&times, "set.t_s")?;
 
+        let mut fault = vec![];
+        let mut times = vec![];
+        for (i, ev) in raw.fault.iter().enumerate() {
+            let key = format!("fault[{i}]");
+            let e = ev.get_ref();
+            let t_s = time(&e.t_s, &format!("{key}.t_s"), duration_s)?;
+            times.push((t_s, e.t_s.span()));
+            let circuit = match e.circuit.as_ref().map(|c| (c.get_ref().as_str(), c.span())) {
+                None | Some(("main", _)) => FaultCircuit::Main,
+                Some(("aux", _)) => FaultCircuit::Aux,
+                Some((other, span)) => {
+                    return Err(at(
+                        format!("unknown circuit `{other}`"),
+                        &format!("{key}.circuit"),
+                        span,
+                        "main or aux".into(),
+                    ))
+                }
+            };
+            let kind = e.kind.get_ref().as_str();
+            let voltage_v = match (&e.voltage_v, kind) {
+                (Some(v), "voltage") => {
+                    let x = *v.get_ref();
+                    if !(x.is_finite() && x >= 0.0) {
+                        return Err(at(
+                            format!("voltage {x} V is not usable"),
+                            &format!("{key}.voltage_v"),
+                            v.span(),
+                            "a finite number ≥ 0 V".into(),
+                        ));
+                    }
+                    Some(x)
+                }
+                (None, "voltage") => {
+                    return Err(at(
+                        "a voltage fault needs voltage_v".into(),
+                        &key,
+                        ev.span(),
+                        "voltage_v = the supply's new voltage in V".into(),
+                    ))
+                }
+                (Some(v), _) => {
+                    return Err(at(
+                        "voltage_v only goes with kind = \"voltage\"".into(),
+                        &format!("{key}.voltage_v"),
+                        v.span(),
+                        "no voltage_v for contactor and sensor faults".into(),
+                    ))
+                }
+                (None, _) => None,
+            };
+            if !FAULT_KINDS.contains(&kind) {
+                let hint = nearest(kind, FAULT_KINDS)
+                    .map(|n| format!(" (did you mean `{n}`?)"))
+                    .unwrap_or_default();
+                return Err(at(
+                    format!("unknown fault kind `{kind}`"),
+                    &format!("{key}.kind"),
+                    e.kind.span(),
+                    format!("one of {}{hint}", FAULT_KINDS.join(", ")),
+                ));
+            }
+            fault.push(FaultEvent {
+                t_s,
+                circuit,
+                element: e.element.get_ref().clone(),
+                kind: kind.to_string(),
+                voltage_v,
+                line: line_column(text, ev.span().start).0,
+            });
+        }
+        ordered(&times, "fault.t_s")?;
+
         Ok(Scenario {
             name,
             description: raw.description.unwrap_or_default(),
@@ -557,6 +697,8 @@ impl Scenario {
             lever,
             aux,
             set,
+            fault,
+            file: file.to_string(),
         })
     }
 }

@@ -21,10 +21,10 @@
 //! same trace bit for bit.
 
 use crate::lever::{LeverGeometry, LeverTimeline};
-use crate::scenario::{AuxPress, Scenario};
+use crate::scenario::{AuxPress, FaultCircuit, FaultEvent, Scenario};
 use crate::trace::TraceRow;
 use sbs_circuit::netlist::{ContactKind, ElementKind, LoadKind};
-use sbs_circuit::{ActuatorId, Circuit, ElementId, Netlist};
+use sbs_circuit::{ActuatorId, Circuit, ContactorFault, ElementId, Netlist, SensorFault};
 use sbs_hydraulics::params::PlantParams;
 use sbs_hydraulics::plant::{Plant, PlantInputs, PlantOutputs};
 
@@ -64,6 +64,60 @@ pub enum SystemError {
     /// The plant parameters are not usable.
     #[error("plant parameters: {0}")]
     Plant(String),
+    /// A scenario fault names an element the circuit does not have, or a fault kind
+    /// that element cannot have.
+    #[error("{file}:{line}: [[fault]] {what}")]
+    Fault {
+        /// Scenario file.
+        file: String,
+        /// Line of the `[[fault]]` entry.
+        line: usize,
+        /// What is wrong.
+        what: String,
+    },
+}
+
+/// A scenario fault resolved on its circuit.
+#[derive(Debug, Clone, Copy)]
+enum Fault {
+    Contactor(ElementId, ContactorFault),
+    Sensor(ElementId, SensorFault),
+    Voltage(ElementId, f64),
+}
+
+fn resolve_fault(e: &FaultEvent, netlist: &Netlist, file: &str) -> Result<Fault, SystemError> {
+    let err = |what: String| SystemError::Fault {
+        file: file.to_string(),
+        line: e.line,
+        what,
+    };
+    let idx = netlist.element_index(&e.element).ok_or_else(|| {
+        err(format!(
+            "element `{}`: circuit `{}` has no such element",
+            e.element, netlist.name
+        ))
+    })?;
+    let id = ElementId(idx);
+    match (&netlist.elements[idx].kind, e.kind.as_str()) {
+        (ElementKind::Contactor(_), k) if ContactorFault::parse(k).is_some() => {
+            Ok(Fault::Contactor(id, ContactorFault::parse(k).expect("checked")))
+        }
+        (ElementKind::Sensor(_), k) if SensorFault::parse(k).is_some() => {
+            Ok(Fault::Sensor(id, SensorFault::parse(k).expect("checked")))
+        }
+        (ElementKind::Supply(_), "voltage") => Ok(Fault::Voltage(id, e.voltage_v.unwrap_or(0.0))),
+        (kind, k) => Err(err(format!(
+            "kind `{k}` does not apply to `{}` ({}); contactors take ok, coil-open, coil-short, welded, \
+             wont-pick-up, wont-drop-out; sensors ok, stuck-open, stuck-closed; supplies voltage",
+            e.element,
+            match kind {
+                ElementKind::Contactor(_) => "a contactor",
+                ElementKind::Sensor(_) => "a photo sensor",
+                ElementKind::Supply(_) => "a supply",
+                _ => "an element that takes no faults",
+            }
+        ))),
+    }
 }
 
 /// How the lever reaches the main circuit.
@@ -177,6 +231,8 @@ pub struct System {
     aux_press: AuxPress,
     next_aux: usize,
     next_set: usize,
+    faults: Vec<(f64, FaultCircuit, Fault)>,
+    next_fault: usize,
     tick: u64,
     out: PlantOutputs,
     lever_mm: f64,
@@ -250,6 +306,17 @@ impl System {
             ],
             motor,
         };
+        let faults = scenario
+            .fault
+            .iter()
+            .map(|e| {
+                let netlist = match e.circuit {
+                    FaultCircuit::Main => &main_netlist,
+                    FaultCircuit::Aux => &aux_netlist,
+                };
+                resolve_fault(e, netlist, &scenario.file).map(|f| (e.t_s, e.circuit, f))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let plant = Plant::new(plant_params).map_err(|e| SystemError::Plant(e.to_string()))?;
         let out = plant.outputs();
         let mut main = Circuit::from_netlist(&main_netlist);
@@ -273,6 +340,8 @@ impl System {
             aux_press: AuxPress::None,
             next_aux: 0,
             next_set: 0,
+            faults,
+            next_fault: 0,
             tick: 0,
             out,
             lever_mm: 0.0,
@@ -319,6 +388,19 @@ impl System {
                 self.aux.set_all_supplies(on);
             }
             self.next_set += 1;
+        }
+        while let Some(&(_, circuit, fault)) = self.faults.get(self.next_fault).filter(|f| f.0 < due) {
+            let c = match circuit {
+                FaultCircuit::Main => &mut self.main,
+                FaultCircuit::Aux => &mut self.aux,
+            };
+            // The element kinds were checked when the system was built.
+            let _ = match fault {
+                Fault::Contactor(id, f) => c.set_contactor_fault(id, f),
+                Fault::Sensor(id, f) => c.set_sensor_fault(id, f),
+                Fault::Voltage(id, v) => c.set_supply_voltage(id, v),
+            };
+            self.next_fault += 1;
         }
     }
 

@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod plant_fields;
 pub mod schema;
 
 use std::collections::BTreeMap;

@@ -20,10 +20,10 @@ pub struct PlantKey {
     pub unit: &'static str,
     /// Multiply the file value by this to get SI.
     pub to_si: f64,
-    /// Lower bound (file units) and whether it is allowed.
-    pub min: (f64, bool),
-    /// Upper bound (file units, `f64::INFINITY` for none) and whether it is allowed.
-    pub max: (f64, bool),
+    /// Lower bound (file units) and whether it is allowed; `None` = unbounded.
+    pub min: Option<(f64, bool)>,
+    /// Upper bound (file units) and whether it is allowed; `None` = unbounded.
+    pub max: Option<(f64, bool)>,
     /// Meaning, symbol and source.
     pub doc: &'static str,
 }
@@ -31,8 +31,16 @@ pub struct PlantKey {
 impl PlantKey {
     /// Whether `x` (file units) is finite and in range.
     pub fn contains(&self, x: f64) -> bool {
-        let lo = if self.min.1 { x >= self.min.0 } else { x > self.min.0 };
-        let hi = if self.max.1 { x <= self.max.0 } else { x < self.max.0 };
+        let lo = match self.min {
+            Some((m, true)) => x >= m,
+            Some((m, false)) => x > m,
+            None => true,
+        };
+        let hi = match self.max {
+            Some((m, true)) => x <= m,
+            Some((m, false)) => x < m,
+            None => true,
+        };
         x.is_finite() && lo && hi
     }
 }
@@ -76,10 +84,10 @@ pub const PLANT_CHOICE_KEYS: &[PlantChoiceKey] = &[
     },
 ];
 
-const INF: f64 = f64::INFINITY;
-const POS: (f64, bool) = (0.0, false);
-const NONNEG: (f64, bool) = (0.0, true);
-const NOMAX: (f64, bool) = (INF, false);
+const POS: Option<(f64, bool)> = Some((0.0, false));
+const NONNEG: Option<(f64, bool)> = Some((0.0, true));
+const NOMAX: Option<(f64, bool)> = None;
+const ANY: Option<(f64, bool)> = None;
 const MM: f64 = 1.0e-3;
 const LITRE: f64 = 1.0e-3;
 /// Laminar leakage given as L/min at 100 bar.
@@ -89,8 +97,8 @@ const fn k(
     key: &'static str,
     unit: &'static str,
     to_si: f64,
-    min: (f64, bool),
-    max: (f64, bool),
+    min: Option<(f64, bool)>,
+    max: Option<(f64, bool)>,
     doc: &'static str,
 ) -> PlantKey {
     PlantKey {
@@ -108,7 +116,7 @@ pub const AXLE_KEYS: &[PlantKey] = &[
     k("axle.load_n", "N", 1.0, NONNEG, NOMAX, "W, weight on the steered axle (paper Eq 1)"),
     k("axle.tyre_width_m", "m", 1.0, NONNEG, NOMAX, "B, tyre width (Eq 1)"),
     k("axle.kingpin_offset_m", "m", 1.0, NONNEG, NOMAX, "E, kingpin offset (Eq 1)"),
-    k("axle.tyre_road_friction", "", 1.0, NONNEG, (2.0, true), "u, tyre-road friction at standstill (Eq 1)"),
+    k("axle.tyre_road_friction", "", 1.0, NONNEG, Some((2.0, true)), "u, tyre-road friction at standstill (Eq 1)"),
     k("axle.kingpin_arm_m", "m", 1.0, POS, NOMAX, "r_K, kingpin arm"),
     k("axle.steered_mass_kg", "kg", 1.0, NONNEG, NOMAX, "m_K, steered mass reflected to the cylinder rod"),
 ];
@@ -116,9 +124,9 @@ pub const AXLE_KEYS: &[PlantKey] = &[
 /// Numeric keys of the plant's own sections.
 pub const PLANT_KEYS: &[PlantKey] = &[
     // [hydraulics] — oil
-    k("hydraulics.oil_density_kg_per_m3", "kg/m³", 1.0, (500.0, true), (1500.0, true), "ρ, oil density"),
-    k("hydraulics.bulk_modulus_mpa", "MPa", 1.0e6, POS, (5000.0, true), "β, effective bulk modulus of oil and hoses"),
-    k("hydraulics.discharge_coefficient", "", 1.0, POS, (1.0, true), "Cq of every orifice"),
+    k("hydraulics.oil_density_kg_per_m3", "kg/m³", 1.0, Some((500.0, true)), Some((1500.0, true)), "ρ, oil density"),
+    k("hydraulics.bulk_modulus_mpa", "MPa", 1.0e6, POS, Some((5000.0, true)), "β, effective bulk modulus of oil and hoses"),
+    k("hydraulics.discharge_coefficient", "", 1.0, POS, Some((1.0, true)), "Cq of every orifice"),
     // main pump and relief
     k("hydraulics.pump_flow_l_per_min", "L/min", L_PER_MIN, NONNEG, NOMAX, "main pump geometric flow at the rated engine speed"),
     k("hydraulics.pump_rated_speed_rpm", "rpm", 1.0, POS, NOMAX, "engine speed for pump_flow_l_per_min"),
@@ -133,11 +141,11 @@ pub const PLANT_KEYS: &[PlantKey] = &[
     k("hydraulics.main_valve_area_mm2", "mm²", MM * MM, POS, NOMAX, "opening area of one metering edge, fully open"),
     k("hydraulics.main_valve_frequency_rad_per_s", "rad/s", 1.0, POS, NOMAX, "spool natural frequency (2nd-order lag)"),
     k("hydraulics.main_valve_damping_ratio", "", 1.0, POS, NOMAX, "spool damping ratio"),
-    k("hydraulics.main_valve_overlap_fraction", "", 1.0, NONNEG, (0.95, false), "spool overlap as a fraction of travel"),
+    k("hydraulics.main_valve_overlap_fraction", "", 1.0, NONNEG, Some((0.95, false)), "spool overlap as a fraction of travel"),
     k("hydraulics.main_valve_leakage_l_per_min_at_100_bar", "L/min", LEAK, NONNEG, NOMAX, "clearance leakage of each edge at 100 bar"),
     k("hydraulics.coil_rated_current_a", "A", 1.0, POS, NOMAX, "rated current of every valve coil (SA, SB, aux, V)"),
-    k("hydraulics.coil_pull_start_fraction", "", 1.0, NONNEG, (1.0, false), "(i/i_rated)² where the armature starts to move"),
-    k("hydraulics.coil_pull_full_fraction", "", 1.0, POS, (1.0, true), "(i/i_rated)² for full travel"),
+    k("hydraulics.coil_pull_start_fraction", "", 1.0, NONNEG, Some((1.0, false)), "(i/i_rated)² where the armature starts to move"),
+    k("hydraulics.coil_pull_full_fraction", "", 1.0, POS, Some((1.0, true)), "(i/i_rated)² for full travel"),
     // shut-off valves
     k("hydraulics.shutoff_area_mm2", "mm²", MM * MM, POS, NOMAX, "shut-off valve V opening area"),
     k("hydraulics.shutoff_time_constant_s", "s", 1.0, POS, NOMAX, "shut-off valve closing/opening time constant"),
@@ -163,19 +171,19 @@ pub const PLANT_KEYS: &[PlantKey] = &[
     k("hydraulics.aux_motor_inertia_kg_m2", "kg·m²", 1.0, POS, NOMAX, "auxiliary motor and pump inertia"),
     k("hydraulics.secondary_reservoir_l", "L", LITRE, NONNEG, NOMAX, "oil in the secondary reservoir at start"),
     // [linkage]
-    k("linkage.scrub_residual_fraction", "", 1.0, NONNEG, (1.0, true), "fraction of Eq 1's torque left at speed"),
+    k("linkage.scrub_residual_fraction", "", 1.0, NONNEG, Some((1.0, true)), "fraction of Eq 1's torque left at speed"),
     k("linkage.scrub_decay_speed_m_per_s", "m/s", 1.0, POS, NOMAX, "rolling speed of 1/e decay of the scrub torque"),
     k("linkage.pneumatic_trail_m", "m", 1.0, NONNEG, NOMAX, "tyre pneumatic trail (aligning torque)"),
     k("linkage.caster_trail_m", "m", 1.0, NONNEG, NOMAX, "caster (mechanical) trail (aligning torque)"),
     k("linkage.kingpin_spacing_m", "m", 1.0, POS, NOMAX, "trapezoid: distance between kingpins"),
-    k("linkage.ackermann_arm_angle_deg", "deg", PI / 180.0, NONNEG, (40.0, false), "trapezoid: outward splay of the arms"),
+    k("linkage.ackermann_arm_angle_deg", "deg", PI / 180.0, NONNEG, Some((40.0, false)), "trapezoid: outward splay of the arms"),
     k("linkage.rod_end_half_span_m", "m", 1.0, POS, NOMAX, "trapezoid: rod end to cylinder centre"),
     // [sensors]
     k("sensors.ring_width_mm", "mm", MM, POS, NOMAX, "target ring width"),
     k("sensors.beam_width_mm", "mm", MM, NONNEG, NOMAX, "photo sensor beam width"),
-    k("sensors.p1_position_mm", "mm", MM, (-INF, false), NOMAX, "P1 (left limit) along the cylinder, + = left"),
-    k("sensors.p2_position_mm", "mm", MM, (-INF, false), NOMAX, "P2 (right limit)"),
-    k("sensors.p3_position_mm", "mm", MM, (-INF, false), NOMAX, "P3 (centre)"),
+    k("sensors.p1_position_mm", "mm", MM, ANY, NOMAX, "P1 (left limit) along the cylinder, + = left"),
+    k("sensors.p2_position_mm", "mm", MM, ANY, NOMAX, "P2 (right limit)"),
+    k("sensors.p3_position_mm", "mm", MM, ANY, NOMAX, "P3 (centre)"),
     // [vehicle]
     k("vehicle.wheelbase_m", "m", 1.0, POS, NOMAX, "L, wheelbase"),
 ];
@@ -364,7 +372,7 @@ mod tests {
             let back = p.number(spec.key).unwrap();
             assert!((back - v).abs() <= 1e-12 * v.abs(), "{} does not round-trip", spec.key);
             // A changed value lands in the field.
-            let w = if v == 0.0 { 0.5 * spec.max.0.min(1.0) } else { v * 0.9 };
+            let w = if v == 0.0 { 0.5 } else { v * 0.9 };
             if spec.contains(w) {
                 p.set_number(spec.key, w).unwrap();
                 assert!((p.number(spec.key).unwrap() - w).abs() <= 1e-12 * w.abs());

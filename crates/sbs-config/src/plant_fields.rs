@@ -1,0 +1,178 @@
+//! Schema entries of the plant's sections (`[hydraulics]`, `[linkage]`, `[sensors]`,
+//! `[vehicle]`, issue 4), built at compile time from the plant crate's own key table
+//! ([`sbs_hydraulics::keys`]), so the key names, units, ranges and the mapping to
+//! SI fields are written once.
+//!
+//! Wiring still to do (it touches the shared schema table and the built-in vehicle):
+//! add [`PLANT_SECTIONS`] to `schema::SECTION_GROUPS`, [`PLANT_FIELDS`] and
+//! [`PLANT_CHOICE_FIELDS`] to `schema::FIELD_GROUPS`, and the four sections (with
+//! the values of [`plant_defaults_toml`]) to `vehicles/mf135.toml`. Until then
+//! [`crate::Vehicle::plant_params`] falls back to the plant defaults for every key
+//! the file does not have.
+
+use crate::schema::{FieldSpec, Kind, Range, SectionSpec};
+use crate::{Value, Vehicle};
+use sbs_hydraulics::keys::{PlantKey, AXLE_KEYS, PLANT_CHOICE_KEYS, PLANT_KEYS};
+use sbs_hydraulics::{ParamError, PlantParams};
+
+/// The plant's sections. Optional: a vehicle file without them gets the built-in
+/// default vehicle's plant (the paper's tractor sized for 60° in 1 s).
+pub const PLANT_SECTIONS: &[SectionSpec] = &[
+    SectionSpec {
+        name: "hydraulics",
+        doc: "pumps, valves, volumes and steering cylinder (paper Figs 2, 8, 9)",
+        optional: true,
+    },
+    SectionSpec {
+        name: "linkage",
+        doc: "cylinder to wheels and the road load (paper Figs 1, 14, Eq 1)",
+        optional: true,
+    },
+    SectionSpec {
+        name: "sensors",
+        doc: "target ring and photo sensors P1, P2, P3 (paper Fig 2)",
+        optional: true,
+    },
+    SectionSpec {
+        name: "vehicle",
+        doc: "kinematic single-track vehicle",
+        optional: true,
+    },
+];
+
+const fn range_of(k: &PlantKey) -> Range {
+    Range {
+        min: k.min,
+        max: k.max,
+    }
+}
+
+const N: usize = PLANT_KEYS.len();
+
+const fn numeric_fields() -> [FieldSpec; N] {
+    let mut out = [FieldSpec {
+        key: "",
+        unit: "",
+        doc: "",
+        kind: Kind::Text,
+    }; N];
+    let mut i = 0;
+    while i < N {
+        let k = &PLANT_KEYS[i];
+        out[i] = FieldSpec {
+            key: k.key,
+            unit: k.unit,
+            doc: k.doc,
+            kind: Kind::Number(range_of(k)),
+        };
+        i += 1;
+    }
+    out
+}
+
+const NUMERIC: [FieldSpec; N] = numeric_fields();
+
+/// The plant's numeric keys, in file order.
+pub const PLANT_FIELDS: &[FieldSpec] = &NUMERIC;
+
+/// The plant's choice keys.
+pub const PLANT_CHOICE_FIELDS: &[FieldSpec] = &[
+    FieldSpec {
+        key: PLANT_CHOICE_KEYS[0].key,
+        unit: "",
+        doc: PLANT_CHOICE_KEYS[0].doc,
+        kind: Kind::Choice(PLANT_CHOICE_KEYS[0].options),
+    },
+    FieldSpec {
+        key: PLANT_CHOICE_KEYS[1].key,
+        unit: "",
+        doc: PLANT_CHOICE_KEYS[1].doc,
+        kind: Kind::Choice(PLANT_CHOICE_KEYS[1].options),
+    },
+];
+
+/// The plant sections of the default vehicle as TOML text (values of
+/// [`PlantParams::default`], in file units), for the built-in vehicle file.
+pub fn plant_defaults_toml() -> String {
+    let d = PlantParams::default();
+    let mut out = String::new();
+    for s in PLANT_SECTIONS {
+        out.push_str(&format!("\n[{}]  # {}\n", s.name, s.doc));
+        for c in PLANT_CHOICE_KEYS.iter().filter(|c| c.key.starts_with(s.name)) {
+            let name = &c.key[s.name.len() + 1..];
+            let v = d.choice(c.key).unwrap_or("");
+            out.push_str(&format!("{name} = \"{v}\"  # {}\n", c.doc));
+        }
+        for k in PLANT_KEYS.iter().filter(|k| k.key.split('.').next() == Some(s.name)) {
+            let name = &k.key[s.name.len() + 1..];
+            let v = d.number(k.key).unwrap_or(f64::NAN);
+            // Shortest form that reads back to the same f64.
+            out.push_str(&format!("{name} = {v:?}  # {}\n", k.doc));
+        }
+    }
+    out
+}
+
+impl Vehicle {
+    /// The plant parameters in SI units: the plant keys of this vehicle (and its
+    /// `[axle]`), the plant defaults for keys the file does not have, then the
+    /// plant's cross-field checks.
+    pub fn plant_params(&self) -> Result<PlantParams, ParamError> {
+        let mut p = PlantParams::default();
+        let bad = |key: &'static str| ParamError {
+            field: key,
+            reason: "value rejected by the plant's key table",
+        };
+        for k in PLANT_KEYS.iter().chain(AXLE_KEYS) {
+            if let Some(Value::Number(x)) = self.get(k.key) {
+                p.set_number(k.key, *x).map_err(|_| bad(k.key))?;
+            }
+        }
+        for c in PLANT_CHOICE_KEYS {
+            if let Some(Value::Text(s)) = self.get(c.key) {
+                p.set_choice(c.key, s).map_err(|_| bad(c.key))?;
+            }
+        }
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plant_fields_mirror_the_plant_key_table() {
+        assert_eq!(PLANT_FIELDS.len(), PLANT_KEYS.len());
+        for (f, k) in PLANT_FIELDS.iter().zip(PLANT_KEYS) {
+            assert_eq!(f.key, k.key);
+            let Kind::Number(r) = f.kind else { panic!() };
+            // Every default is accepted by the schema range.
+            let v = PlantParams::default().number(k.key).unwrap();
+            assert!(r.contains(v), "{} default {v} outside {:?}", k.key, r);
+        }
+        for f in PLANT_FIELDS.iter().chain(PLANT_CHOICE_FIELDS) {
+            assert!(PLANT_SECTIONS.iter().any(|s| s.name == f.section()), "{}", f.key);
+        }
+    }
+
+    #[test]
+    fn default_vehicle_gives_the_default_plant_with_its_axle() {
+        let v = Vehicle::builtin_default();
+        let p = v.plant_params().unwrap();
+        assert_eq!(p.linkage.axle_load_n, v.number("axle.load_n"));
+        assert_eq!(p.linkage.kingpin_arm_m, v.number("axle.kingpin_arm_m"));
+        assert_eq!(p.hydraulics, PlantParams::default().hydraulics);
+    }
+
+    #[test]
+    fn defaults_toml_is_valid_toml_with_every_key() {
+        let text = plant_defaults_toml();
+        let doc: toml_edit::DocumentMut = text.parse().unwrap();
+        for k in PLANT_KEYS {
+            let (s, n) = k.key.split_once('.').unwrap();
+            assert!(doc[s][n].is_value(), "{} missing", k.key);
+        }
+    }
+}

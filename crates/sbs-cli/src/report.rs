@@ -281,6 +281,31 @@ impl ReportData {
                 ),
             ));
         }
+        if let Some(r) = self.run("fault-c1-welded") {
+            let rows = &r.result.rows;
+            let sc = &r.prepared.scenario;
+            let before_right = sc.lever.get(2).map_or(4.0, |e| e.t_s);
+            c.push((
+                "(Not in the paper) Contactor C1 welds during a left turn.".into(),
+                format!(
+                    "The return from the left still stops at {:.2}° (P3 is in series with the holding rung), so the fault stays \
+                     hidden; the next right turn feeds S-B through the welded C1 as well, and after its release S-A and S-B \
+                     are fed together: the wheels stay at {:.1}°.",
+                    angle_at(rows, before_right - 0.01),
+                    r.result.summary.final_wheel_angle_deg
+                ),
+            ));
+        }
+        if let Some(r) = self.run("fault-p3-stuck-closed") {
+            c.push((
+                "(Not in the paper) The centre sensor P3 is blind (output stuck closed).".into(),
+                format!(
+                    "The return to straight never stops: the wheels run through the centre to the opposite limit ({:.1}°), \
+                     where P2 cuts S-B.",
+                    r.result.summary.min_wheel_angle_deg
+                ),
+            ));
+        }
         if let Some(r) = self.run("turn-and-return") {
             c.push((
                 "The driver's effort is negligible (Conclusions 2).".into(),

@@ -297,6 +297,57 @@ fn supply_interruption_during_the_return_loses_the_return_direction() {
 }
 
 #[test]
+fn welded_c1_hides_until_the_next_right_turn_which_does_not_return() {
+    let (dir, _) = simulate(&["fault-c1-welded"]);
+    let t = trace_of(&dir);
+    assert!(
+        t.at("wheel_angle_deg", 3.9).abs() < 1.0,
+        "the return from the left still stops at straight"
+    );
+    assert_eq!(t.at("c1_on", 3.9), 1.0, "C1 stays picked up: welded");
+    assert!(
+        t.at("sa_a", 7.0) > 1.0 && t.at("sb_a", 7.0) > 1.0,
+        "both coils fed after the right release"
+    );
+    assert!(
+        t.at("wheel_angle_deg", 7.9) < -10.0,
+        "the wheels stay turned right"
+    );
+}
+
+#[test]
+fn blind_centre_sensor_lets_the_return_run_to_the_opposite_limit() {
+    let (_, s) = simulate(&["fault-p3-stuck-closed"]);
+    let min = s["min_wheel_angle_deg"].as_f64().unwrap();
+    assert!(min < -LIMIT_DEG && min > -LIMIT_DEG - 4.0, "stopped by P2: {min}");
+}
+
+#[test]
+fn fault_on_a_missing_element_is_reported_with_the_scenario_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("f.toml");
+    std::fs::write(
+        &f,
+        "name = \"f\"\nduration_s = 1.0\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\n[[fault]]\nt_s = 0.1\nelement = \"C9\"\nkind = \"welded\"\n",
+    )
+    .unwrap();
+    let o = sbs(&["simulate", f.to_str().unwrap(), "--out", "o"], dir.path());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("f.toml:5:") && e.contains("C9"), "{e}");
+    // and a kind the element cannot have
+    std::fs::write(
+        &f,
+        "name = \"f\"\nduration_s = 1.0\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\n[[fault]]\nt_s = 0.1\nelement = \"P3\"\nkind = \"welded\"\n",
+    )
+    .unwrap();
+    let o = sbs(&["simulate", f.to_str().unwrap(), "--out", "o"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("photo sensor"));
+    assert!(!dir.path().join("o").exists());
+}
+
+#[test]
 fn output_interval_thins_the_trace() {
     let (dir, _) = simulate(&["turn-and-return", "--output-ms", "10"]);
     let t = trace_of(&dir);

@@ -833,6 +833,23 @@ engine = false
     }
 
     #[test]
+    fn faults_parse_and_bad_ones_are_located() {
+        let ok = format!("{BASE}[[fault]]\nt_s = 1.0\nelement = \"C1\"\nkind = \"welded\"\n[[fault]]\nt_s = 2.0\ncircuit = \"aux\"\nelement = \"V\"\nkind = \"voltage\"\nvoltage_v = 12.0\n");
+        let s = Scenario::parse(&ok, "t").unwrap();
+        assert_eq!(s.fault.len(), 2);
+        assert_eq!(s.fault[0].line, 20);
+        assert_eq!(s.fault[1].circuit, FaultCircuit::Aux);
+        assert_eq!(s.fault[1].voltage_v, Some(12.0));
+        let e = err(&ok.replace("kind = \"welded\"", "kind = \"weldd\""));
+        assert_eq!(e.key.as_deref(), Some("fault[0].kind"));
+        assert!(e.expected.as_deref().unwrap().contains("did you mean `welded`"));
+        let e = err(&ok.replace("voltage_v = 12.0\n", ""));
+        assert_eq!(e.key.as_deref(), Some("fault[1]"));
+        let e = err(&ok.replace("circuit = \"aux\"", "circuit = \"other\""));
+        assert_eq!(e.key.as_deref(), Some("fault[1].circuit"));
+    }
+
+    #[test]
     fn lever_event_needs_exactly_one_target() {
         let e = err(&BASE.replace("travel_mm = 4.5", "travel_mm = 4.5\nposition = \"left\""));
         assert_eq!(e.key.as_deref(), Some("lever[1]"), "{e}");

@@ -441,13 +441,13 @@ impl System {
 
         // valve → hydraulics → linkage → vehicle
         let cur = |c: &Circuit, id: ElementId| c.current_a(id).unwrap_or(0.0).abs();
-        let shutoff: Vec<f64> = self
+        // mean current of the shut-off solenoids present (V1, V2), without allocating
+        let (shutoff_sum, shutoff_n) = self
             .aux_ids
             .shutoff
             .iter()
             .flatten()
-            .map(|&id| cur(&self.aux, id))
-            .collect();
+            .fold((0.0, 0u32), |(sum, n), &id| (sum + cur(&self.aux, id), n + 1));
         let motor_v = self
             .aux_ids
             .motor
@@ -459,10 +459,10 @@ impl System {
             sb_current_a: cur(&self.main, self.main_ids.sb),
             aux_left_current_a: cur(&self.aux, self.aux_ids.sa),
             aux_right_current_a: cur(&self.aux, self.aux_ids.sb),
-            shutoff_current_a: if shutoff.is_empty() {
+            shutoff_current_a: if shutoff_n == 0 {
                 0.0
             } else {
-                shutoff.iter().sum::<f64>() / shutoff.len() as f64
+                shutoff_sum / shutoff_n as f64
             },
             aux_motor_voltage_v: motor_v,
             engine_speed_rpm: if self.engine_on {

@@ -2,25 +2,11 @@
 //! job, through the real binary.
 
 use std::path::Path;
-use std::process::{Command, Output};
+
+mod common;
+use common::*;
 
 const MF135: &str = include_str!("../../../vehicles/mf135.toml");
-
-fn sbs(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sbs"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run sbs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).unwrap()
-}
 
 fn json_of(args: &[&str]) -> serde_json::Value {
     let dir = tempfile::tempdir().unwrap();

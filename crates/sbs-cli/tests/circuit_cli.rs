@@ -1,25 +1,11 @@
 //! System tests of `sbs circuit check|trace|list` through the real binary.
 
 use std::path::Path;
-use std::process::{Command, Output};
+
+mod common;
+use common::*;
 
 const FIG5: &str = include_str!("../../../circuits/fig5-dc.toml");
-
-fn sbs(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sbs"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run sbs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).unwrap()
-}
 
 /// 1-based line of the first line of `src` containing `needle`.
 fn line_of(src: &str, needle: &str) -> usize {

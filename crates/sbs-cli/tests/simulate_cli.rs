@@ -3,15 +3,9 @@
 
 use serde_json::Value as Json;
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn sbs(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sbs"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run sbs")
-}
+mod common;
+use common::*;
 
 /// One parsed trace.csv.
 struct Trace {

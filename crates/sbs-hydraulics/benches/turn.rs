@@ -1,13 +1,13 @@
-//! Plant alone stepping 10 s of a left turn and return at 1e-4 s.
+//! Plant alone stepping 10 s of turns (left, hold, right, ...) at 1e-4 s and 2e-4 s.
 use criterion::{criterion_group, criterion_main, Criterion};
 use sbs_hydraulics::{Plant, PlantInputs, PlantParams};
 use std::hint::black_box;
 
-fn ten_seconds_of_turn() -> f64 {
+fn ten_seconds_of_turn(dt: f64) -> f64 {
     let mut plant = Plant::new(PlantParams::default()).unwrap();
-    let dt = 1e-4;
+    let n = (10.0 / dt).round() as u32;
     let mut acc = 0.0;
-    for i in 0..100_000u32 {
+    for i in 0..n {
         let t = i as f64 * dt;
         // Left for 1 s, hold 2 s, back right 1 s, hold, then right turn and back.
         let (sa, sb) = match t {
@@ -36,7 +36,8 @@ fn ten_seconds_of_turn() -> f64 {
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("plant");
     g.sample_size(20);
-    g.bench_function("10s_turn_dt1e-4", |b| b.iter(|| black_box(ten_seconds_of_turn())));
+    g.bench_function("10s_turn_dt1e-4", |b| b.iter(|| black_box(ten_seconds_of_turn(1e-4))));
+    g.bench_function("10s_turn_dt2e-4", |b| b.iter(|| black_box(ten_seconds_of_turn(2e-4))));
     g.finish();
 }
 

@@ -262,6 +262,7 @@ fn halving_the_step_changes_wheel_angle_trace_below_0_1_percent() {
         .iter()
         .zip(&b)
         .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    eprintln!("halving the step: max change {:.4} % of peak", 100.0 * worst / peak);
     assert!(worst / peak < 1e-3, "max change {:.3e} of peak", worst / peak);
 }
 

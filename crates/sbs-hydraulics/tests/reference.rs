@@ -89,8 +89,19 @@ fn scenario(t: f64) -> PlantInputs {
 
 #[test]
 fn fixed_step_matches_stiff_reference_on_a_full_turn() {
+    compare_with_reference(1e-4, 0.01);
+}
+
+#[test]
+fn fixed_step_of_2e_4_still_matches_reference() {
+    // The twice-as-fast step (docs/plant.md, docs/performance.md) keeps the 1 % bound.
+    compare_with_reference(2e-4, 0.01);
+}
+
+/// Max wheel-angle and heading differences (fractions of peak) between the fixed
+/// step `dt` and the BDF reference on the same turn; asserts both below `bound`.
+fn compare_with_reference(dt: f64, bound: f64) {
     let params = PlantParams::default();
-    let dt: f64 = 1e-4;
     let sample: f64 = 0.01;
     let breaks = [0.0f64, 0.8, 1.5, 2.6];
 
@@ -133,7 +144,7 @@ fn fixed_step_matches_stiff_reference_on_a_full_turn() {
         .fold(0.0f64, |m, (f, r)| m.max((f.0 - r.0).abs()));
     assert!(peak > 40f64.to_radians());
     assert!(
-        worst / peak < 0.01,
+        worst / peak < bound,
         "wheel angle: max difference {:.4} % of peak",
         100.0 * worst / peak
     );
@@ -143,12 +154,12 @@ fn fixed_step_matches_stiff_reference_on_a_full_turn() {
         .zip(&refr)
         .fold(0.0f64, |m, (f, r)| m.max((f.1 - r.1).abs()));
     assert!(
-        heading_worst / heading_peak < 0.01,
+        heading_worst / heading_peak < bound,
         "heading: max difference {:.4} % of peak",
         100.0 * heading_worst / heading_peak
     );
     eprintln!(
-        "fixed step vs BDF: wheel angle {:.4} %, heading {:.4} % of peak",
+        "fixed step {dt:e} s vs BDF: wheel angle {:.4} %, heading {:.4} % of peak",
         100.0 * worst / peak,
         100.0 * heading_worst / heading_peak
     );

@@ -103,7 +103,10 @@ pub fn plant_defaults_toml() -> String {
             let v = d.choice(c.key).unwrap_or("");
             out.push_str(&format!("{name} = \"{v}\"  # {}\n", c.doc));
         }
-        for k in PLANT_KEYS.iter().filter(|k| k.key.split('.').next() == Some(s.name)) {
+        for k in PLANT_KEYS
+            .iter()
+            .filter(|k| k.key.split('.').next() == Some(s.name))
+        {
             let name = &k.key[s.name.len() + 1..];
             let v = d.number(k.key).unwrap_or(f64::NAN);
             // Shortest form that reads back to the same f64.

@@ -36,8 +36,12 @@ fn ten_seconds_of_turn(dt: f64) -> f64 {
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("plant");
     g.sample_size(20);
-    g.bench_function("10s_turn_dt1e-4", |b| b.iter(|| black_box(ten_seconds_of_turn(1e-4))));
-    g.bench_function("10s_turn_dt2e-4", |b| b.iter(|| black_box(ten_seconds_of_turn(2e-4))));
+    g.bench_function("10s_turn_dt1e-4", |b| {
+        b.iter(|| black_box(ten_seconds_of_turn(1e-4)))
+    });
+    g.bench_function("10s_turn_dt2e-4", |b| {
+        b.iter(|| black_box(ten_seconds_of_turn(2e-4)))
+    });
     g.finish();
 }
 

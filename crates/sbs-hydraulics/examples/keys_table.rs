@@ -20,7 +20,13 @@ fn main() {
     println!("| key | unit | range | default | meaning |");
     println!("| --- | --- | --- | --- | --- |");
     for c in PLANT_CHOICE_KEYS {
-        println!("| `{}` | | {} | `{}` | {} |", c.key, c.options.join(", "), d.choice(c.key).unwrap(), c.doc);
+        println!(
+            "| `{}` | | {} | `{}` | {} |",
+            c.key,
+            c.options.join(", "),
+            d.choice(c.key).unwrap(),
+            c.doc
+        );
     }
     for k in PLANT_KEYS.iter().chain(AXLE_KEYS) {
         let r = [bound(k.min, true), bound(k.max, false)]
@@ -29,7 +35,17 @@ fn main() {
             .collect::<Vec<_>>()
             .join(", ");
         let v = d.number(k.key).unwrap();
-        let v = format!("{:.6}", v).trim_end_matches('0').trim_end_matches('.').to_string();
-        println!("| `{}` | {} | {} | {} | {} |", k.key, k.unit, if r.is_empty() { "any".into() } else { r }, v, k.doc);
+        let v = format!("{:.6}", v)
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .to_string();
+        println!(
+            "| `{}` | {} | {} | {} | {} |",
+            k.key,
+            k.unit,
+            if r.is_empty() { "any".into() } else { r },
+            v,
+            k.doc
+        );
     }
 }

@@ -4,7 +4,9 @@ use sbs_hydraulics::{Plant, PlantInputs, PlantParams};
 use std::time::Instant;
 
 fn main() {
-    let dt: f64 = std::env::args().nth(1).map_or(1e-4, |a| a.parse().expect("dt in s"));
+    let dt: f64 = std::env::args()
+        .nth(1)
+        .map_or(1e-4, |a| a.parse().expect("dt in s"));
     let n = (10.0 / dt).round() as u32;
     let mut best = f64::INFINITY;
     for _ in 0..30 {
@@ -12,8 +14,16 @@ fn main() {
         let t0 = Instant::now();
         for i in 0..n {
             let t = i as f64 * dt;
-            let sa = if t < 1.0 || (8.0..9.0).contains(&t) { 1.25 } else { 0.0 };
-            let sb = if (3.0..4.0).contains(&t) || (5.0..6.0).contains(&t) { 1.25 } else { 0.0 };
+            let sa = if t < 1.0 || (8.0..9.0).contains(&t) {
+                1.25
+            } else {
+                0.0
+            };
+            let sb = if (3.0..4.0).contains(&t) || (5.0..6.0).contains(&t) {
+                1.25
+            } else {
+                0.0
+            };
             let u = PlantInputs {
                 sa_current_a: sa,
                 sb_current_a: sb,

@@ -9,7 +9,13 @@ fn main() {
     println!("t_s  s_mm  delta_deg  pP_bar  pA_bar  pB_bar  q_pump_lpm  q_relief_lpm  q_A_lpm  spool");
     for i in 0..30_000u32 {
         let t = i as f64 * dt;
-        let (sa, sb) = if t < 1.2 { (1.25, 0.0) } else if t < 2.0 { (0.0, 0.0) } else { (0.0, 1.25) };
+        let (sa, sb) = if t < 1.2 {
+            (1.25, 0.0)
+        } else if t < 2.0 {
+            (0.0, 0.0)
+        } else {
+            (0.0, 1.25)
+        };
         let u = PlantInputs {
             sa_current_a: sa,
             sb_current_a: sb,
@@ -37,5 +43,8 @@ fn main() {
             );
         }
     }
-    println!("60 deg reached at {t60:?} s; ledger residual {:e} m3", plant.volumes().residual_m3());
+    println!(
+        "60 deg reached at {t60:?} s; ledger residual {:e} m3",
+        plant.volumes().residual_m3()
+    );
 }

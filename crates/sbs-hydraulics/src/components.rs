@@ -241,8 +241,8 @@ mod tests {
         let pt = 1.0e4;
         for dp in [-3.0e5f64, -5.0e3, 10.0, 7.0e3, 2.0e5] {
             let h = 1e-3 * (dp.abs() + 1.0);
-            let fd = (orifice(k, 1e-5, dp + h, pt, 100.0).q - orifice(k, 1e-5, dp - h, pt, 100.0).q)
-                / (2.0 * h);
+            let fd =
+                (orifice(k, 1e-5, dp + h, pt, 100.0).q - orifice(k, 1e-5, dp - h, pt, 100.0).q) / (2.0 * h);
             let g = orifice(k, 1e-5, dp, pt, 100.0).g;
             assert!((fd - g).abs() < 1e-5 * g, "dp {dp}: {fd} vs {g}");
         }
@@ -264,7 +264,10 @@ mod tests {
         let b = 1.0e9;
         for p in [-2.0e5, -0.99995e5, -0.9e5, -3.0e4, -1.0, 0.0, 5.0e6] {
             let w = stored_per_volume(b, p);
-            assert!((pressure_from_stored(b, w) - p).abs() < 1e-6 * (1.0 + p.abs()), "{p}");
+            assert!(
+                (pressure_from_stored(b, w) - p).abs() < 1e-6 * (1.0 + p.abs()),
+                "{p}"
+            );
             // dw/dp = 1/β(p).
             let h = 1e-3;
             let fd = (stored_per_volume(b, p + h) - stored_per_volume(b, p - h)) / (2.0 * h);
@@ -298,8 +301,7 @@ mod tests {
             }
             let exact = if z < 1.0 {
                 let wd = w * libm::sqrt(1.0 - z * z);
-                1.0 - libm::exp(-z * w * t)
-                    * (libm::cos(wd * t) + z * w / wd * libm::sin(wd * t))
+                1.0 - libm::exp(-z * w * t) * (libm::cos(wd * t) + z * w / wd * libm::sin(wd * t))
             } else {
                 let r = libm::sqrt(z * z - 1.0);
                 let (s1, s2) = (-w * (z - r), -w * (z + r));

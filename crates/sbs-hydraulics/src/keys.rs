@@ -66,7 +66,10 @@ pub const PLANT_SECTIONS: &[(&str, &str)] = &[
         "linkage",
         "cylinder to wheels, road load (paper Figs 1, 14, Eq 1)",
     ),
-    ("sensors", "target ring and photo sensors P1, P2, P3 (paper Fig 2)"),
+    (
+        "sensors",
+        "target ring and photo sensors P1, P2, P3 (paper Fig 2)",
+    ),
     ("vehicle", "kinematic single-track vehicle"),
 ];
 
@@ -113,75 +116,460 @@ const fn k(
 
 /// Keys of `[axle]` (declared by the effort analysis) that the plant also reads.
 pub const AXLE_KEYS: &[PlantKey] = &[
-    k("axle.load_n", "N", 1.0, NONNEG, NOMAX, "W, weight on the steered axle (paper Eq 1)"),
-    k("axle.tyre_width_m", "m", 1.0, NONNEG, NOMAX, "B, tyre width (Eq 1)"),
-    k("axle.kingpin_offset_m", "m", 1.0, NONNEG, NOMAX, "E, kingpin offset (Eq 1)"),
-    k("axle.tyre_road_friction", "", 1.0, NONNEG, Some((2.0, true)), "u, tyre-road friction at standstill (Eq 1)"),
+    k(
+        "axle.load_n",
+        "N",
+        1.0,
+        NONNEG,
+        NOMAX,
+        "W, weight on the steered axle (paper Eq 1)",
+    ),
+    k(
+        "axle.tyre_width_m",
+        "m",
+        1.0,
+        NONNEG,
+        NOMAX,
+        "B, tyre width (Eq 1)",
+    ),
+    k(
+        "axle.kingpin_offset_m",
+        "m",
+        1.0,
+        NONNEG,
+        NOMAX,
+        "E, kingpin offset (Eq 1)",
+    ),
+    k(
+        "axle.tyre_road_friction",
+        "",
+        1.0,
+        NONNEG,
+        Some((2.0, true)),
+        "u, tyre-road friction at standstill (Eq 1)",
+    ),
     k("axle.kingpin_arm_m", "m", 1.0, POS, NOMAX, "r_K, kingpin arm"),
-    k("axle.steered_mass_kg", "kg", 1.0, NONNEG, NOMAX, "m_K, steered mass reflected to the cylinder rod"),
+    k(
+        "axle.steered_mass_kg",
+        "kg",
+        1.0,
+        NONNEG,
+        NOMAX,
+        "m_K, steered mass reflected to the cylinder rod",
+    ),
 ];
 
 /// Numeric keys of the plant's own sections.
 pub const PLANT_KEYS: &[PlantKey] = &[
     // [hydraulics] — oil
-    k("hydraulics.oil_density_kg_per_m3", "kg/m³", 1.0, Some((500.0, true)), Some((1500.0, true)), "ρ, oil density"),
-    k("hydraulics.bulk_modulus_mpa", "MPa", 1.0e6, POS, Some((5000.0, true)), "β, effective bulk modulus of oil and hoses"),
-    k("hydraulics.discharge_coefficient", "", 1.0, POS, Some((1.0, true)), "Cq of every orifice"),
+    k(
+        "hydraulics.oil_density_kg_per_m3",
+        "kg/m³",
+        1.0,
+        Some((500.0, true)),
+        Some((1500.0, true)),
+        "ρ, oil density",
+    ),
+    k(
+        "hydraulics.bulk_modulus_mpa",
+        "MPa",
+        1.0e6,
+        POS,
+        Some((5000.0, true)),
+        "β, effective bulk modulus of oil and hoses",
+    ),
+    k(
+        "hydraulics.discharge_coefficient",
+        "",
+        1.0,
+        POS,
+        Some((1.0, true)),
+        "Cq of every orifice",
+    ),
     // main pump and relief
-    k("hydraulics.pump_flow_l_per_min", "L/min", L_PER_MIN, NONNEG, NOMAX, "main pump geometric flow at the rated engine speed"),
-    k("hydraulics.pump_rated_speed_rpm", "rpm", 1.0, POS, NOMAX, "engine speed for pump_flow_l_per_min"),
-    k("hydraulics.pump_leakage_l_per_min_at_100_bar", "L/min", LEAK, NONNEG, NOMAX, "pump internal leakage at 100 bar (laminar, ∝ pressure)"),
-    k("hydraulics.pump_line_volume_l", "L", LITRE, POS, NOMAX, "oil between pump, relief and flow control valve"),
-    k("hydraulics.relief_pressure_bar", "bar", BAR, POS, NOMAX, "relief valve cracking pressure"),
-    k("hydraulics.relief_override_bar", "bar", BAR, POS, NOMAX, "pressure rise from cracking to rated flow"),
-    k("hydraulics.relief_rated_flow_l_per_min", "L/min", L_PER_MIN, POS, NOMAX, "relief valve rated flow"),
-    k("hydraulics.flow_control_l_per_min", "L/min", L_PER_MIN, NONNEG, NOMAX, "pressure-compensated flow control setting (0 = no valve); sets the steering rate"),
-    k("hydraulics.flow_control_min_drop_bar", "bar", BAR, POS, NOMAX, "pressure drop the compensator needs"),
+    k(
+        "hydraulics.pump_flow_l_per_min",
+        "L/min",
+        L_PER_MIN,
+        NONNEG,
+        NOMAX,
+        "main pump geometric flow at the rated engine speed",
+    ),
+    k(
+        "hydraulics.pump_rated_speed_rpm",
+        "rpm",
+        1.0,
+        POS,
+        NOMAX,
+        "engine speed for pump_flow_l_per_min",
+    ),
+    k(
+        "hydraulics.pump_leakage_l_per_min_at_100_bar",
+        "L/min",
+        LEAK,
+        NONNEG,
+        NOMAX,
+        "pump internal leakage at 100 bar (laminar, ∝ pressure)",
+    ),
+    k(
+        "hydraulics.pump_line_volume_l",
+        "L",
+        LITRE,
+        POS,
+        NOMAX,
+        "oil between pump, relief and flow control valve",
+    ),
+    k(
+        "hydraulics.relief_pressure_bar",
+        "bar",
+        BAR,
+        POS,
+        NOMAX,
+        "relief valve cracking pressure",
+    ),
+    k(
+        "hydraulics.relief_override_bar",
+        "bar",
+        BAR,
+        POS,
+        NOMAX,
+        "pressure rise from cracking to rated flow",
+    ),
+    k(
+        "hydraulics.relief_rated_flow_l_per_min",
+        "L/min",
+        L_PER_MIN,
+        POS,
+        NOMAX,
+        "relief valve rated flow",
+    ),
+    k(
+        "hydraulics.flow_control_l_per_min",
+        "L/min",
+        L_PER_MIN,
+        NONNEG,
+        NOMAX,
+        "pressure-compensated flow control setting (0 = no valve); sets the steering rate",
+    ),
+    k(
+        "hydraulics.flow_control_min_drop_bar",
+        "bar",
+        BAR,
+        POS,
+        NOMAX,
+        "pressure drop the compensator needs",
+    ),
     // main 4/3 valve and coils
-    k("hydraulics.main_valve_area_mm2", "mm²", MM * MM, POS, NOMAX, "opening area of one metering edge, fully open"),
-    k("hydraulics.main_valve_frequency_rad_per_s", "rad/s", 1.0, POS, NOMAX, "spool natural frequency (2nd-order lag)"),
-    k("hydraulics.main_valve_damping_ratio", "", 1.0, POS, NOMAX, "spool damping ratio"),
-    k("hydraulics.main_valve_overlap_fraction", "", 1.0, NONNEG, Some((0.95, false)), "spool overlap as a fraction of travel"),
-    k("hydraulics.main_valve_leakage_l_per_min_at_100_bar", "L/min", LEAK, NONNEG, NOMAX, "clearance leakage of each edge at 100 bar"),
-    k("hydraulics.coil_rated_current_a", "A", 1.0, POS, NOMAX, "rated current of every valve coil (SA, SB, aux, V)"),
-    k("hydraulics.coil_pull_start_fraction", "", 1.0, NONNEG, Some((1.0, false)), "(i/i_rated)² where the armature starts to move"),
-    k("hydraulics.coil_pull_full_fraction", "", 1.0, POS, Some((1.0, true)), "(i/i_rated)² for full travel"),
+    k(
+        "hydraulics.main_valve_area_mm2",
+        "mm²",
+        MM * MM,
+        POS,
+        NOMAX,
+        "opening area of one metering edge, fully open",
+    ),
+    k(
+        "hydraulics.main_valve_frequency_rad_per_s",
+        "rad/s",
+        1.0,
+        POS,
+        NOMAX,
+        "spool natural frequency (2nd-order lag)",
+    ),
+    k(
+        "hydraulics.main_valve_damping_ratio",
+        "",
+        1.0,
+        POS,
+        NOMAX,
+        "spool damping ratio",
+    ),
+    k(
+        "hydraulics.main_valve_overlap_fraction",
+        "",
+        1.0,
+        NONNEG,
+        Some((0.95, false)),
+        "spool overlap as a fraction of travel",
+    ),
+    k(
+        "hydraulics.main_valve_leakage_l_per_min_at_100_bar",
+        "L/min",
+        LEAK,
+        NONNEG,
+        NOMAX,
+        "clearance leakage of each edge at 100 bar",
+    ),
+    k(
+        "hydraulics.coil_rated_current_a",
+        "A",
+        1.0,
+        POS,
+        NOMAX,
+        "rated current of every valve coil (SA, SB, aux, V)",
+    ),
+    k(
+        "hydraulics.coil_pull_start_fraction",
+        "",
+        1.0,
+        NONNEG,
+        Some((1.0, false)),
+        "(i/i_rated)² where the armature starts to move",
+    ),
+    k(
+        "hydraulics.coil_pull_full_fraction",
+        "",
+        1.0,
+        POS,
+        Some((1.0, true)),
+        "(i/i_rated)² for full travel",
+    ),
     // shut-off valves
-    k("hydraulics.shutoff_area_mm2", "mm²", MM * MM, POS, NOMAX, "shut-off valve V opening area"),
-    k("hydraulics.shutoff_time_constant_s", "s", 1.0, POS, NOMAX, "shut-off valve closing/opening time constant"),
+    k(
+        "hydraulics.shutoff_area_mm2",
+        "mm²",
+        MM * MM,
+        POS,
+        NOMAX,
+        "shut-off valve V opening area",
+    ),
+    k(
+        "hydraulics.shutoff_time_constant_s",
+        "s",
+        1.0,
+        POS,
+        NOMAX,
+        "shut-off valve closing/opening time constant",
+    ),
     // cylinder
-    k("hydraulics.cylinder_bore_mm", "mm", MM, POS, NOMAX, "D, cylinder bore"),
-    k("hydraulics.cylinder_rod_mm", "mm", MM, POS, NOMAX, "d, rod diameter"),
-    k("hydraulics.cylinder_half_stroke_mm", "mm", MM, POS, NOMAX, "piston travel from centre to each end stop"),
-    k("hydraulics.cylinder_dead_volume_l", "L", LITRE, POS, NOMAX, "each chamber's volume at its stop, hose included"),
-    k("hydraulics.cylinder_leakage_l_per_min_at_100_bar", "L/min", LEAK, NONNEG, NOMAX, "cross-piston leakage at 100 bar"),
-    k("hydraulics.seal_friction_n", "N", 1.0, NONNEG, NOMAX, "seal Coulomb friction"),
-    k("hydraulics.seal_viscous_friction_n_s_per_m", "N·s/m", 1.0, NONNEG, NOMAX, "seal viscous friction"),
-    k("hydraulics.piston_mass_kg", "kg", 1.0, NONNEG, NOMAX, "piston and rods"),
-    k("hydraulics.end_stop_stiffness_n_per_m", "N/m", 1.0, POS, NOMAX, "end-stop contact stiffness"),
-    k("hydraulics.end_stop_damping_n_s_per_m", "N·s/m", 1.0, NONNEG, NOMAX, "end-stop contact damping"),
+    k(
+        "hydraulics.cylinder_bore_mm",
+        "mm",
+        MM,
+        POS,
+        NOMAX,
+        "D, cylinder bore",
+    ),
+    k(
+        "hydraulics.cylinder_rod_mm",
+        "mm",
+        MM,
+        POS,
+        NOMAX,
+        "d, rod diameter",
+    ),
+    k(
+        "hydraulics.cylinder_half_stroke_mm",
+        "mm",
+        MM,
+        POS,
+        NOMAX,
+        "piston travel from centre to each end stop",
+    ),
+    k(
+        "hydraulics.cylinder_dead_volume_l",
+        "L",
+        LITRE,
+        POS,
+        NOMAX,
+        "each chamber's volume at its stop, hose included",
+    ),
+    k(
+        "hydraulics.cylinder_leakage_l_per_min_at_100_bar",
+        "L/min",
+        LEAK,
+        NONNEG,
+        NOMAX,
+        "cross-piston leakage at 100 bar",
+    ),
+    k(
+        "hydraulics.seal_friction_n",
+        "N",
+        1.0,
+        NONNEG,
+        NOMAX,
+        "seal Coulomb friction",
+    ),
+    k(
+        "hydraulics.seal_viscous_friction_n_s_per_m",
+        "N·s/m",
+        1.0,
+        NONNEG,
+        NOMAX,
+        "seal viscous friction",
+    ),
+    k(
+        "hydraulics.piston_mass_kg",
+        "kg",
+        1.0,
+        NONNEG,
+        NOMAX,
+        "piston and rods",
+    ),
+    k(
+        "hydraulics.end_stop_stiffness_n_per_m",
+        "N/m",
+        1.0,
+        POS,
+        NOMAX,
+        "end-stop contact stiffness",
+    ),
+    k(
+        "hydraulics.end_stop_damping_n_s_per_m",
+        "N·s/m",
+        1.0,
+        NONNEG,
+        NOMAX,
+        "end-stop contact damping",
+    ),
     // auxiliary circuit
-    k("hydraulics.aux_pump_displacement_cm3_per_rev", "cm³/rev", 1.0e-6, NONNEG, NOMAX, "auxiliary pump displacement"),
-    k("hydraulics.aux_line_volume_l", "L", LITRE, POS, NOMAX, "oil between aux pump, its relief and its valve"),
-    k("hydraulics.aux_relief_pressure_bar", "bar", BAR, POS, NOMAX, "auxiliary relief cracking pressure"),
-    k("hydraulics.aux_valve_area_mm2", "mm²", MM * MM, POS, NOMAX, "auxiliary valve edge area, fully open"),
-    k("hydraulics.aux_motor_rated_voltage_v", "V", 1.0, POS, NOMAX, "auxiliary DC motor rated voltage"),
-    k("hydraulics.aux_motor_no_load_speed_rpm", "rpm", 2.0 * PI / 60.0, POS, NOMAX, "auxiliary motor no-load speed at rated voltage"),
-    k("hydraulics.aux_motor_resistance_ohm", "Ω", 1.0, POS, NOMAX, "auxiliary motor armature resistance"),
-    k("hydraulics.aux_motor_inertia_kg_m2", "kg·m²", 1.0, POS, NOMAX, "auxiliary motor and pump inertia"),
-    k("hydraulics.secondary_reservoir_l", "L", LITRE, NONNEG, NOMAX, "oil in the secondary reservoir at start"),
+    k(
+        "hydraulics.aux_pump_displacement_cm3_per_rev",
+        "cm³/rev",
+        1.0e-6,
+        NONNEG,
+        NOMAX,
+        "auxiliary pump displacement",
+    ),
+    k(
+        "hydraulics.aux_line_volume_l",
+        "L",
+        LITRE,
+        POS,
+        NOMAX,
+        "oil between aux pump, its relief and its valve",
+    ),
+    k(
+        "hydraulics.aux_relief_pressure_bar",
+        "bar",
+        BAR,
+        POS,
+        NOMAX,
+        "auxiliary relief cracking pressure",
+    ),
+    k(
+        "hydraulics.aux_valve_area_mm2",
+        "mm²",
+        MM * MM,
+        POS,
+        NOMAX,
+        "auxiliary valve edge area, fully open",
+    ),
+    k(
+        "hydraulics.aux_motor_rated_voltage_v",
+        "V",
+        1.0,
+        POS,
+        NOMAX,
+        "auxiliary DC motor rated voltage",
+    ),
+    k(
+        "hydraulics.aux_motor_no_load_speed_rpm",
+        "rpm",
+        2.0 * PI / 60.0,
+        POS,
+        NOMAX,
+        "auxiliary motor no-load speed at rated voltage",
+    ),
+    k(
+        "hydraulics.aux_motor_resistance_ohm",
+        "Ω",
+        1.0,
+        POS,
+        NOMAX,
+        "auxiliary motor armature resistance",
+    ),
+    k(
+        "hydraulics.aux_motor_inertia_kg_m2",
+        "kg·m²",
+        1.0,
+        POS,
+        NOMAX,
+        "auxiliary motor and pump inertia",
+    ),
+    k(
+        "hydraulics.secondary_reservoir_l",
+        "L",
+        LITRE,
+        NONNEG,
+        NOMAX,
+        "oil in the secondary reservoir at start",
+    ),
     // [linkage]
-    k("linkage.scrub_residual_fraction", "", 1.0, NONNEG, Some((1.0, true)), "fraction of Eq 1's torque left at speed"),
-    k("linkage.scrub_decay_speed_m_per_s", "m/s", 1.0, POS, NOMAX, "rolling speed of 1/e decay of the scrub torque"),
-    k("linkage.pneumatic_trail_m", "m", 1.0, NONNEG, NOMAX, "tyre pneumatic trail (aligning torque)"),
-    k("linkage.caster_trail_m", "m", 1.0, NONNEG, NOMAX, "caster (mechanical) trail (aligning torque)"),
-    k("linkage.kingpin_spacing_m", "m", 1.0, POS, NOMAX, "trapezoid: distance between kingpins"),
-    k("linkage.ackermann_arm_angle_deg", "deg", PI / 180.0, NONNEG, Some((40.0, false)), "trapezoid: outward splay of the arms"),
-    k("linkage.rod_end_half_span_m", "m", 1.0, POS, NOMAX, "trapezoid: rod end to cylinder centre"),
+    k(
+        "linkage.scrub_residual_fraction",
+        "",
+        1.0,
+        NONNEG,
+        Some((1.0, true)),
+        "fraction of Eq 1's torque left at speed",
+    ),
+    k(
+        "linkage.scrub_decay_speed_m_per_s",
+        "m/s",
+        1.0,
+        POS,
+        NOMAX,
+        "rolling speed of 1/e decay of the scrub torque",
+    ),
+    k(
+        "linkage.pneumatic_trail_m",
+        "m",
+        1.0,
+        NONNEG,
+        NOMAX,
+        "tyre pneumatic trail (aligning torque)",
+    ),
+    k(
+        "linkage.caster_trail_m",
+        "m",
+        1.0,
+        NONNEG,
+        NOMAX,
+        "caster (mechanical) trail (aligning torque)",
+    ),
+    k(
+        "linkage.kingpin_spacing_m",
+        "m",
+        1.0,
+        POS,
+        NOMAX,
+        "trapezoid: distance between kingpins",
+    ),
+    k(
+        "linkage.ackermann_arm_angle_deg",
+        "deg",
+        PI / 180.0,
+        NONNEG,
+        Some((40.0, false)),
+        "trapezoid: outward splay of the arms",
+    ),
+    k(
+        "linkage.rod_end_half_span_m",
+        "m",
+        1.0,
+        POS,
+        NOMAX,
+        "trapezoid: rod end to cylinder centre",
+    ),
     // [sensors]
     k("sensors.ring_width_mm", "mm", MM, POS, NOMAX, "target ring width"),
-    k("sensors.beam_width_mm", "mm", MM, NONNEG, NOMAX, "photo sensor beam width"),
-    k("sensors.p1_position_mm", "mm", MM, ANY, NOMAX, "P1 (left limit) along the cylinder, + = left"),
+    k(
+        "sensors.beam_width_mm",
+        "mm",
+        MM,
+        NONNEG,
+        NOMAX,
+        "photo sensor beam width",
+    ),
+    k(
+        "sensors.p1_position_mm",
+        "mm",
+        MM,
+        ANY,
+        NOMAX,
+        "P1 (left limit) along the cylinder, + = left",
+    ),
     k("sensors.p2_position_mm", "mm", MM, ANY, NOMAX, "P2 (right limit)"),
     k("sensors.p3_position_mm", "mm", MM, ANY, NOMAX, "P3 (centre)"),
     // [vehicle]
@@ -235,13 +623,9 @@ impl PlantParams {
             }
             "hydraulics.main_valve_damping_ratio" => &mut h.main_valve.spool_damping_ratio,
             "hydraulics.main_valve_overlap_fraction" => &mut h.main_valve.overlap_fraction,
-            "hydraulics.main_valve_leakage_l_per_min_at_100_bar" => {
-                &mut h.main_valve.leakage_m3_per_s_per_pa
-            }
+            "hydraulics.main_valve_leakage_l_per_min_at_100_bar" => &mut h.main_valve.leakage_m3_per_s_per_pa,
             "hydraulics.coil_rated_current_a" => &mut h.main_valve.solenoid.rated_current_a,
-            "hydraulics.coil_pull_start_fraction" => {
-                &mut h.main_valve.solenoid.pull_start_fraction
-            }
+            "hydraulics.coil_pull_start_fraction" => &mut h.main_valve.solenoid.pull_start_fraction,
             "hydraulics.coil_pull_full_fraction" => &mut h.main_valve.solenoid.pull_full_fraction,
             "hydraulics.shutoff_area_mm2" => &mut h.shutoff_open_area_m2,
             "hydraulics.shutoff_time_constant_s" => &mut h.shutoff_time_constant_s,
@@ -249,17 +633,13 @@ impl PlantParams {
             "hydraulics.cylinder_rod_mm" => &mut h.cylinder_rod_m,
             "hydraulics.cylinder_half_stroke_mm" => &mut h.cylinder_half_stroke_m,
             "hydraulics.cylinder_dead_volume_l" => &mut h.cylinder_dead_volume_m3,
-            "hydraulics.cylinder_leakage_l_per_min_at_100_bar" => {
-                &mut h.cylinder_leakage_m3_per_s_per_pa
-            }
+            "hydraulics.cylinder_leakage_l_per_min_at_100_bar" => &mut h.cylinder_leakage_m3_per_s_per_pa,
             "hydraulics.seal_friction_n" => &mut h.seal_coulomb_friction_n,
             "hydraulics.seal_viscous_friction_n_s_per_m" => &mut h.seal_viscous_friction_n_s_per_m,
             "hydraulics.piston_mass_kg" => &mut h.piston_mass_kg,
             "hydraulics.end_stop_stiffness_n_per_m" => &mut h.end_stop_stiffness_n_per_m,
             "hydraulics.end_stop_damping_n_s_per_m" => &mut h.end_stop_damping_n_s_per_m,
-            "hydraulics.aux_pump_displacement_cm3_per_rev" => {
-                &mut h.aux_pump_displacement_m3_per_rev
-            }
+            "hydraulics.aux_pump_displacement_cm3_per_rev" => &mut h.aux_pump_displacement_m3_per_rev,
             "hydraulics.aux_line_volume_l" => &mut h.aux_line_volume_m3,
             "hydraulics.aux_relief_pressure_bar" => &mut h.aux_relief_pressure_pa,
             "hydraulics.aux_valve_area_mm2" => &mut h.aux_valve.max_area_m2,
@@ -364,13 +744,19 @@ mod tests {
     fn every_key_round_trips_through_its_field() {
         let d = PlantParams::default();
         for spec in PLANT_KEYS.iter().chain(AXLE_KEYS) {
-            let v = d.number(spec.key).unwrap_or_else(|| panic!("{} unmapped", spec.key));
+            let v = d
+                .number(spec.key)
+                .unwrap_or_else(|| panic!("{} unmapped", spec.key));
             assert!(spec.contains(v), "default of {} = {v} out of its range", spec.key);
             let mut p = d.clone();
             p.set_number(spec.key, v).unwrap();
             p.validate().unwrap();
             let back = p.number(spec.key).unwrap();
-            assert!((back - v).abs() <= 1e-12 * v.abs(), "{} does not round-trip", spec.key);
+            assert!(
+                (back - v).abs() <= 1e-12 * v.abs(),
+                "{} does not round-trip",
+                spec.key
+            );
             // A changed value lands in the field.
             let w = if v == 0.0 { 0.5 } else { v * 0.9 };
             if spec.contains(w) {
@@ -413,7 +799,10 @@ mod tests {
         p.set_number("hydraulics.coil_rated_current_a", 2.5).unwrap();
         assert_eq!(p.hydraulics.shutoff_solenoid.rated_current_a, 2.5);
         assert_eq!(p.hydraulics.aux_valve.solenoid.rated_current_a, 2.5);
-        assert_eq!(p.set_number("hydraulics.cylinder_bore_mm", -1.0), Err(KeyError::OutOfRange));
+        assert_eq!(
+            p.set_number("hydraulics.cylinder_bore_mm", -1.0),
+            Err(KeyError::OutOfRange)
+        );
         assert_eq!(p.set_number("hydraulics.nope", 1.0), Err(KeyError::Unknown));
         assert_eq!(p.set_choice("linkage.type", "rack"), Err(KeyError::BadChoice));
         p.set_choice("hydraulics.cylinder_type", "single_rod").unwrap();

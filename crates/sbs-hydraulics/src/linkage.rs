@@ -295,8 +295,7 @@ mod tests {
             let pose = l.pose(s);
             let (inner, outer) = (pose.left.angle_rad(), pose.right.angle_rad());
             assert!(inner > outer && outer > 0.0);
-            let ideal_outer =
-                libm::atan(1.0 / (1.0 / libm::tan(inner) + p.kingpin_spacing_m / wheelbase));
+            let ideal_outer = libm::atan(1.0 / (1.0 / libm::tan(inner) + p.kingpin_spacing_m / wheelbase));
             assert!(
                 (outer - ideal_outer).abs() < 0.4f64.to_radians(),
                 "inner {inner_deg}: outer {} ideal {}",
@@ -315,7 +314,10 @@ mod tests {
 
     #[test]
     fn ratio_is_derivative_of_angle() {
-        for (l, smax) in [(Linkage::new(&LinkageParams::default()), 0.125), (trapezoid(), 0.054)] {
+        for (l, smax) in [
+            (Linkage::new(&LinkageParams::default()), 0.125),
+            (trapezoid(), 0.054),
+        ] {
             for s in [-smax, -0.4 * smax, 0.0, 0.56 * smax, smax] {
                 let h = 1e-6;
                 let (a, b) = (l.pose(s + h), l.pose(s - h));

@@ -20,7 +20,7 @@ pub const BAR: f64 = 1.0e5;
 pub const G_STANDARD: f64 = 9.806_65;
 
 /// Everything the plant needs, split by sub-system.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct PlantParams {
     /// Oil, pumps, valves, volumes and the steering cylinder.
     pub hydraulics: HydraulicsParams,
@@ -30,17 +30,6 @@ pub struct PlantParams {
     pub sensors: SensorParams,
     /// Kinematic single-track vehicle.
     pub vehicle: VehicleKinematicsParams,
-}
-
-impl Default for PlantParams {
-    fn default() -> Self {
-        Self {
-            hydraulics: HydraulicsParams::default(),
-            linkage: LinkageParams::default(),
-            sensors: SensorParams::default(),
-            vehicle: VehicleKinematicsParams::default(),
-        }
-    }
 }
 
 /// Cylinder construction.
@@ -313,9 +302,7 @@ impl HydraulicsParams {
     /// Piston area on the A side (pressure there steers left), m².
     pub fn area_a_m2(&self) -> f64 {
         match self.cylinder_kind {
-            CylinderKind::DoubleRod => {
-                PI / 4.0 * (sq(self.cylinder_bore_m) - sq(self.cylinder_rod_m))
-            }
+            CylinderKind::DoubleRod => PI / 4.0 * (sq(self.cylinder_bore_m) - sq(self.cylinder_rod_m)),
             CylinderKind::SingleRod => PI / 4.0 * sq(self.cylinder_bore_m),
         }
     }
@@ -565,12 +552,18 @@ impl PlantParams {
         non_negative(h.piston_mass_kg, "hydraulics.piston_mass")?;
         positive(h.end_stop_stiffness_n_per_m, "hydraulics.end_stop_stiffness")?;
         non_negative(h.end_stop_damping_n_s_per_m, "hydraulics.end_stop_damping")?;
-        non_negative(h.aux_pump_displacement_m3_per_rev, "hydraulics.aux_pump_displacement")?;
+        non_negative(
+            h.aux_pump_displacement_m3_per_rev,
+            "hydraulics.aux_pump_displacement",
+        )?;
         non_negative(h.aux_pump_leakage_m3_per_s_per_pa, "hydraulics.aux_pump_leakage")?;
         positive(h.aux_line_volume_m3, "hydraulics.aux_line_volume")?;
         positive(h.aux_relief_pressure_pa, "hydraulics.aux_relief_pressure")?;
         positive(h.aux_relief_override_pa, "hydraulics.aux_relief_override")?;
-        positive(h.aux_relief_rated_flow_m3_per_s, "hydraulics.aux_relief_rated_flow")?;
+        positive(
+            h.aux_relief_rated_flow_m3_per_s,
+            "hydraulics.aux_relief_rated_flow",
+        )?;
         check_valve(&h.aux_valve, "hydraulics.aux_valve")?;
         positive(h.aux_motor_rated_voltage_v, "hydraulics.aux_motor_rated_voltage")?;
         positive(
@@ -624,8 +617,7 @@ impl PlantParams {
                         reason: "must be in 0..40 degrees",
                     });
                 }
-                let tie = 0.5 * l.kingpin_spacing_m
-                    + l.kingpin_arm_m * libm::sin(l.ackermann_arm_angle_rad)
+                let tie = 0.5 * l.kingpin_spacing_m + l.kingpin_arm_m * libm::sin(l.ackermann_arm_angle_rad)
                     - l.rod_end_half_span_m;
                 if tie <= 2.0 * h.cylinder_half_stroke_m {
                     return Err(ParamError {
@@ -701,10 +693,7 @@ mod tests {
     fn rejects_rod_thicker_than_bore() {
         let mut p = PlantParams::default();
         p.hydraulics.cylinder_rod_m = 0.05;
-        assert_eq!(
-            p.validate().unwrap_err().field,
-            "hydraulics.cylinder_rod"
-        );
+        assert_eq!(p.validate().unwrap_err().field, "hydraulics.cylinder_rod");
     }
 
     #[test]

@@ -29,8 +29,7 @@
 //! volume ledger (pumped = returned + displaced + compressed) closes to round-off.
 
 use crate::components::{
-    bulk_modulus, edge_area, flow_control, orifice, pressure_after, relief, series_area,
-    smooth_sign, Flow,
+    bulk_modulus, edge_area, flow_control, orifice, pressure_after, relief, series_area, smooth_sign, Flow,
     SecondOrderLag,
 };
 use crate::linkage::{Linkage, LinkagePose};
@@ -359,7 +358,9 @@ impl Plant {
         params.validate()?;
         let h = &params.hydraulics;
         let k = h.discharge_coefficient * libm::sqrt(2.0 / h.oil_density_kg_per_m3);
-        let fcv_area = h.flow_control_m3_per_s.map(|q| q / (k * libm::sqrt(h.flow_control_min_drop_pa)));
+        let fcv_area = h
+            .flow_control_m3_per_s
+            .map(|q| q / (k * libm::sqrt(h.flow_control_min_drop_pa)));
         let c = Consts {
             k,
             p_t: h.orifice_transition_pressure_pa,
@@ -478,8 +479,16 @@ impl Plant {
             q: f.q + c_l * dp,
             g: f.g + c_l,
         };
-        let q_pa = lam(flow_control(orifice(k, ar.pa, pp - pa, pt, spt), fcv), lm, pp - pa);
-        let q_pb = lam(flow_control(orifice(k, ar.pb, pp - pb, pt, spt), fcv), lm, pp - pb);
+        let q_pa = lam(
+            flow_control(orifice(k, ar.pa, pp - pa, pt, spt), fcv),
+            lm,
+            pp - pa,
+        );
+        let q_pb = lam(
+            flow_control(orifice(k, ar.pb, pp - pb, pt, spt), fcv),
+            lm,
+            pp - pb,
+        );
         let q_at = lam(orifice(k, ar.at, pa, pt, spt), lm, pa);
         let q_bt = lam(orifice(k, ar.bt, pb, pt, spt), lm, pb);
 
@@ -501,8 +510,7 @@ impl Plant {
         // Auxiliary pump with inlet check valve: no reverse flow through the pump,
         // and no delivery once the secondary reservoir is empty.
         let w = st.aux_motor_speed_rad_per_s;
-        let q_x_raw = c.aux_pump_m3_per_rad * w
-            - h.aux_pump_leakage_m3_per_s_per_pa * px;
+        let q_x_raw = c.aux_pump_m3_per_rad * w - h.aux_pump_leakage_m3_per_s_per_pa * px;
         let flowing = q_x_raw > 0.0 && st.secondary_reservoir_m3 > 0.0;
         let q_xp = if flowing {
             Flow {
@@ -513,11 +521,7 @@ impl Plant {
             Flow::default()
         };
         let q_xrel = relief(px, h.aux_relief_pressure_pa, c.aux_relief_g);
-        let pump_torque = if flowing {
-            c.aux_pump_m3_per_rad * px
-        } else {
-            0.0
-        };
+        let pump_torque = if flowing { c.aux_pump_m3_per_rad * px } else { 0.0 };
         let motor_current = (u.aux_motor_voltage_v - c.motor_k * w) * c.inv_resistance;
 
         // Capacitances V/β.
@@ -556,9 +560,8 @@ impl Plant {
         let road = (scrub_each * sg + align_each) * n_sum;
         let seal = h.seal_coulomb_friction_n * sg + h.seal_viscous_friction_n_s_per_m * v;
         let mut force = c.area_a * pa - c.area_b * pb - seal - road;
-        let mut force_dv = h.seal_coulomb_friction_n * dsg
-            + h.seal_viscous_friction_n_s_per_m
-            + scrub_each * n_sum * dsg;
+        let mut force_dv =
+            h.seal_coulomb_friction_n * dsg + h.seal_viscous_friction_n_s_per_m + scrub_each * n_sum * dsg;
         let mut force_ds = 0.0;
         let pen = if s > half {
             s - half
@@ -630,7 +633,8 @@ impl Plant {
             bt: a_pa,
             xa: edge_area(xa, av.overlap_fraction, av.max_area_m2),
             xb: edge_area(-xa, av.overlap_fraction, av.max_area_m2),
-            main_leak: mv.leakage_m3_per_s_per_pa * a_so / (h.shutoff_leakage_area_m2 + h.shutoff_open_area_m2),
+            main_leak: mv.leakage_m3_per_s_per_pa * a_so
+                / (h.shutoff_leakage_area_m2 + h.shutoff_open_area_m2),
         }
     }
 
@@ -834,8 +838,7 @@ impl Plant {
 
         let new_pose = self.linkage.pose(ns.rod_position_m);
         let k1 = new_pose.tan_mean() * self.c.inv_wheelbase;
-        ns.vehicle
-            .step(h, u.vehicle_speed_m_per_s, e.curvature, k1);
+        ns.vehicle.step(h, u.vehicle_speed_m_per_s, e.curvature, k1);
         self.last = LastFlows {
             pump: q_pump,
             relief: q_rel,

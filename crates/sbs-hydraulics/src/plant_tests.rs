@@ -17,13 +17,7 @@ fn inputs(sa: f64, sb: f64) -> PlantInputs {
 }
 
 /// Step `plant` for `secs` with inputs from `u(t)`, calling `f` after each step.
-fn run(
-    plant: &mut Plant,
-    dt: f64,
-    secs: f64,
-    u: impl Fn(f64) -> PlantInputs,
-    mut f: impl FnMut(&Plant),
-) {
+fn run(plant: &mut Plant, dt: f64, secs: f64, u: impl Fn(f64) -> PlantInputs, mut f: impl FnMut(&Plant)) {
     let n = (secs / dt).round() as usize;
     for _ in 0..n {
         let inp = u(plant.time_s());
@@ -57,11 +51,17 @@ fn closed_volume_pressure_build_up_is_beta_q_t_over_v() {
     let h = &plant_params.hydraulics;
     let q = h.pump_flow_m3_per_s * 2000.0 / h.pump_rated_speed_rpm;
     let mut worst = 0.0f64;
-    run(&mut plant, DT, 0.02, |_| inputs(0.0, 0.0), |pl| {
-        let expect = h.bulk_modulus_pa * q * pl.time_s() / h.pump_line_volume_m3;
-        let got = pl.state().pump_pressure_pa;
-        worst = worst.max((got - expect).abs() / expect);
-    });
+    run(
+        &mut plant,
+        DT,
+        0.02,
+        |_| inputs(0.0, 0.0),
+        |pl| {
+            let expect = h.bulk_modulus_pa * q * pl.time_s() / h.pump_line_volume_m3;
+            let got = pl.state().pump_pressure_pa;
+            worst = worst.max((got - expect).abs() / expect);
+        },
+    );
     assert!(worst < 1e-9, "relative error {worst}");
     // 20 ms at 10 L/min into 0.1 L: 333 bar.
     let p_end = plant.state().pump_pressure_pa;
@@ -111,14 +111,20 @@ fn ring_down_frequency_matches_hydraulic_spring() {
     let w = libm::sqrt(h.bulk_modulus_pa * a * a * (2.0 / v1) / m);
     let mut crossings = Vec::new();
     let mut last = plant.state().rod_velocity_m_per_s;
-    run(&mut plant, 1e-5, 0.1, |_| PlantInputs::default(), |pl| {
-        let v = pl.state().rod_velocity_m_per_s;
-        if last > 0.0 && v <= 0.0 {
-            // Linear interpolation of the downward zero crossing.
-            crossings.push(pl.time_s() - 1e-5 * v / (v - last));
-        }
-        last = v;
-    });
+    run(
+        &mut plant,
+        1e-5,
+        0.1,
+        |_| PlantInputs::default(),
+        |pl| {
+            let v = pl.state().rod_velocity_m_per_s;
+            if last > 0.0 && v <= 0.0 {
+                // Linear interpolation of the downward zero crossing.
+                crossings.push(pl.time_s() - 1e-5 * v / (v - last));
+            }
+            last = v;
+        },
+    );
     assert!(crossings.len() >= 5);
     let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
     let w_sim = 2.0 * core::f64::consts::PI / period;
@@ -150,19 +156,25 @@ fn lock_to_lock(p: PlantParams) -> (f64, f64) {
     run(&mut plant, DT, 1.5, |_| inputs(RATED, 0.0), |_| {});
     let t0 = plant.time_s();
     let (mut t_in, mut t_out, mut t_end) = (None, None, None);
-    run(&mut plant, DT, 3.0, |_| inputs(0.0, RATED), |pl| {
-        let s = pl.state().rod_position_m;
-        let t = pl.time_s();
-        if t_in.is_none() && s < 0.12 {
-            t_in = Some(t);
-        }
-        if t_out.is_none() && s < -0.12 {
-            t_out = Some(t);
-        }
-        if t_end.is_none() && s < -half {
-            t_end = Some(t - t0);
-        }
-    });
+    run(
+        &mut plant,
+        DT,
+        3.0,
+        |_| inputs(0.0, RATED),
+        |pl| {
+            let s = pl.state().rod_position_m;
+            let t = pl.time_s();
+            if t_in.is_none() && s < 0.12 {
+                t_in = Some(t);
+            }
+            if t_out.is_none() && s < -0.12 {
+                t_out = Some(t);
+            }
+            if t_end.is_none() && s < -half {
+                t_end = Some(t - t0);
+            }
+        },
+    );
     (t_out.unwrap() - t_in.unwrap(), t_end.unwrap())
 }
 
@@ -175,13 +187,19 @@ fn lock_to_lock_time_is_swept_volume_over_net_flow() {
     let expect = a * 2.0 * h.cylinder_half_stroke_m / q;
     // Leak-free: the net flow is the flow control setting.
     let (mid, lock) = lock_to_lock(ideal_params());
-    assert!((mid - expect_mid).abs() / expect_mid < 1e-3, "{mid} vs {expect_mid}");
+    assert!(
+        (mid - expect_mid).abs() / expect_mid < 1e-3,
+        "{mid} vs {expect_mid}"
+    );
     // Whole stroke, plus the ≈ 20 ms the valve takes to open.
     assert!(lock > expect && lock < expect + 0.03, "{lock} vs {expect}");
     // Default plant: valve-edge and cross-piston leakage (≈ 5e-7 m³/s, 0.4 % of the
     // flow) slow it slightly.
     let (mid, _) = lock_to_lock(PlantParams::default());
-    assert!(mid > expect_mid && mid < 1.01 * expect_mid, "{mid} vs {expect_mid}");
+    assert!(
+        mid > expect_mid && mid < 1.01 * expect_mid,
+        "{mid} vs {expect_mid}"
+    );
 }
 
 #[test]
@@ -216,7 +234,11 @@ fn volume_balance_closes_to_round_off() {
     let pumped = v.main_pumped_m3 + v.aux_pumped_m3;
     assert!(v.aux_pumped_m3 > 1e-5 && v.main_pumped_m3 > 1e-4);
     assert!(v.displaced_m3.abs() > 1e-6);
-    assert!(v.residual_m3().abs() < 1e-13 * pumped, "residual {:e}", v.residual_m3());
+    assert!(
+        v.residual_m3().abs() < 1e-13 * pumped,
+        "residual {:e}",
+        v.residual_m3()
+    );
     let st = plant.state();
     // Secondary reservoir lost exactly what the aux pump delivered minus returns.
     let res = plant.params().hydraulics.secondary_reservoir_volume_m3;
@@ -258,11 +280,11 @@ fn halving_the_step_changes_wheel_angle_trace_below_0_1_percent() {
     let b = turn_trace(5e-5);
     assert_eq!(a.len(), b.len());
     let peak = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let worst = a
-        .iter()
-        .zip(&b)
-        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    eprintln!("halving the step: max change {:.4} % of peak", 100.0 * worst / peak);
+    let worst = a.iter().zip(&b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    eprintln!(
+        "halving the step: max change {:.4} % of peak",
+        100.0 * worst / peak
+    );
     assert!(worst / peak < 1e-3, "max change {:.3e} of peak", worst / peak);
 }
 
@@ -271,11 +293,17 @@ fn default_vehicle_does_sixty_degrees_in_one_second() {
     // DESIGN.md §4 / paper NUMERICAL ANALYSES: 60° in 1 s with the valve fully open.
     let mut plant = Plant::new(PlantParams::default()).unwrap();
     let mut t60 = None;
-    run(&mut plant, DT, 1.2, |_| inputs(RATED, 0.0), |pl| {
-        if t60.is_none() && pl.outputs().wheel_angle_mean_rad >= 60f64.to_radians() {
-            t60 = Some(pl.time_s());
-        }
-    });
+    run(
+        &mut plant,
+        DT,
+        1.2,
+        |_| inputs(RATED, 0.0),
+        |pl| {
+            if t60.is_none() && pl.outputs().wheel_angle_mean_rad >= 60f64.to_radians() {
+                t60 = Some(pl.time_s());
+            }
+        },
+    );
     let t = t60.unwrap();
     assert!((t - 1.0).abs() < 0.01, "60° at {t} s");
     // ... and P1 sees the ring at that moment (left limit sensor).
@@ -290,15 +318,21 @@ fn sensors_see_the_ring_at_centre_and_limits_only() {
     assert_eq!(plant.outputs().target_in_front, [false, false, true]);
     let mut seen = [false; 3];
     let mut p3_left_centre_at = None;
-    run(&mut plant, DT, 0.5, |_| inputs(RATED, 0.0), |pl| {
-        let o = pl.outputs();
-        for k in 0..3 {
-            seen[k] |= o.target_in_front[k];
-        }
-        if p3_left_centre_at.is_none() && !o.target_in_front[2] {
-            p3_left_centre_at = Some(o.ring_position_m);
-        }
-    });
+    run(
+        &mut plant,
+        DT,
+        0.5,
+        |_| inputs(RATED, 0.0),
+        |pl| {
+            let o = pl.outputs();
+            for (s, now) in seen.iter_mut().zip(o.target_in_front) {
+                *s |= now;
+            }
+            if p3_left_centre_at.is_none() && !o.target_in_front[2] {
+                p3_left_centre_at = Some(o.ring_position_m);
+            }
+        },
+    );
     assert_eq!(seen, [false, false, true]);
     let sp = SensorParams::default();
     let edge = 0.5 * (sp.ring_width_m + sp.beam_width_m);
@@ -325,7 +359,11 @@ fn auxiliary_circuit_steers_with_main_pump_stopped() {
     // Steady speed = aux pump delivery / A (motor slows a little under load).
     let v = o.cylinder_velocity_m_per_s;
     let q = o.aux_pump_flow_m3_per_s;
-    assert!((v - q / h.area_a_m2()).abs() / v < 0.01, "v {v} q/A {}", q / h.area_a_m2());
+    assert!(
+        (v - q / h.area_a_m2()).abs() / v < 0.01,
+        "v {v} q/A {}",
+        q / h.area_a_m2()
+    );
     // The motor is up to speed well inside 0.1 s (DESIGN.md §6) and draws current.
     let mut pl2 = Plant::new(PlantParams::default()).unwrap();
     run(&mut pl2, DT, 0.1, |_| aux_left, |_| {});
@@ -371,7 +409,11 @@ fn shutoff_valves_isolate_the_main_circuit() {
         ..closed
     };
     run(&mut plant, DT, 0.5, |_| main_only, |_| {});
-    assert!(plant.state().rod_position_m.abs() < 1e-4, "{}", plant.state().rod_position_m);
+    assert!(
+        plant.state().rod_position_m.abs() < 1e-4,
+        "{}",
+        plant.state().rod_position_m
+    );
     assert!(plant.outputs().pump_pressure_pa > plant.params().hydraulics.relief_pressure_pa);
 }
 
@@ -394,7 +436,11 @@ fn check_valve_keeps_aux_line_charged_when_motor_stops() {
     assert!(plant.state().aux_pressure_pa > crack);
     run(&mut plant, DT, 1.0, |_| PlantInputs::default(), |_| {});
     let st = plant.state();
-    assert!((st.aux_pressure_pa - crack).abs() < 1e-3 * crack, "{}", st.aux_pressure_pa);
+    assert!(
+        (st.aux_pressure_pa - crack).abs() < 1e-3 * crack,
+        "{}",
+        st.aux_pressure_pa
+    );
     assert!(st.aux_motor_speed_rad_per_s.abs() < 1.0);
     assert_eq!(plant.outputs().aux_pump_flow_m3_per_s, 0.0);
 }
@@ -443,9 +489,15 @@ fn runs_are_bit_for_bit_deterministic() {
     let trace = || {
         let mut plant = Plant::new(PlantParams::default()).unwrap();
         let mut h = 0u64;
-        run(&mut plant, DT, 1.0, |t| inputs(if t < 0.6 { RATED } else { 0.0 }, 0.0), |pl| {
-            h = h.rotate_left(7) ^ pl.state().chamber_a_pa.to_bits();
-        });
+        run(
+            &mut plant,
+            DT,
+            1.0,
+            |t| inputs(if t < 0.6 { RATED } else { 0.0 }, 0.0),
+            |pl| {
+                h = h.rotate_left(7) ^ pl.state().chamber_a_pa.to_bits();
+            },
+        );
         (h, plant.state().to_array().map(f64::to_bits))
     };
     assert_eq!(trace(), trace());
@@ -472,11 +524,17 @@ fn vehicle_circles_at_wheelbase_over_tan_delta() {
     };
     let mut worst = 0.0f64;
     let a_start = o.wheel_angle_mean_rad;
-    run(&mut plant, DT, 4.0, |_| drive, |pl| {
-        let o = pl.outputs();
-        let d = libm::hypot(o.vehicle_x_m - cx, o.vehicle_y_m - cy);
-        worst = worst.max((d - r).abs());
-    });
+    run(
+        &mut plant,
+        DT,
+        4.0,
+        |_| drive,
+        |pl| {
+            let o = pl.outputs();
+            let d = libm::hypot(o.vehicle_x_m - cx, o.vehicle_y_m - cy);
+            worst = worst.max((d - r).abs());
+        },
+    );
     let drift = (plant.outputs().wheel_angle_mean_rad - a_start).abs() / a_start;
     assert!(drift < 1e-6, "angle drift {drift}");
     assert!(worst < 1e-6 * r, "radius error {worst} of {r}");

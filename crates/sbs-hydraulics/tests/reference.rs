@@ -10,7 +10,7 @@ const SCALE: [f64; N_STATES] = [
     1e6, 1e6, 1e6, 1e6, // pressures, Pa
     1e-2, 1e-2, // rod position m, velocity m/s
     1.0, 1e2, 1.0, 1e2, // spools, rates
-    1.0, 1e2, // shut-off closure, motor speed rad/s
+    1.0, 1e2,  // shut-off closure, motor speed rad/s
     1e-3, // reservoir m³
     1.0, 1.0, 1.0, // vehicle x, y, heading
 ];

@@ -1,7 +1,10 @@
 //! Quick timing of the plant alone: 10 s of a turn at 1e-4 s, best of N runs.
 //! `cargo run --release -p sbs-hydraulics --example speed [dt_s]` (default 1e-4).
-use sbs_hydraulics::{Plant, PlantInputs, PlantParams};
+use sbs_hydraulics::{Plant, PlantParams};
 use std::time::Instant;
+
+#[path = "../benches/common/scenario.rs"]
+mod scenario;
 
 fn main() {
     let dt: f64 = std::env::args()
@@ -13,24 +16,7 @@ fn main() {
         let mut plant = Plant::new(PlantParams::default()).unwrap();
         let t0 = Instant::now();
         for i in 0..n {
-            let t = i as f64 * dt;
-            let sa = if t < 1.0 || (8.0..9.0).contains(&t) {
-                1.25
-            } else {
-                0.0
-            };
-            let sb = if (3.0..4.0).contains(&t) || (5.0..6.0).contains(&t) {
-                1.25
-            } else {
-                0.0
-            };
-            let u = PlantInputs {
-                sa_current_a: sa,
-                sb_current_a: sb,
-                engine_speed_rpm: 2000.0,
-                vehicle_speed_m_per_s: 1.5,
-                ..PlantInputs::default()
-            };
+            let u = scenario::turn_inputs(i as f64 * dt);
             plant.step(dt, std::hint::black_box(&u));
         }
         std::hint::black_box(plant.state());

@@ -577,3 +577,39 @@ fn flow_control_sets_the_rate_independent_of_engine_speed() {
     assert!(slow > 0.9 * q / h.area_a_m2());
     let _ = L_PER_MIN;
 }
+
+#[test]
+fn cavitated_chamber_refills_without_absorbing_flow() {
+    // Regression: with the pressure stepped as p + Δp and a pressure-dependent β, a
+    // chamber sucked below vacuum on reversal from an end stop stayed at −1.3 bar and
+    // swallowed the whole pump flow for ~0.7 s (the step went down with the stiff
+    // capacitance and came back with the soft one). Pressures now follow the stored
+    // volume, so the chamber refills with the volume it lost.
+    let p = ideal_params();
+    let h = p.hydraulics.clone();
+    let q = h.flow_control_m3_per_s.unwrap();
+    let mut plant = Plant::new(p).unwrap();
+    run(&mut plant, DT, 1.5, |_| inputs(RATED, 0.0), |_| {});
+    let mut lowest = 0.0f64;
+    run(
+        &mut plant,
+        DT,
+        0.3,
+        |_| inputs(0.0, RATED),
+        |pl| {
+            let st = pl.state();
+            lowest = lowest.min(st.chamber_a_pa.min(st.chamber_b_pa));
+        },
+    );
+    let v = plant.state().rod_velocity_m_per_s;
+    let expect = -q / h.area_b_m2();
+    assert!((v - expect).abs() < 0.01 * expect.abs(), "v {v} vs {expect}");
+    assert!(lowest > -1.0e5 - 1.0e3, "pressure {lowest} Pa below vacuum");
+}
+
+#[test]
+fn invalid_parameters_are_rejected_by_new() {
+    let mut p = PlantParams::default();
+    p.sensors.p1_position_m = -0.1;
+    assert_eq!(Plant::new(p).unwrap_err().field, "sensors.p1_position");
+}

@@ -854,6 +854,22 @@ impl Plant {
         self.time_s += h;
     }
 
+    /// Advance by `duration_s` in equal steps of at most `max_step_s` (e.g. one 1 ms
+    /// circuit tick in ten 1e-4 s steps), inputs held. Returns the number of steps.
+    pub fn advance(&mut self, duration_s: f64, max_step_s: f64, u: &PlantInputs) -> u32 {
+        if !(duration_s > 0.0 && max_step_s > 0.0 && duration_s.is_finite()) {
+            return 0;
+        }
+        // Round before taking the ceiling so that 1e-3 / 1e-4 gives 10, not 11.
+        let ratio = duration_s / max_step_s;
+        let n = libm::ceil(ratio - 1e-9 * ratio).max(1.0) as u32;
+        let h = duration_s / n as f64;
+        for _ in 0..n {
+            self.step(h, u);
+        }
+        n
+    }
+
     /// Outputs at the current state (flows are those of the last step).
     pub fn outputs(&self) -> PlantOutputs {
         let st = &self.state;

@@ -613,3 +613,102 @@ fn invalid_parameters_are_rejected_by_new() {
     p.sensors.p1_position_m = -0.1;
     assert_eq!(Plant::new(p).unwrap_err().field, "sensors.p1_position");
 }
+
+#[test]
+fn advance_splits_a_tick_into_equal_steps() {
+    let mut a = Plant::new(PlantParams::default()).unwrap();
+    let mut b = Plant::new(PlantParams::default()).unwrap();
+    let u = inputs(RATED, 0.0);
+    for _ in 0..100 {
+        assert_eq!(a.advance(1e-3, 1e-4, &u), 10);
+        for _ in 0..10 {
+            b.step(1e-4, &u);
+        }
+    }
+    assert_eq!(a.state(), b.state());
+    assert_eq!(a.advance(1e-3, 3e-4, &u), 4);
+    assert_eq!(a.advance(0.0, 1e-4, &u), 0);
+}
+
+#[test]
+fn random_input_sequences_stay_finite_and_conserve_oil() {
+    // Seeded sweep over coil currents, engine on/off, aux motor, shut-off valves and
+    // speed, changed every 50–300 ms, for each cylinder and linkage kind.
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for variant in 0..3 {
+        let mut p = PlantParams::default();
+        if variant == 1 {
+            p.hydraulics.cylinder_kind = CylinderKind::SingleRod;
+        }
+        if variant == 2 {
+            p.linkage.kind = LinkageKind::Trapezoid;
+            p.hydraulics.cylinder_half_stroke_m = 0.05;
+            p.sensors.p1_position_m = 0.048;
+            p.sensors.p2_position_m = -0.048;
+        }
+        let half = p.hydraulics.cylinder_half_stroke_m;
+        let mut plant = Plant::new(p).unwrap();
+        let mut t_change = 0.0;
+        let mut u = PlantInputs::default();
+        let mut lowest = 0.0f64;
+        let coil = |x: f64| {
+            if x < 0.4 {
+                0.0
+            } else if x < 0.5 {
+                0.7 * RATED
+            } else {
+                RATED
+            }
+        };
+        for _ in 0..60_000 {
+            if plant.time_s() >= t_change {
+                u = PlantInputs {
+                    sa_current_a: coil(next()),
+                    sb_current_a: coil(next()),
+                    aux_left_current_a: coil(next()),
+                    aux_right_current_a: coil(next()),
+                    shutoff_current_a: coil(next()),
+                    aux_motor_voltage_v: if next() < 0.5 { 0.0 } else { 24.0 },
+                    engine_speed_rpm: if next() < 0.3 {
+                        0.0
+                    } else {
+                        800.0 + 1700.0 * next()
+                    },
+                    vehicle_speed_m_per_s: 6.0 * next(),
+                };
+                t_change += 0.05 + 0.25 * next();
+            }
+            plant.step(DT, &u);
+            let st = plant.state();
+            lowest = lowest
+                .min(st.pump_pressure_pa)
+                .min(st.aux_pressure_pa)
+                .min(st.chamber_a_pa)
+                .min(st.chamber_b_pa);
+        }
+        // Never far below vacuum (−1 bar gauge): below it the pressure only stands
+        // for the vapour cavity, 1e5 Pa per chamber volume; 0.2 bar = a 20 % cavity.
+        assert!(lowest > -1.2e5, "variant {variant}: {lowest} Pa");
+        let st = plant.state();
+        assert!(
+            st.to_array().iter().all(|x| x.is_finite()),
+            "variant {variant}: {st:?}"
+        );
+        assert!(st.rod_position_m.abs() < half + 1e-3, "variant {variant}");
+        let o = plant.outputs();
+        assert!(o.wheel_angle_left_rad.is_finite() && o.wheel_angle_right_rad.is_finite());
+        let v = plant.volumes();
+        let pumped = v.main_pumped_m3 + v.aux_pumped_m3;
+        assert!(
+            v.residual_m3().abs() < 1e-12 * pumped,
+            "variant {variant}: residual {:e} of {pumped:e}",
+            v.residual_m3()
+        );
+    }
+}

@@ -202,14 +202,24 @@ impl SecondOrderLag {
         Self { phi }
     }
 
-    /// Advance (x, ẋ) one step with the command u held constant.
+    /// Advance (x, ẋ) one step with the command u held constant. Once within 1e-9 of
+    /// the command (and slower than 1e-6 /s) the spool is put exactly on it, so that
+    /// the valve areas stop changing (they are cached while the spool is at rest).
     #[inline]
     pub fn step(&self, x: &mut f64, v: &mut f64, u: f64) {
+        if *x == u && *v == 0.0 {
+            return;
+        }
         let e = *x - u;
         let e1 = self.phi[0][0] * e + self.phi[0][1] * *v;
         let v1 = self.phi[1][0] * e + self.phi[1][1] * *v;
-        *x = u + e1;
-        *v = v1;
+        if libm::fabs(e1) < 1e-9 && libm::fabs(v1) < 1e-6 {
+            *x = u;
+            *v = 0.0;
+        } else {
+            *x = u + e1;
+            *v = v1;
+        }
     }
 }
 

@@ -343,6 +343,7 @@ pub struct Plant {
     main_lag: SecondOrderLag,
     aux_lag: SecondOrderLag,
     shutoff_decay: f64,
+    motor_inv_den: f64,
     // Speed-dependent scrub torque, recomputed when the speed input changes.
     speed_cached: f64,
     scrub_torque: f64,
@@ -397,6 +398,7 @@ impl Plant {
             main_lag: lag,
             aux_lag: lag,
             shutoff_decay: 1.0,
+            motor_inv_den: 0.0,
             speed_cached: f64::NAN,
             scrub_torque: 0.0,
             areas: Areas::default(),
@@ -713,6 +715,8 @@ impl Plant {
                 h,
             );
             self.shutoff_decay = libm::exp(-h / hp.shutoff_time_constant_s);
+            let km = self.c.motor_k;
+            self.motor_inv_den = 1.0 / (hp.aux_motor_inertia_kg_m2 + h * km * km * self.c.inv_resistance);
             self.dt_cached = h;
         }
         if u.vehicle_speed_m_per_s.to_bits() != self.speed_cached.to_bits() {
@@ -827,14 +831,16 @@ impl Plant {
             .step(&mut ns.main_spool, &mut ns.main_spool_rate_per_s, um);
         self.aux_lag
             .step(&mut ns.aux_spool, &mut ns.aux_spool_rate_per_s, ua);
-        ns.shutoff_closure = us + (st.shutoff_closure - us) * self.shutoff_decay;
+        let dc = (st.shutoff_closure - us) * self.shutoff_decay;
+        // Snap onto the target once within 1e-9 (areas are cached while it rests).
+        ns.shutoff_closure = if libm::fabs(dc) < 1e-9 { us } else { us + dc };
 
         // Auxiliary motor: J ω̇ = k (V − k ω)/R − T_pump, implicit in the back-EMF.
         let hp = &self.params.hydraulics;
         let (km, ir, j) = (self.c.motor_k, self.c.inv_resistance, hp.aux_motor_inertia_kg_m2);
         ns.aux_motor_speed_rad_per_s = (j * st.aux_motor_speed_rad_per_s
             + h * (km * u.aux_motor_voltage_v * ir - e.pump_torque))
-            / (j + h * km * km * ir);
+            * self.motor_inv_den;
 
         let new_pose = self.linkage.pose(ns.rod_position_m);
         let k1 = new_pose.tan_mean() * self.c.inv_wheelbase;

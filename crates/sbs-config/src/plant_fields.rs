@@ -3,12 +3,10 @@
 //! ([`sbs_hydraulics::keys`]), so the key names, units, ranges and the mapping to
 //! SI fields are written once.
 //!
-//! Wiring still to do (it touches the shared schema table and the built-in vehicle):
-//! add [`PLANT_SECTIONS`] to `schema::SECTION_GROUPS`, [`PLANT_FIELDS`] and
-//! [`PLANT_CHOICE_FIELDS`] to `schema::FIELD_GROUPS`, and the four sections (with
-//! the values of [`plant_defaults_toml`]) to `vehicles/mf135.toml`. Until then
-//! [`crate::Vehicle::plant_params`] falls back to the plant defaults for every key
-//! the file does not have.
+//! They are registered in `schema::SECTION_GROUPS` / `FIELD_GROUPS`, and the
+//! built-in `vehicles/mf135.toml` carries the four sections with the plant
+//! defaults ([`plant_defaults_toml`] prints them). [`crate::Vehicle::plant_params`]
+//! turns a loaded vehicle into [`PlantParams`].
 
 use crate::schema::{FieldSpec, Kind, Range, SectionSpec};
 use crate::{Value, Vehicle};
@@ -166,7 +164,53 @@ mod tests {
         let p = v.plant_params().unwrap();
         assert_eq!(p.linkage.axle_load_n, v.number("axle.load_n"));
         assert_eq!(p.linkage.kingpin_arm_m, v.number("axle.kingpin_arm_m"));
-        assert_eq!(p.hydraulics, PlantParams::default().hydraulics);
+        // The built-in file writes the defaults rounded for reading (30.0 mm², 136.734 mm).
+        let d = PlantParams::default();
+        for k in PLANT_KEYS {
+            let (a, b) = (p.number(k.key).unwrap(), d.number(k.key).unwrap());
+            assert!((a - b).abs() <= 1e-5 * b.abs().max(1.0), "{}: {a} vs {b}", k.key);
+        }
+        for c in PLANT_CHOICE_KEYS {
+            assert_eq!(p.choice(c.key), d.choice(c.key));
+        }
+    }
+
+    #[test]
+    fn plant_keys_are_validated_with_location() {
+        let text = crate::BUILTIN_VEHICLES[0]
+            .1
+            .replace("cylinder_bore_mm = 40.0", "cylinder_bore_mm = -40.0");
+        let err = crate::parse_vehicle(&text, "t.toml", None).unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("hydraulics.cylinder_bore_mm"), "{msg}");
+        let text = crate::BUILTIN_VEHICLES[0]
+            .1
+            .replace("type = \"parallel\"", "type = \"rack\"");
+        let msg = crate::parse_vehicle(&text, "t.toml", None)
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("linkage.type") && msg.contains("parallel"), "{msg}");
+        // Cross-field checks come from the plant: a rod as thick as the bore.
+        let text = crate::BUILTIN_VEHICLES[0]
+            .1
+            .replace("cylinder_rod_mm = 20.0", "cylinder_rod_mm = 40.0");
+        let v = crate::parse_vehicle(&text, "t.toml", None).unwrap();
+        assert_eq!(v.plant_params().unwrap_err().field, "hydraulics.cylinder_rod");
+    }
+
+    #[test]
+    fn a_file_without_plant_sections_gets_the_default_plant() {
+        let core: String = crate::BUILTIN_VEHICLES[0]
+            .1
+            .split("\n# Plant (issue 4)")
+            .next()
+            .unwrap()
+            .to_string();
+        let v = crate::parse_vehicle(&core, "t.toml", Some(&Vehicle::builtin_default())).unwrap();
+        assert_eq!(
+            v.plant_params().unwrap(),
+            Vehicle::builtin_default().plant_params().unwrap()
+        );
     }
 
     #[test]

@@ -298,10 +298,14 @@ pub const CORE_FIELDS: &[FieldSpec] = &[
 ];
 
 /// Every group of sections, in file order.
-pub const SECTION_GROUPS: &[&[SectionSpec]] = &[CORE_SECTIONS];
+pub const SECTION_GROUPS: &[&[SectionSpec]] = &[CORE_SECTIONS, crate::plant_fields::PLANT_SECTIONS];
 
 /// Every group of keys, in file order.
-pub const FIELD_GROUPS: &[&[FieldSpec]] = &[CORE_FIELDS];
+pub const FIELD_GROUPS: &[&[FieldSpec]] = &[
+    CORE_FIELDS,
+    crate::plant_fields::PLANT_CHOICE_FIELDS,
+    crate::plant_fields::PLANT_FIELDS,
+];
 
 /// Every section.
 pub fn sections() -> impl Iterator<Item = &'static SectionSpec> {

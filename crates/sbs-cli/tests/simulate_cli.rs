@@ -342,6 +342,41 @@ fn fault_on_a_missing_element_is_reported_with_the_scenario_line() {
 }
 
 #[test]
+fn the_vehicle_file_sizes_the_plant_a_larger_flow_control_steers_faster() {
+    let dir = tempfile::tempdir().unwrap();
+    let shown = sbs(&["vehicle", "show"], dir.path());
+    let text = stdout(&shown);
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("flow_control_l_per_min"))
+        .unwrap();
+    let fast = text.replace(line, "flow_control_l_per_min = 9.3");
+    let f = dir.path().join("fast.toml");
+    std::fs::write(&f, fast).unwrap();
+    let (_, base) = simulate(&["turn-and-return"]);
+    let (_, quick) = simulate(&["turn-and-return", "--vehicle", f.to_str().unwrap()]);
+    let (tb, tq) = (
+        base["return_time_s"].as_f64().unwrap(),
+        quick["return_time_s"].as_f64().unwrap(),
+    );
+    // the return is flow-limited: time ∝ 1 / flow setting (7.75 → 9.3 L/min, −17 %)
+    assert!(tq < 0.9 * tb && tq > 0.75 * tb, "{tq} vs {tb}");
+    // a non-physical plant value is a located input error
+    let bad = text.replace(line, "flow_control_l_per_min = -1.0");
+    std::fs::write(&f, bad).unwrap();
+    let o = sbs(
+        &["simulate", "--vehicle", f.to_str().unwrap(), "--out", "o"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("hydraulics.flow_control_l_per_min"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn output_interval_thins_the_trace() {
     let (dir, _) = simulate(&["turn-and-return", "--output-ms", "10"]);
     let t = trace_of(&dir);

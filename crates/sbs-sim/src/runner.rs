@@ -82,7 +82,7 @@ pub fn prepare(
         &scenario,
         &main,
         &aux,
-        crate::plant_params(&vehicle),
+        crate::plant_params(&vehicle)?,
         spring(&vehicle),
         Steps::default(),
     )?;
@@ -113,7 +113,7 @@ impl Prepared {
             &self.scenario,
             &self.main,
             &self.aux,
-            crate::plant_params(&self.vehicle),
+            crate::plant_params(&self.vehicle).expect("checked by prepare"),
             spring(&self.vehicle),
             steps,
         )

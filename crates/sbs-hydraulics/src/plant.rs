@@ -133,9 +133,9 @@ impl PlantState {
             self.shutoff_closure,
             self.aux_motor_speed_rad_per_s,
             self.secondary_reservoir_m3,
-            self.vehicle.x_m,
-            self.vehicle.y_m,
-            self.vehicle.heading_rad,
+            self.vehicle.x_m(),
+            self.vehicle.y_m(),
+            self.vehicle.heading_rad(),
         ]
     }
 
@@ -673,7 +673,7 @@ impl Plant {
         let (wm, zm) = (mv.spool_natural_frequency_rad_per_s, mv.spool_damping_ratio);
         let (wa, za) = (av.spool_natural_frequency_rad_per_s, av.spool_damping_ratio);
         let speed = u.vehicle_speed_m_per_s;
-        let psi = state.vehicle.heading_rad;
+        let psi = state.vehicle.heading_rad();
         [
             (e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q) / e.cap_p,
             (e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q) / e.cap_x,
@@ -723,18 +723,28 @@ impl Plant {
             self.scrub_torque = self.scrub_torque_nm(u.vehicle_speed_m_per_s);
             self.speed_cached = u.vehicle_speed_m_per_s;
         }
-        let st = self.state;
         let key = [
-            st.main_spool.to_bits(),
-            st.aux_spool.to_bits(),
-            st.shutoff_closure.to_bits(),
+            self.state.main_spool.to_bits(),
+            self.state.aux_spool.to_bits(),
+            self.state.shutoff_closure.to_bits(),
         ];
         if key[0] != self.areas.key[0] || key[1] != self.areas.key[1] || key[2] != self.areas.key[2] {
-            self.areas = self.areas(&st);
+            self.areas = self.areas(&self.state);
         }
-        let e = self.evaluate(&st, u, self.pose, self.scrub_torque, &self.areas);
+        let ckey = [
+            u.sa_current_a.to_bits(),
+            u.sb_current_a.to_bits(),
+            u.aux_left_current_a.to_bits(),
+            u.aux_right_current_a.to_bits(),
+            u.shutoff_current_a.to_bits(),
+        ];
+        if ckey.iter().zip(&self.commands_key).any(|(a, b)| a != b) {
+            self.commands_cached = self.commands(u);
+            self.commands_key = ckey;
+        }
+        let e = self.evaluate(&self.state, u, self.pose, self.scrub_torque, &self.areas);
         let (aa, ab) = (self.c.area_a, self.c.area_b);
-        let v = st.rod_velocity_m_per_s;
+        let v = self.state.rod_velocity_m_per_s;
 
         // Net flows into each node at the old state.
         let q_p = e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q;
@@ -805,40 +815,30 @@ impl Plant {
         lg.swept_a_m3 += aa * d_s;
 
         // Pressures from the stored volumes (identical to p + Δp unless cavitating).
+        // The state is updated in place (no copy of it per step).
         let beta = self.params.hydraulics.bulk_modulus_pa;
-        let mut ns = st;
-        ns.pump_pressure_pa = pressure_after(beta, st.pump_pressure_pa, d_p_p);
-        ns.aux_pressure_pa = pressure_after(beta, st.aux_pressure_pa, d_p_x);
-        ns.chamber_a_pa = pressure_after(beta, st.chamber_a_pa, d_a);
-        ns.chamber_b_pa = pressure_after(beta, st.chamber_b_pa, d_b);
+        let ns = &mut self.state;
+        ns.pump_pressure_pa = pressure_after(beta, ns.pump_pressure_pa, d_p_p);
+        ns.aux_pressure_pa = pressure_after(beta, ns.aux_pressure_pa, d_p_x);
+        ns.chamber_a_pa = pressure_after(beta, ns.chamber_a_pa, d_a);
+        ns.chamber_b_pa = pressure_after(beta, ns.chamber_b_pa, d_b);
         ns.rod_velocity_m_per_s += d_v;
         ns.rod_position_m += d_s;
         ns.secondary_reservoir_m3 += to_reservoir - h * q_xp;
 
-        let ckey = [
-            u.sa_current_a.to_bits(),
-            u.sb_current_a.to_bits(),
-            u.aux_left_current_a.to_bits(),
-            u.aux_right_current_a.to_bits(),
-            u.shutoff_current_a.to_bits(),
-        ];
-        if ckey.iter().zip(&self.commands_key).any(|(a, b)| a != b) {
-            self.commands_cached = self.commands(u);
-            self.commands_key = ckey;
-        }
         let (um, ua, us) = self.commands_cached;
         self.main_lag
             .step(&mut ns.main_spool, &mut ns.main_spool_rate_per_s, um);
         self.aux_lag
             .step(&mut ns.aux_spool, &mut ns.aux_spool_rate_per_s, ua);
-        let dc = (st.shutoff_closure - us) * self.shutoff_decay;
+        let dc = (ns.shutoff_closure - us) * self.shutoff_decay;
         // Snap onto the target once within 1e-9 (areas are cached while it rests).
         ns.shutoff_closure = if libm::fabs(dc) < 1e-9 { us } else { us + dc };
 
         // Auxiliary motor: J ω̇ = k (V − k ω)/R − T_pump, implicit in the back-EMF.
         let hp = &self.params.hydraulics;
         let (km, ir, j) = (self.c.motor_k, self.c.inv_resistance, hp.aux_motor_inertia_kg_m2);
-        ns.aux_motor_speed_rad_per_s = (j * st.aux_motor_speed_rad_per_s
+        ns.aux_motor_speed_rad_per_s = (j * ns.aux_motor_speed_rad_per_s
             + h * (km * u.aux_motor_voltage_v * ir - e.pump_torque))
             * self.motor_inv_den;
 
@@ -855,7 +855,6 @@ impl Plant {
             motor_current: (u.aux_motor_voltage_v - km * ns.aux_motor_speed_rad_per_s) * ir,
         };
 
-        self.state = ns;
         self.pose = new_pose;
         self.time_s += h;
     }
@@ -914,9 +913,9 @@ impl Plant {
             aux_spool: st.aux_spool,
             shutoff_closure: st.shutoff_closure,
             secondary_reservoir_m3: st.secondary_reservoir_m3,
-            vehicle_x_m: st.vehicle.x_m,
-            vehicle_y_m: st.vehicle.y_m,
-            heading_rad: st.vehicle.heading_rad,
+            vehicle_x_m: st.vehicle.x_m(),
+            vehicle_y_m: st.vehicle.y_m(),
+            heading_rad: st.vehicle.heading_rad(),
             turning_radius_m: turning_radius_m(self.params.vehicle.wheelbase_m, tan_mean),
         }
     }

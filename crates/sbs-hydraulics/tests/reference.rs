@@ -131,7 +131,7 @@ fn compare_with_reference(dt: f64, bound: f64) {
         for s in &ys {
             let st = PlantState::from_array(s);
             let pose = reference_plant.linkage().pose(st.rod_position_m);
-            refr.push((pose.mean_angle_rad(), st.vehicle.heading_rad, st.chamber_a_pa));
+            refr.push((pose.mean_angle_rad(), st.vehicle.heading_rad(), st.chamber_a_pa));
         }
         y = *ys.last().unwrap();
     }

@@ -166,7 +166,7 @@ pub struct HydraulicsParams {
     pub relief_rated_flow_m3_per_s: f64,
     /// Pressure-compensated flow control valve setting, m³/s; `None` = no flow control
     /// valve. Default 7.75 L/min: the swept volume to 60° (A·r_K·sin 60° = 0.1265 L)
-    /// in the 0.98 s left after the ≈ 20 ms valve opening, so 60° is reached 1.0 s after
+    /// in 0.979 s, plus ≈ 17 ms for the spool to open, so 60° is reached ≈ 1.0 s after
     /// the coil is energised (paper RESULTS: "the steering rate could be adjusted by
     /// installing a volume control valve"; sizing in docs/plant.md).
     pub flow_control_m3_per_s: Option<f64>,

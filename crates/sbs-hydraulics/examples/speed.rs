@@ -12,7 +12,9 @@ fn main() {
         .map_or(1e-4, |a| a.parse().expect("dt in s"));
     let n = (10.0 / dt).round() as u32;
     let mut best = f64::INFINITY;
-    for _ in 0..30 {
+    // One pass in a debug build (CI runs every example); timings need --release.
+    let runs = if cfg!(debug_assertions) { 1 } else { 30 };
+    for _ in 0..runs {
         let mut plant = Plant::new(PlantParams::default()).unwrap();
         let t0 = Instant::now();
         for i in 0..n {

@@ -192,6 +192,11 @@ pub struct PlantOutputs {
     pub pump_flow_m3_per_s: f64,
     /// Main relief valve flow, m³/s.
     pub relief_flow_m3_per_s: f64,
+    /// Hydraulic power the main pump delivers, p_P·q_pump, W.
+    pub pump_power_w: f64,
+    /// Power lost as heat over the main relief valve, p_P·q_relief, W (with a fixed
+    /// pump and a closed-centre valve this is most of the pump power while holding).
+    pub relief_power_w: f64,
     /// Net flow into chamber A from both valves, m³/s.
     pub flow_into_a_m3_per_s: f64,
     /// Net flow into chamber B from both valves, m³/s.
@@ -903,6 +908,8 @@ impl Plant {
             chamber_b_pa: st.chamber_b_pa,
             pump_flow_m3_per_s: e.pump,
             relief_flow_m3_per_s: e.relief,
+            pump_power_w: st.pump_pressure_pa * e.pump,
+            relief_power_w: st.pump_pressure_pa * e.relief,
             flow_into_a_m3_per_s: e.into_a,
             flow_into_b_m3_per_s: e.into_b,
             tank_return_m3_per_s: e.tank,

@@ -145,6 +145,9 @@ fn relief_pressure_and_full_bypass_at_end_stop() {
     assert!((o.pump_pressure_pa - p_expect).abs() < 1e-6 * p_expect);
     // All the pump flow goes over the relief valve; the chamber is at pump pressure.
     assert!((o.relief_flow_m3_per_s - q_pump).abs() < 1e-6 * q_pump);
+    // ... so all the pump's power is heat in the relief valve.
+    assert!((o.relief_power_w - o.pump_power_w).abs() < 1e-6 * o.pump_power_w);
+    assert!((o.pump_power_w - p_expect * q_pump).abs() < 1e-5 * o.pump_power_w);
     assert!((o.chamber_a_pa - p_expect).abs() < 1e-3 * p_expect);
     assert!(o.cylinder_velocity_m_per_s.abs() < 1e-9);
 }

@@ -191,6 +191,19 @@ pub fn analysis_figures(name: &str, p: &VehicleParams) -> Vec<Figure> {
     ]
 }
 
+/// Every analysis figure rendered as SVG and PNG: (file name, bytes).
+pub fn rendered_files(name: &str, p: &VehicleParams) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+    use anyhow::Context;
+    let mut out = vec![];
+    for f in analysis_figures(name, p) {
+        let svg = f.chart.to_svg().with_context(|| format!("figure {}", f.stem))?;
+        let png = f.chart.to_png().with_context(|| format!("figure {}", f.stem))?;
+        out.push((format!("{}.svg", f.stem), svg.into_bytes()));
+        out.push((format!("{}.png", f.stem), png));
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -12,7 +12,6 @@ mod report;
 mod sim_figures;
 mod simulate_cmd;
 
-use anyhow::Context;
 use clap::{Parser, Subcommand};
 use sbs_config::Vehicle;
 use std::path::{Path, PathBuf};
@@ -211,15 +210,9 @@ fn analyze_cmd(vehicle: Option<&str>, format: analysis::Format, sweep: Option<&s
 
 /// Render every analysis figure first, then write each as SVG and PNG atomically.
 fn write_analysis_figures(v: &Vehicle, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    let mut rendered = vec![];
-    for f in figures::analysis_figures(v.name(), &v.core_params()) {
-        let svg = f.chart.to_svg().with_context(|| format!("figure {}", f.stem))?;
-        let png = f.chart.to_png().with_context(|| format!("figure {}", f.stem))?;
-        rendered.push((dir.join(format!("{}.svg", f.stem)), svg.into_bytes()));
-        rendered.push((dir.join(format!("{}.png", f.stem)), png));
-    }
     let mut paths = vec![];
-    for (path, bytes) in rendered {
+    for (name, bytes) in figures::rendered_files(v.name(), &v.core_params())? {
+        let path = dir.join(name);
         output::write_atomic(&path, &bytes)?;
         paths.push(path);
     }

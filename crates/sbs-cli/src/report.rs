@@ -52,7 +52,8 @@ pub struct ReportData {
     vehicle_name: String,
     analysis_text: String,
     analysis_html: String,
-    figures_svg: Vec<(String, String)>,
+    /// The analysis figures as (file name, bytes), SVG and PNG.
+    figure_files: Vec<(String, Vec<u8>)>,
     runs: Vec<TimedRun>,
     variants: Vec<TimedRun>,
 }
@@ -60,10 +61,7 @@ pub struct ReportData {
 /// Run the analysis, every built-in scenario and the variants for `vehicle`.
 pub fn compute(vehicle: &Vehicle, vehicle_arg: Option<&str>) -> anyhow::Result<ReportData> {
     let a = sbs_core::effort::analyze(&vehicle.core_params());
-    let mut figures_svg = vec![];
-    for f in figures::analysis_figures(vehicle.name(), &vehicle.core_params()) {
-        figures_svg.push((f.stem.to_string(), f.chart.to_svg()?));
-    }
+    let figure_files = figures::rendered_files(vehicle.name(), &vehicle.core_params())?;
     let mut prepared = vec![];
     for name in sbs_sim::scenario::builtin_names() {
         let s = simulate_cmd::load_scenario(name)?;
@@ -86,7 +84,7 @@ pub fn compute(vehicle: &Vehicle, vehicle_arg: Option<&str>) -> anyhow::Result<R
         vehicle_name: vehicle.name().to_string(),
         analysis_text: analysis::text(vehicle, &a),
         analysis_html: analysis_html(vehicle, &a),
-        figures_svg,
+        figure_files,
         runs,
         variants,
     })
@@ -343,8 +341,11 @@ impl ReportData {
 
         h.push_str("<h2>2. Steering effort (paper Eqs 1–18)</h2>");
         h.push_str(&self.analysis_html);
-        for (stem, svg) in &self.figures_svg {
-            let _ = write!(h, "<figure id=\"{stem}\">{}</figure>", inline_svg(svg));
+        for (name, bytes) in &self.figure_files {
+            if let Some(stem) = name.strip_suffix(".svg") {
+                let svg = std::str::from_utf8(bytes).context("SVG text")?;
+                let _ = write!(h, "<figure id=\"{stem}\">{}</figure>", inline_svg(svg));
+            }
         }
 
         h.push_str("<h2>3. Scenarios</h2><table><tr><th>scenario</th><th>max °</th><th>min °</th><th>final °</th>\
@@ -432,6 +433,9 @@ impl ReportData {
     /// directory, bytes).
     pub fn files(&self) -> anyhow::Result<Vec<(PathBuf, Vec<u8>)>> {
         let mut files = vec![(PathBuf::from("report.html"), self.html()?.into_bytes())];
+        for (name, bytes) in &self.figure_files {
+            files.push((Path::new("figures").join(name), bytes.clone()));
+        }
         files.push(("analysis.txt".into(), self.analysis_text.clone().into_bytes()));
         for r in &self.runs {
             let dir = Path::new("scenarios").join(&r.prepared.scenario.name);
@@ -472,17 +476,7 @@ pub fn write_report(
     dir: &Path,
 ) -> anyhow::Result<(PathBuf, ReportData)> {
     let data = compute(vehicle, vehicle_arg)?;
-    let mut files = data.files()?;
-    for f in figures::analysis_figures(vehicle.name(), &vehicle.core_params()) {
-        files.push((
-            Path::new("figures").join(format!("{}.svg", f.stem)),
-            f.chart.to_svg()?.into_bytes(),
-        ));
-        files.push((
-            Path::new("figures").join(format!("{}.png", f.stem)),
-            f.chart.to_png()?,
-        ));
-    }
+    let files = data.files()?;
     for (p, b) in &files {
         write_atomic(&dir.join(p), b)
             .with_context(|| format!("writing the report into {}", dir.display()))?;

@@ -506,7 +506,7 @@ impl System {
             x_m: o.vehicle_x_m,
             y_m: o.vehicle_y_m,
             heading_deg: o.heading_rad.to_degrees(),
-            driver_power_w: self.spring_n_per_m * x_m.abs() * v_m_s * x_m.signum(),
+            driver_power_w: self.spring_n_per_m * x_m * v_m_s,
             aux_sa_a: cur(&self.aux, self.aux_ids.sa),
             aux_sb_a: cur(&self.aux, self.aux_ids.sb),
             aux_pressure_bar: o.aux_pressure_pa / 1e5,

@@ -387,3 +387,25 @@ fn output_is_deterministic() {
     let b = json_of(&["analyze", "--format", "json"]);
     assert_eq!(a.to_string(), b.to_string());
 }
+
+/// `sbs analyze | head -1` used to panic inside `println!` once `head` closed the pipe.
+#[test]
+fn closed_stdout_pipe_ends_quietly_without_a_panic() {
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sbs"))
+        .args([
+            "analyze",
+            "--sweep",
+            "axle.load_n=1000:20000:2000",
+            "--format",
+            "csv",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away before the output is written
+    let out = child.wait_with_output().unwrap();
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(!e.contains("panicked"), "{e}");
+}

@@ -201,11 +201,30 @@ impl ReportData {
             let t0 = r.prepared.scenario.lever.get(1).map_or(1.0, |e| e.t_s) + 0.3;
             let t1 = r.prepared.scenario.lever.get(2).map_or(6.5, |e| e.t_s);
             let drift = angle_at(rows, t1) - angle_at(rows, t0);
+            // The cross-piston leakage the held load drives: k·(p_A − p_B), averaged over the hold.
+            let held: Vec<&TraceRow> = rows.iter().filter(|x| x.t_s >= t0 && x.t_s <= t1).collect();
+            let dp_bar = held
+                .iter()
+                .map(|x| x.chamber_a_bar - x.chamber_b_bar)
+                .sum::<f64>()
+                / held.len().max(1) as f64;
+            let leak = r.prepared.vehicle.plant_params().map(|p| {
+                let q_m3_s = p.hydraulics.cylinder_leakage_m3_per_s_per_pa * dp_bar * 1e5;
+                (q_m3_s * 6e7, q_m3_s / p.hydraulics.area_a_m2() * 1e3)
+            });
+            let leak_text = match leak {
+                Ok((cm3_min, mm_s)) => format!(
+                    "across the piston {dp_bar:.2} bar on average (at standstill the tyre scrub of Eq 1 is friction and \
+                     does not push the wheels back), which drives {cm3_min:.3} cm³/min of internal leakage, \
+                     {mm_s:.5} mm/s of rod creep; the rest is oil the closed-centre spool's clearances let in"
+                ),
+                Err(_) => String::new(),
+            };
             c.push((
                 "The third step: the staggered stop/start tongues stop the turn and hold the angle (STEERING PROCESS).".into(),
                 format!(
-                    "Held at {:.2}° for {:.1} s, the angle drifts by {:+.4}° (cylinder internal leakage under the scrub load); \
-                     release still returns to straight ({}).",
+                    "Held at {:.2}° for {:.1} s, the angle drifts by {:+.4}°: {leak_text}. Release still returns to \
+                     straight ({}).",
                     angle_at(rows, t0),
                     t1 - t0,
                     drift,

@@ -103,6 +103,35 @@ fn printed(show_paper: bool, r: &Row) -> Option<&'static paper::PaperValue> {
     }
 }
 
+/// The paper's column of one row, for the tables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperCell {
+    /// The printed value.
+    pub value: f64,
+    /// (computed − printed) / printed, %; exactly 0 below 0.005 % so no "−0.00" shows.
+    pub deviation_pct: f64,
+    /// 1-based footnote number of the deviation's cause, if it has one.
+    pub note: Option<usize>,
+}
+
+/// The paper's column for `r` (only for the paper's own tractor). Footnotes are
+/// numbered in order of first use; `notes` collects them for the table's foot.
+pub fn paper_cell(show_paper: bool, r: &Row, notes: &mut Vec<Note>) -> Option<PaperCell> {
+    let pv = printed(show_paper, r)?;
+    let dev = (r.value - pv.value) / pv.value * 100.0;
+    let note = pv.note.map(|n| {
+        if !notes.contains(&n) {
+            notes.push(n);
+        }
+        notes.iter().position(|x| *x == n).expect("just pushed") + 1
+    });
+    Some(PaperCell {
+        value: pv.value,
+        deviation_pct: if dev.abs() < 0.005 { 0.0 } else { dev },
+        note,
+    })
+}
+
 /// Significant-digit formatting for tables: 6 significant digits, no exponent for
 /// ordinary magnitudes.
 pub fn sig(x: f64) -> String {
@@ -142,22 +171,12 @@ pub fn text(v: &Vehicle, a: &EffortAnalysis) -> String {
             "quantity", "unit", "computed", "paper", "dev %"
         ));
         for r in all.iter().filter(|r| r.system == system) {
-            let (paper_col, dev_col, mark) = match printed(show_paper, r) {
-                Some(pv) => {
-                    let dev = (r.value - pv.value) / pv.value * 100.0;
-                    let dev = if dev.abs() < 0.005 { 0.0 } else { dev };
-                    let mark = match pv.note {
-                        Some(n) => {
-                            if !notes.contains(&n) {
-                                notes.push(n);
-                            }
-                            let idx = notes.iter().position(|x| *x == n).unwrap() + 1;
-                            format!(" [{idx}]")
-                        }
-                        None => String::new(),
-                    };
-                    (sig(pv.value), format!("{dev:+.2}"), mark)
-                }
+            let (paper_col, dev_col, mark) = match paper_cell(show_paper, r, &mut notes) {
+                Some(c) => (
+                    sig(c.value),
+                    format!("{:+.2}", c.deviation_pct),
+                    c.note.map_or(String::new(), |i| format!(" [{i}]")),
+                ),
                 None => (String::from("-"), String::from("-"), String::new()),
             };
             out.push_str(&format!(

@@ -113,20 +113,14 @@ fn analysis_html(v: &Vehicle, a: &sbs_core::effort::EffortAnalysis) -> String {
                 analysis::sig(r.value)
             );
             if show_paper {
-                match sbs_core::paper::printed(r.system, r.quantity) {
-                    Some(p) => {
-                        let dev = (r.value - p.value) / p.value * 100.0;
-                        let note = p.note.map_or(String::new(), |n| {
-                            if !notes.contains(&n) {
-                                notes.push(n);
-                            }
-                            format!("[{}]", notes.iter().position(|x| *x == n).unwrap() + 1)
-                        });
+                match analysis::paper_cell(show_paper, r, &mut notes) {
+                    Some(c) => {
                         let _ = write!(
                             h,
-                            "<td class=n>{}</td><td class=n>{:+.2} %</td><td>{note}</td>",
-                            analysis::sig(p.value),
-                            if dev.abs() < 0.005 { 0.0 } else { dev }
+                            "<td class=n>{}</td><td class=n>{:+.2} %</td><td>{}</td>",
+                            analysis::sig(c.value),
+                            c.deviation_pct,
+                            c.note.map_or(String::new(), |i| format!("[{i}]"))
                         );
                     }
                     None => h.push_str("<td>–</td><td></td><td></td>"),

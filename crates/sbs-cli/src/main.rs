@@ -150,6 +150,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Circuit(cmd)) => circuit_cmd::run(cmd),
         Some(Command::Simulate(args)) => simulate_cmd::run(args),
         Some(Command::Report { vehicle, out }) => {
+            output::check_out_dir(&out)?;
             let v = load_vehicle(vehicle.as_deref())?;
             let (path, data) = report::write_report(&v, vehicle.as_deref(), &out)?;
             print!("{}", data.terminal_summary());
@@ -177,6 +178,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             ))),
         },
         Some(Command::Plot(PlotCommand::Analysis { vehicle, out })) => {
+            output::check_out_dir(&out)?;
             let v = load_vehicle(vehicle.as_deref())?;
             for path in write_analysis_figures(&v, &out)? {
                 println!("{}", path.display());

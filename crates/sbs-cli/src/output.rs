@@ -31,6 +31,18 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     result.with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// Check an output directory argument before any work is done: it may be missing (it
+/// is created) or a directory, not a file.
+pub fn check_out_dir(dir: &Path) -> anyhow::Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(crate::exit::input_error(format!(
+            "--out {}: exists and is not a directory; expected a directory (created if missing)",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

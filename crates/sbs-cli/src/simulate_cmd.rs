@@ -148,6 +148,7 @@ fn control_dir(control: &str) -> String {
 
 /// `sbs simulate`.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
+    crate::output::check_out_dir(&args.out)?;
     let scenario = load_scenario(&args.scenario)?;
     let controls: Vec<Option<&str>> = if args.control.is_empty() {
         vec![None]

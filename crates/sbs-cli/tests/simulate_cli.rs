@@ -377,6 +377,22 @@ fn the_vehicle_file_sizes_the_plant_a_larger_flow_control_steers_faster() {
 }
 
 #[test]
+fn an_out_path_that_is_a_file_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("f"), "x").unwrap();
+    for args in [
+        vec!["simulate", "--out", "f"],
+        vec!["report", "--out", "f"],
+        vec!["plot", "analysis", "--out", "f"],
+    ] {
+        let o = sbs(&args, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains("not a directory"));
+    }
+    assert_eq!(std::fs::read_to_string(dir.path().join("f")).unwrap(), "x");
+}
+
+#[test]
 fn output_interval_thins_the_trace() {
     let (dir, _) = simulate(&["turn-and-return", "--output-ms", "10"]);
     let t = trace_of(&dir);

@@ -12,13 +12,14 @@ use crate::sim_figures;
 use crate::simulate_cmd::{self, TimedRun};
 use anyhow::Context;
 use sbs_config::Vehicle;
+use sbs_sim::runner::RunResult;
 use sbs_sim::system::Steps;
 use sbs_sim::trace::TraceRow;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Circuit variants compared on `turn-and-return`.
-pub const VARIANTS: [&str; 3] = ["fig5-dc", "fig6-triplet", "fig5-no-diodes"];
+pub const VARIANTS: [&str; 4] = ["fig5-dc", "fig6-triplet", "fig6-triplet-ac", "fig5-no-diodes"];
 
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -226,19 +227,31 @@ impl ReportData {
                 ),
             ));
         }
-        if self.variants.len() == 3 {
+        if self.variants.len() == VARIANTS.len() {
             let dc = &self.variants[0].result;
-            let tri = &self.variants[1].result;
-            let nod = &self.variants[2].result;
-            let max_diff = dc
-                .rows
-                .iter()
-                .zip(&tri.rows)
-                .map(|(a, b)| (a.wheel_angle_deg - b.wheel_angle_deg).abs())
-                .fold(0.0, f64::max);
+            let max_diff = |other: &RunResult| {
+                dc.rows
+                    .iter()
+                    .zip(&other.rows)
+                    .map(|(a, b)| (a.wheel_angle_deg - b.wheel_angle_deg).abs())
+                    .fold(0.0, f64::max)
+            };
+            let (tri, ac, nod) = (
+                &self.variants[1].result,
+                &self.variants[2].result,
+                &self.variants[3].result,
+            );
             c.push((
-                "Fig 6: triplet switches without diodes work the same (DC and AC).".into(),
-                format!("On turn-and-return the triplet circuit's wheel angle differs from Fig 5's by at most {max_diff:.4}°."),
+                "Fig 6: triplet switches without diodes work the same, on DC and AC.".into(),
+                format!(
+                    "On turn-and-return the triplet circuit's wheel angle differs from Fig 5's by at most {:.4}° on DC and \
+                     {:.3}° on 24 V 50 Hz AC (the AC coils' rms model and their impedance change the currents and delays a \
+                     little: limit {:.2}°, centring {}).",
+                    max_diff(tri),
+                    max_diff(ac),
+                    ac.summary.max_wheel_angle_deg,
+                    fmt_opt(ac.summary.centring_error_deg, 2, "°")
+                ),
             ));
             c.push((
                 "Diodes d1 and d2 prevent the return of current to the solenoid valve through L1→T1 (STEERING PROCESS).".into(),
@@ -413,7 +426,7 @@ impl ReportData {
         }
 
         h.push_str("<h2>4. Circuit variants on turn-and-return</h2><p>Fig 5 (DC, double switches, diodes), Fig 6 (triplet switches, \
-                    no diodes) and Fig 5 without its diodes d1/d2 on the same scenario. Without the diodes, the current that holds C1 \
+                    no diodes) on DC and on AC, and Fig 5 without its diodes d1/d2 on the same scenario. Without the diodes, the current that holds C1 \
                     through P3 and 13→14 also flows back through the start node and L1→T1 into S-A while 2→1 feeds S-B: both coils pull, \
                     the closed-centre spool stays shut, and the wheels stay turned.</p>");
         let traces: Vec<(String, &[TraceRow])> = self

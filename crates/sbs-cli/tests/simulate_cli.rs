@@ -212,7 +212,7 @@ fn triplet_matches_fig5_and_no_diodes_fails_to_return() {
     }
     let all: Json =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(all.as_array().unwrap().len(), 3);
+    assert_eq!(all.as_array().unwrap().len(), 4);
     let dc = Trace::read(&out.join("fig5-dc/trace.csv"));
     let tri = Trace::read(&out.join("fig6-triplet/trace.csv"));
     let nod = Trace::read(&out.join("fig5-no-diodes/trace.csv"));
@@ -224,6 +224,16 @@ fn triplet_matches_fig5_and_no_diodes_fails_to_return() {
         .map(|(a, b)| (a[c] - b[c]).abs())
         .fold(0.0, f64::max);
     assert!(worst < 0.1, "triplet vs fig5: {worst}");
+    // on AC (rms model, AC coils) the timing differs a little, the behaviour not
+    let ac = Trace::read(&out.join("fig6-triplet-ac/trace.csv"));
+    let worst_ac = dc
+        .rows
+        .iter()
+        .zip(&ac.rows)
+        .map(|(a, b)| (a[c] - b[c]).abs())
+        .fold(0.0, f64::max);
+    assert!(worst_ac < 0.5, "AC triplet vs fig5: {worst_ac}");
+    assert!(ac.at("wheel_angle_deg", 5.9).abs() < 1.0);
     // without d1/d2: after release both coils carry current and the wheels stay turned
     assert!(
         nod.at("sa_a", 4.0) > 1.0 && nod.at("sb_a", 4.0) > 1.0,

@@ -194,7 +194,7 @@ fn triplet_matches_fig5_and_no_diodes_fails_to_return() {
             "simulate",
             "turn-and-return",
             "--control",
-            "fig5-dc,fig6-triplet,fig5-no-diodes",
+            "fig5-dc,fig6-triplet,fig6-triplet-ac,fig5-no-diodes",
             "--out",
             out.to_str().unwrap(),
         ],

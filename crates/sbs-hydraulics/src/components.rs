@@ -26,13 +26,14 @@ pub fn orifice(k: f64, area_m2: f64, dp_pa: f64, p_t: f64, sqrt_p_t: f64) -> Flo
     let c = k * area_m2;
     let a = dp_pa.abs();
     if a >= p_t {
-        // √a and 1/a run in parallel (shorter dependency chain than c/√a).
+        // √a and 1/a run in parallel (shorter dependency chain than c/√a), and
+        // g = √a·(c/2a) waits for one multiplication after the root.
         let r = libm::sqrt(a);
-        let inv_a = 1.0 / a;
+        let half_c_inv_a = 0.5 * c * (1.0 / a);
         let q = c * r;
         Flow {
             q: if dp_pa < 0.0 { -q } else { q },
-            g: 0.5 * q * inv_a,
+            g: r * half_c_inv_a,
         }
     } else {
         // sqrt_p_t / p_t = 1 / sqrt_p_t.
@@ -100,8 +101,12 @@ pub fn flow_control(unregulated: Flow, setting: Option<f64>) -> Flow {
 #[inline]
 pub fn smooth_sign(v: f64, eps: f64) -> (f64, f64) {
     let d2 = v * v + eps * eps;
-    let inv_r = 1.0 / libm::sqrt(d2);
-    (v * inv_r, eps * eps * inv_r * inv_r * inv_r)
+    // √d2 and 1/d2 run in parallel (a shorter dependency chain than 1/√d2: the
+    // rod velocity's step-to-step chain runs through here).
+    let r = libm::sqrt(d2);
+    let inv_d2 = 1.0 / d2;
+    let inv_r = r * inv_d2;
+    (v * inv_r, eps * eps * inv_d2 * inv_r)
 }
 
 /// Atmospheric pressure, Pa: gauge −1 bar is absolute vacuum.

@@ -117,23 +117,33 @@ impl Linkage {
     }
 
     /// Wheel angles and ratios at cylinder travel `s_m`.
-    #[inline]
+    #[inline(always)]
     pub fn pose(&self, s_m: f64) -> LinkagePose {
         match self.kind {
             LinkageKind::Parallel => {
                 let sin = (s_m * self.inv_r).clamp(-1.0, 1.0);
-                let cos = libm::sqrt(1.0 - sin * sin);
-                let inv_cos = 1.0 / cos;
+                let c2 = 1.0 - sin * sin;
+                let cos = libm::sqrt(c2);
+                // 1/cos = cos/cos², the reciprocal in parallel with the root (the
+                // rod position's step-to-step chain runs through here).
+                // ratio = (1/r)/cos, tan = sin/cos: the factors beside the root are
+                // formed while it runs.
+                let (ratio_rad_per_m, tan_mean) = if c2 > 0.0 {
+                    let ic2 = 1.0 / c2;
+                    (cos * (self.inv_r * ic2), cos * (sin * ic2))
+                } else {
+                    (f64::INFINITY, sin * f64::INFINITY)
+                };
                 let w = WheelPose {
                     cos,
                     sin,
-                    ratio_rad_per_m: self.inv_r * inv_cos,
+                    ratio_rad_per_m,
                 };
                 // Both wheels alike: the single-track angle is the wheel angle.
                 LinkagePose {
                     left: w,
                     right: w,
-                    tan_mean: sin * inv_cos,
+                    tan_mean,
                 }
             }
             LinkageKind::Trapezoid => LinkagePose::new(

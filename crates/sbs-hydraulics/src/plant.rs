@@ -227,6 +227,24 @@ pub struct PlantOutputs {
     pub turning_radius_m: f64,
 }
 
+/// The linkage terms of the step: the sum of both transmission ratios and tan of
+/// the single-track angle.
+#[derive(Clone, Copy, Debug)]
+struct PoseTerms {
+    n_sum: f64,
+    tan_mean: f64,
+}
+
+impl PoseTerms {
+    #[inline(always)]
+    fn new(p: &LinkagePose) -> Self {
+        Self {
+            n_sum: p.left.ratio_rad_per_m + p.right.ratio_rad_per_m,
+            tan_mean: p.tan_mean(),
+        }
+    }
+}
+
 /// Cumulative oil volumes since the start, m³ (for the conservation check).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct VolumeLedger {
@@ -298,7 +316,10 @@ struct Eval {
     cap_a: f64,
     cap_b: f64,
     force: f64,
-    force_dv: f64,
+    force_dv_linear: f64,
+    friction_dsg: f64,
+    scrub_each: f64,
+    n_sum: f64,
     force_ds: f64,
     motor_current: f64,
     pump_torque: f64,
@@ -329,6 +350,83 @@ struct Areas {
     xa: f64,
     xb: f64,
     main_leak: f64,
+    /// pa, pb, at, bt all 0.
+    main_closed: bool,
+    /// xa, xb both 0.
+    aux_closed: bool,
+}
+
+/// The auxiliary node's step coefficients while the aux circuit is idle
+/// ([`Plant::aux_idle`]), for the current step size: the general expressions with
+/// g = laminar leakage on all four aux edges, no pump or relief flow, C_X = V_X/β.
+#[derive(Clone, Copy, Debug, Default)]
+struct AuxIdle {
+    /// h / (C_X + h·Σg).
+    hd_x: f64,
+    /// hd_x·g.
+    a_x: f64,
+    /// h·g.
+    h_lx: f64,
+    /// h·g·a_x.
+    t_x: f64,
+}
+
+impl AuxIdle {
+    fn new(p: &crate::params::HydraulicsParams, inv_beta: f64, h: f64) -> Self {
+        let lx = p.aux_valve.leakage_m3_per_s_per_pa;
+        let hd_x = h / (p.aux_line_volume_m3 * inv_beta + h * (0.0 + 0.0 + lx + lx));
+        let a_x = hd_x * lx;
+        let h_lx = h * lx;
+        Self {
+            hd_x,
+            a_x,
+            h_lx,
+            t_x: h_lx * a_x,
+        }
+    }
+}
+
+/// The pump node's step coefficients while the main valve is closed
+/// ([`Plant::main_closed`]), for the current step size and shut-off opening, with
+/// the relief shut (`[0]`) and open (`[1]`): the general expressions with
+/// g = laminar leakage on all four main edges and C_P = V_P/β.
+#[derive(Clone, Copy, Debug, Default)]
+struct MainClosed {
+    /// h / (C_P + h·Σg).
+    hd_p: [f64; 2],
+    /// hd_p·g.
+    a_p: [f64; 2],
+    /// h·g.
+    h_lm: f64,
+    /// h·g·a_p.
+    t_p: [f64; 2],
+    /// With the aux circuit idle too: Σg of each chamber row ...
+    g_hold: f64,
+    /// ... and the chamber rows' coupling.
+    m12_hold: [f64; 2],
+}
+
+impl MainClosed {
+    fn new(p: &crate::params::HydraulicsParams, c: &Consts, aux: &AuxIdle, lm: f64, h: f64) -> Self {
+        let lx = p.aux_valve.leakage_m3_per_s_per_pa;
+        let c_ab = p.cylinder_leakage_m3_per_s_per_pa;
+        let cap_p = p.pump_line_volume_m3 * c.inv_beta;
+        let g_pump = p.pump_leakage_m3_per_s_per_pa;
+        let h_lm = h * lm;
+        let mut out = Self {
+            h_lm,
+            g_hold: lm + lx + lm + lx + c_ab,
+            ..Self::default()
+        };
+        for (i, g_rel) in [0.0, c.relief_g].into_iter().enumerate() {
+            let hd_p = h / (cap_p + h * (g_pump + g_rel + lm + lm));
+            out.hd_p[i] = hd_p;
+            out.a_p[i] = hd_p * lm;
+            out.t_p[i] = h_lm * out.a_p[i];
+            out.m12_hold[i] = -h * c_ab - out.t_p[i] - aux.t_x;
+        }
+        out
+    }
 }
 
 /// The hydraulic, linkage and vehicle plant. Deterministic: the same inputs and
@@ -339,7 +437,9 @@ pub struct Plant {
     c: Consts,
     linkage: Linkage,
     state: PlantState,
-    pose: LinkagePose,
+    /// What the step needs of the linkage pose at the current rod position (the
+    /// whole pose is recomputed from the position for the outputs).
+    pose: PoseTerms,
     time_s: f64,
     ledger: VolumeLedger,
     last: LastFlows,
@@ -349,6 +449,8 @@ pub struct Plant {
     aux_lag: SecondOrderLag,
     shutoff_decay: f64,
     motor_inv_den: f64,
+    aux_idle_consts: AuxIdle,
+    main_closed_consts: MainClosed,
     // Speed-dependent scrub torque, recomputed when the speed input changes.
     speed_cached: f64,
     scrub_torque: f64,
@@ -388,7 +490,7 @@ impl Plant {
         };
         let linkage = Linkage::new(&params.linkage);
         let state = PlantState::initial(&params);
-        let pose = linkage.pose(0.0);
+        let pose = PoseTerms::new(&linkage.pose(0.0));
         let lag = SecondOrderLag::new(1.0, 1.0, 0.0);
         let mut plant = Self {
             params,
@@ -404,6 +506,8 @@ impl Plant {
             aux_lag: lag,
             shutoff_decay: 1.0,
             motor_inv_den: 0.0,
+            aux_idle_consts: AuxIdle::default(),
+            main_closed_consts: MainClosed::default(),
             speed_cached: f64::NAN,
             scrub_torque: 0.0,
             areas: Areas::default(),
@@ -417,8 +521,15 @@ impl Plant {
     /// Replace the state (e.g. start at an angle); resets nothing else.
     pub fn set_state(&mut self, state: PlantState) {
         self.state = state;
-        self.pose = self.linkage.pose(state.rod_position_m);
+        self.pose = PoseTerms::new(&self.linkage.pose(state.rod_position_m));
         self.areas = self.areas(&state);
+        self.main_closed_consts = MainClosed::new(
+            &self.params.hydraulics,
+            &self.c,
+            &self.aux_idle_consts,
+            self.areas.main_leak,
+            self.dt_cached,
+        );
     }
 
     /// The state.
@@ -458,11 +569,11 @@ impl Plant {
 
     /// Flows, capacitances and forces at a state.
     #[inline(always)]
-    fn evaluate(
+    fn evaluate<const AUX_IDLE: bool, const MAIN_CLOSED: bool>(
         &self,
         st: &PlantState,
         u: &PlantInputs,
-        pose: LinkagePose,
+        pose: PoseTerms,
         scrub: f64,
         areas: &Areas,
     ) -> Eval {
@@ -482,22 +593,31 @@ impl Plant {
         let ar = areas;
         let fcv = h.flow_control_m3_per_s;
         let lm = ar.main_leak;
-        let lam = |f: Flow, c_l: f64, dp: f64| Flow {
-            q: f.q + c_l * dp,
-            g: f.g + c_l,
+        // A closed edge (area 0) is laminar leakage alone: `orifice` and
+        // `flow_control` would give (0, 0) and 0 + x = x, so skipping them is exact.
+        let edge = |area: f64, dp: f64, c_l: f64, fc: Option<f64>| {
+            if area == 0.0 {
+                Flow { q: c_l * dp, g: c_l }
+            } else {
+                let f = flow_control(orifice(k, area, dp, pt, spt), fc);
+                Flow {
+                    q: f.q + c_l * dp,
+                    g: f.g + c_l,
+                }
+            }
         };
-        let q_pa = lam(
-            flow_control(orifice(k, ar.pa, pp - pa, pt, spt), fcv),
-            lm,
-            pp - pa,
-        );
-        let q_pb = lam(
-            flow_control(orifice(k, ar.pb, pp - pb, pt, spt), fcv),
-            lm,
-            pp - pb,
-        );
-        let q_at = lam(orifice(k, ar.at, pa, pt, spt), lm, pa);
-        let q_bt = lam(orifice(k, ar.bt, pb, pt, spt), lm, pb);
+        // MAIN_CLOSED (see `main_closed`): all four areas are 0, the closed-edge case.
+        let main_edge = |area: f64, dp: f64, fc: Option<f64>| {
+            if MAIN_CLOSED {
+                Flow { q: lm * dp, g: lm }
+            } else {
+                edge(area, dp, lm, fc)
+            }
+        };
+        let q_pa = main_edge(ar.pa, pp - pa, fcv);
+        let q_pb = main_edge(ar.pb, pp - pb, fcv);
+        let q_at = main_edge(ar.at, pa, None);
+        let q_bt = main_edge(ar.bt, pb, None);
 
         // Main pump and relief.
         let q_pump = Flow {
@@ -509,16 +629,26 @@ impl Plant {
         // Auxiliary valve: its A/B ports go straight to the chambers, T to the
         // secondary reservoir.
         let lx = h.aux_valve.leakage_m3_per_s_per_pa;
-        let q_xa = lam(orifice(k, ar.xa, px - pa, pt, spt), lx, px - pa);
-        let q_xb = lam(orifice(k, ar.xb, px - pb, pt, spt), lx, px - pb);
-        let q_axt = lam(orifice(k, ar.xb, pa, pt, spt), lx, pa);
-        let q_bxt = lam(orifice(k, ar.xa, pb, pt, spt), lx, pb);
+        // AUX_IDLE (see `aux_idle`): both aux areas are 0, so every aux edge is the
+        // closed-edge case of `edge`.
+        let aux_edge = |area: f64, dp: f64| {
+            if AUX_IDLE {
+                Flow { q: lx * dp, g: lx }
+            } else {
+                edge(area, dp, lx, None)
+            }
+        };
+        let q_xa = aux_edge(ar.xa, px - pa);
+        let q_xb = aux_edge(ar.xb, px - pb);
+        let q_axt = aux_edge(ar.xb, pa);
+        let q_bxt = aux_edge(ar.xa, pb);
 
         // Auxiliary pump with inlet check valve: no reverse flow through the pump,
         // and no delivery once the secondary reservoir is empty.
         let w = st.aux_motor_speed_rad_per_s;
         let q_x_raw = c.aux_pump_m3_per_rad * w - h.aux_pump_leakage_m3_per_s_per_pa * px;
-        let flowing = q_x_raw > 0.0 && st.secondary_reservoir_m3 > 0.0;
+        // AUX_IDLE: ω = 0 and p_X ≥ 0, so q_x_raw ≤ 0: not flowing.
+        let flowing = !AUX_IDLE && q_x_raw > 0.0 && st.secondary_reservoir_m3 > 0.0;
         let q_xp = if flowing {
             Flow {
                 q: q_x_raw,
@@ -527,7 +657,12 @@ impl Plant {
         } else {
             Flow::default()
         };
-        let q_xrel = relief(px, h.aux_relief_pressure_pa, c.aux_relief_g);
+        // AUX_IDLE: p_X ≤ cracking, the relief is shut.
+        let q_xrel = if AUX_IDLE {
+            Flow::default()
+        } else {
+            relief(px, h.aux_relief_pressure_pa, c.aux_relief_g)
+        };
         let pump_torque = if flowing { c.aux_pump_m3_per_rad * px } else { 0.0 };
         let motor_current = (u.aux_motor_voltage_v - c.motor_k * w) * c.inv_resistance;
 
@@ -546,8 +681,18 @@ impl Plant {
                 v / bulk_modulus(beta, p)
             }
         };
-        let cap_p = cap(h.pump_line_volume_m3, pp);
-        let cap_x = cap(h.aux_line_volume_m3, px);
+        // MAIN_CLOSED: p_P ≥ 0.
+        let cap_p = if MAIN_CLOSED {
+            h.pump_line_volume_m3 * ib
+        } else {
+            cap(h.pump_line_volume_m3, pp)
+        };
+        // AUX_IDLE: p_X ≥ 0.
+        let cap_x = if AUX_IDLE {
+            h.aux_line_volume_m3 * ib
+        } else {
+            cap(h.aux_line_volume_m3, px)
+        };
         let cap_a = cap(vol_a, pa);
         let cap_b = cap(vol_b, pb);
         let c_ab = h.cylinder_leakage_m3_per_s_per_pa;
@@ -556,8 +701,8 @@ impl Plant {
         let v = st.rod_velocity_m_per_s;
         let (sg, dsg) = smooth_sign(v, h.friction_velocity_scale_m_per_s);
         let l = &self.params.linkage;
-        let n_sum = pose.left.ratio_rad_per_m + pose.right.ratio_rad_per_m;
-        let curvature = pose.tan_mean() * c.inv_wheelbase;
+        let n_sum = pose.n_sum;
+        let curvature = pose.tan_mean * c.inv_wheelbase;
         let speed = u.vehicle_speed_m_per_s;
         // Lateral force on the front axle for the kinematic path, half per wheel;
         // aligning torque = (pneumatic + caster trail) · lateral force.
@@ -567,8 +712,10 @@ impl Plant {
         let road = (scrub_each * sg + align_each) * n_sum;
         let seal = h.seal_coulomb_friction_n * sg + h.seal_viscous_friction_n_s_per_m * v;
         let mut force = c.area_a * pa - c.area_b * pb - seal - road;
-        let mut force_dv =
-            h.seal_coulomb_friction_n * dsg + h.seal_viscous_friction_n_s_per_m + scrub_each * n_sum * dsg;
+        // ∂F/∂v = −(force_dv_linear + dsg·(F_seal + scrub_each·n_sum)), kept in parts
+        // so that the step can form its rod mass with the linkage ratio (the end of
+        // the rod position's step-to-step chain) last.
+        let mut force_dv_linear = h.seal_viscous_friction_n_s_per_m;
         let mut force_ds = 0.0;
         let pen = if s > half {
             s - half
@@ -579,7 +726,7 @@ impl Plant {
         };
         if pen != 0.0 {
             force -= h.end_stop_stiffness_n_per_m * pen + h.end_stop_damping_n_s_per_m * v;
-            force_dv += h.end_stop_damping_n_s_per_m;
+            force_dv_linear += h.end_stop_damping_n_s_per_m;
             force_ds += h.end_stop_stiffness_n_per_m;
         }
 
@@ -603,7 +750,10 @@ impl Plant {
             cap_a,
             cap_b,
             force,
-            force_dv,
+            force_dv_linear,
+            friction_dsg: dsg,
+            scrub_each,
+            n_sum,
             force_ds,
             motor_current,
             pump_torque,
@@ -628,6 +778,8 @@ impl Plant {
             None => (a_pa, a_pb),
         };
         let xa = st.aux_spool;
+        let xa_area = edge_area(xa, av.overlap_fraction, av.max_area_m2);
+        let xb_area = edge_area(-xa, av.overlap_fraction, av.max_area_m2);
         Areas {
             key: [
                 st.main_spool.to_bits(),
@@ -638,11 +790,29 @@ impl Plant {
             pb,
             at: a_pb,
             bt: a_pa,
-            xa: edge_area(xa, av.overlap_fraction, av.max_area_m2),
-            xb: edge_area(-xa, av.overlap_fraction, av.max_area_m2),
+            xa: xa_area,
+            xb: xb_area,
             main_leak: mv.leakage_m3_per_s_per_pa * a_so
                 / (h.shutoff_leakage_area_m2 + h.shutoff_open_area_m2),
+            main_closed: pa == 0.0 && pb == 0.0 && a_pb == 0.0 && a_pa == 0.0,
+            aux_closed: xa_area == 0.0 && xb_area == 0.0,
         }
+    }
+
+    /// Whether the cached areas also hold for the spool positions and closure in `key`:
+    /// the closure is the same and each spool is either unchanged or, before and
+    /// after, inside its overlap (|x| ≤ overlap), where both of its edges are
+    /// exactly closed (`edge_area` clamps to 0, and a series area with 0 is 0).
+    #[inline]
+    fn areas_unchanged(&self, key: &[u64; 3]) -> bool {
+        let h = &self.params.hydraulics;
+        let old = &self.areas.key;
+        let closed = |a: u64, b: u64, overlap: f64| {
+            a == b || (libm::fabs(f64::from_bits(a)) <= overlap && libm::fabs(f64::from_bits(b)) <= overlap)
+        };
+        key[2] == old[2]
+            && closed(key[0], old[0], h.main_valve.overlap_fraction)
+            && closed(key[1], old[1], h.aux_valve.overlap_fraction)
     }
 
     /// Spool, shut-off valve targets from the coil currents.
@@ -662,8 +832,8 @@ impl Plant {
     /// for reference solvers and tests — [`Self::step`] integrates the same equations).
     pub fn derivatives(&self, state: &PlantState, u: &PlantInputs) -> [f64; N_STATES] {
         let h = &self.params.hydraulics;
-        let pose = self.linkage.pose(state.rod_position_m);
-        let e = self.evaluate(
+        let pose = PoseTerms::new(&self.linkage.pose(state.rod_position_m));
+        let e = self.evaluate::<false, false>(
             state,
             u,
             pose,
@@ -703,11 +873,13 @@ impl Plant {
     /// dt_s = 1e-4 s (docs/plant.md); the step is stable for larger steps but less
     /// accurate. A non-positive or non-finite `dt_s` does nothing.
     pub fn step(&mut self, dt_s: f64, u: &PlantInputs) {
-        if !(dt_s > 0.0 && dt_s.is_finite()) {
-            return;
-        }
         let h = dt_s;
+        // `dt_cached` only ever holds a valid step (NaN at start), so the validity
+        // check is needed only when the step changes.
         if h.to_bits() != self.dt_cached.to_bits() {
+            if !(dt_s > 0.0 && dt_s.is_finite()) {
+                return;
+            }
             let hp = &self.params.hydraulics;
             self.main_lag = SecondOrderLag::new(
                 hp.main_valve.spool_natural_frequency_rad_per_s,
@@ -722,6 +894,9 @@ impl Plant {
             self.shutoff_decay = libm::exp(-h / hp.shutoff_time_constant_s);
             let km = self.c.motor_k;
             self.motor_inv_den = 1.0 / (hp.aux_motor_inertia_kg_m2 + h * km * km * self.c.inv_resistance);
+            self.aux_idle_consts = AuxIdle::new(hp, self.c.inv_beta, h);
+            self.main_closed_consts =
+                MainClosed::new(hp, &self.c, &self.aux_idle_consts, self.areas.main_leak, h);
             self.dt_cached = h;
         }
         if u.vehicle_speed_m_per_s.to_bits() != self.speed_cached.to_bits() {
@@ -733,8 +908,20 @@ impl Plant {
             self.state.aux_spool.to_bits(),
             self.state.shutoff_closure.to_bits(),
         ];
-        if key[0] != self.areas.key[0] || key[1] != self.areas.key[1] || key[2] != self.areas.key[2] {
-            self.areas = self.areas(&self.state);
+        let ak = &self.areas.key;
+        if (key[0] ^ ak[0]) | (key[1] ^ ak[1]) | (key[2] ^ ak[2]) != 0 {
+            if self.areas_unchanged(&key) {
+                self.areas.key = key;
+            } else {
+                self.areas = self.areas(&self.state);
+                self.main_closed_consts = MainClosed::new(
+                    &self.params.hydraulics,
+                    &self.c,
+                    &self.aux_idle_consts,
+                    self.areas.main_leak,
+                    h,
+                );
+            }
         }
         let ckey = [
             u.sa_current_a.to_bits(),
@@ -743,73 +930,190 @@ impl Plant {
             u.aux_right_current_a.to_bits(),
             u.shutoff_current_a.to_bits(),
         ];
-        if ckey.iter().zip(&self.commands_key).any(|(a, b)| a != b) {
+        let ck = &self.commands_key;
+        let changed =
+            (ckey[0] ^ ck[0]) | (ckey[1] ^ ck[1]) | (ckey[2] ^ ck[2]) | (ckey[3] ^ ck[3]) | (ckey[4] ^ ck[4]);
+        if changed != 0 {
             self.commands_cached = self.commands(u);
             self.commands_key = ckey;
         }
-        let e = self.evaluate(&self.state, u, self.pose, self.scrub_torque, &self.areas);
+        match (self.aux_idle(u), self.main_closed()) {
+            (true, true) => self.integrate::<true, true>(h, u),
+            (true, false) => self.integrate::<true, false>(h, u),
+            (false, true) => self.integrate::<false, true>(h, u),
+            (false, false) => self.integrate::<false, false>(h, u),
+        }
+    }
+
+    /// Whether the auxiliary circuit is idle over the next step: both aux valve
+    /// edges closed (spool inside its overlap), motor stopped and unpowered, p_X
+    /// between 0 and the aux relief's cracking pressure. Then the pump does not
+    /// deliver (its check valve holds, ω = 0, p_X ≥ 0), the relief is shut, the
+    /// aux edges are laminar leakage only and the X node's capacitance is V/β: the
+    /// X row of the step has constant coefficients ([`AuxIdle`]), evaluated once
+    /// with the same expressions, so the idle path gives the same numbers bit for
+    /// bit as the general one (p_X still moves with the leakage).
+    #[inline]
+    fn aux_idle(&self, u: &PlantInputs) -> bool {
+        let st = &self.state;
+        // Tested on the bits, without branches: ω and V are +0, p_X has a clear
+        // sign bit (a stricter test than == 0 / ≥ 0, which only sends the rare −0
+        // to the general path, which gives the same numbers).
+        let px = st.aux_pressure_pa;
+        let zero =
+            (st.aux_motor_speed_rad_per_s.to_bits() | u.aux_motor_voltage_v.to_bits() | (px.to_bits() >> 63))
+                == 0;
+        self.areas.aux_closed & zero & (px <= self.params.hydraulics.aux_relief_pressure_pa)
+    }
+
+    /// Whether all four main valve edges are closed (spool inside its overlap) and
+    /// p_P ≥ 0: then every main edge is laminar leakage only and C_P = V_P/β, so the
+    /// P row of the step has constant coefficients for each state of the relief
+    /// ([`MainClosed`], evaluated with the same expressions as the general path:
+    /// bit for bit the same numbers).
+    #[inline]
+    fn main_closed(&self) -> bool {
+        self.areas.main_closed & (self.state.pump_pressure_pa.to_bits() >> 63 == 0)
+    }
+
+    /// One step of the stiff core, the lags, the motor and the vehicle (caches
+    /// already refreshed); `AUX_IDLE` only when [`Self::aux_idle`].
+    #[inline(always)]
+    fn integrate<const AUX_IDLE: bool, const MAIN_CLOSED: bool>(&mut self, h: f64, u: &PlantInputs) {
+        let e =
+            self.evaluate::<AUX_IDLE, MAIN_CLOSED>(&self.state, u, self.pose, self.scrub_torque, &self.areas);
         let (aa, ab) = (self.c.area_a, self.c.area_b);
         let v = self.state.rod_velocity_m_per_s;
 
         // Net flows into each node at the old state.
         let q_p = e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q;
         let q_x = e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q;
-        let q_a = e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q - e.q_ab - aa * v;
-        let q_b = e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q + e.q_ab + ab * v;
+        // Valve flows into the chambers (the chamber rows below extend them, and the
+        // outputs linearise them), and the returns, aggregated here so that the
+        // twelve element flows need not stay live over the solve.
+        let into_a0 = e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q;
+        let into_b0 = e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q;
+        let tank0 = e.q_rel.q + e.q_at.q + e.q_bt.q;
+        let res0 = e.q_xrel.q + e.q_axt.q + e.q_bxt.q;
+        let q_a = into_a0 - e.q_ab - aa * v;
+        let q_b = into_b0 + e.q_ab + ab * v;
 
         // Pump nodes: Δp_P = e_P + a_PA Δp_A + a_PB Δp_B (and likewise X).
-        let hd_p = h / (e.cap_p + h * (e.q_pump.g + e.q_rel.g + e.q_pa.g + e.q_pb.g));
-        let (e_p, a_pa, a_pb) = (hd_p * q_p, hd_p * e.q_pa.g, hd_p * e.q_pb.g);
-        let hd_x = h / (e.cap_x + h * (e.q_xp.g + e.q_xrel.g + e.q_xa.g + e.q_xb.g));
-        let (e_x, a_xa, a_xb) = (hd_x * q_x, hd_x * e.q_xa.g, hd_x * e.q_xb.g);
+        let mc = &self.main_closed_consts;
+        let ri = (e.q_rel.g != 0.0) as usize;
+        let (e_p, a_pa, a_pb) = if MAIN_CLOSED {
+            (mc.hd_p[ri] * q_p, mc.a_p[ri], mc.a_p[ri])
+        } else {
+            let hd_p = h / (e.cap_p + h * (e.q_pump.g + e.q_rel.g + e.q_pa.g + e.q_pb.g));
+            (hd_p * q_p, hd_p * e.q_pa.g, hd_p * e.q_pb.g)
+        };
+        // h·g_P·a_P products of the chamber rows (constants while closed).
+        let (u_aa, u_ab, u_ba, u_bb, hg_pa, hg_pb) = if MAIN_CLOSED {
+            let t = mc.t_p[ri];
+            (t, t, t, t, mc.h_lm, mc.h_lm)
+        } else {
+            let (hg_pa, hg_pb) = (h * e.q_pa.g, h * e.q_pb.g);
+            (
+                hg_pa * a_pa,
+                hg_pa * a_pb,
+                hg_pb * a_pa,
+                hg_pb * a_pb,
+                hg_pa,
+                hg_pb,
+            )
+        };
+        let ai = self.aux_idle_consts;
+        let (e_x, a_xa, a_xb) = if AUX_IDLE {
+            (ai.hd_x * q_x, ai.a_x, ai.a_x)
+        } else {
+            let hd_x = h / (e.cap_x + h * (e.q_xp.g + e.q_xrel.g + e.q_xa.g + e.q_xb.g));
+            (hd_x * q_x, hd_x * e.q_xa.g, hd_x * e.q_xb.g)
+        };
+        // h·g_X·a_X products of the chamber rows (constants while idle).
+        let (t_aa, t_ab, t_ba, t_bb, hg_xa, hg_xb) = if AUX_IDLE {
+            (ai.t_x, ai.t_x, ai.t_x, ai.t_x, ai.h_lx, ai.h_lx)
+        } else {
+            let (hg_xa, hg_xb) = (h * e.q_xa.g, h * e.q_xb.g);
+            (
+                hg_xa * a_xa,
+                hg_xa * a_xb,
+                hg_xb * a_xa,
+                hg_xb * a_xb,
+                hg_xa,
+                hg_xb,
+            )
+        };
 
         // Chamber rows.
-        let g_a = e.q_pa.g + e.q_xa.g + e.q_at.g + e.q_axt.g + e.c_ab;
-        let g_b = e.q_pb.g + e.q_xb.g + e.q_bt.g + e.q_bxt.g + e.c_ab;
-        let m11 = e.cap_a + h * g_a - h * e.q_pa.g * a_pa - h * e.q_xa.g * a_xa;
-        let m12 = -h * e.c_ab - h * e.q_pa.g * a_pb - h * e.q_xa.g * a_xb;
+        let (g_a, g_b) = if AUX_IDLE && MAIN_CLOSED {
+            (mc.g_hold, mc.g_hold)
+        } else {
+            (
+                e.q_pa.g + e.q_xa.g + e.q_at.g + e.q_axt.g + e.c_ab,
+                e.q_pb.g + e.q_xb.g + e.q_bt.g + e.q_bxt.g + e.c_ab,
+            )
+        };
+        let m11 = e.cap_a + h * g_a - u_aa - t_aa;
+        let m12 = if AUX_IDLE && MAIN_CLOSED {
+            mc.m12_hold[ri]
+        } else {
+            -h * e.c_ab - u_ab - t_ab
+        };
         let m13 = h * aa;
-        let r1 = h * q_a + h * e.q_pa.g * e_p + h * e.q_xa.g * e_x;
-        let m21 = -h * e.c_ab - h * e.q_pb.g * a_pa - h * e.q_xb.g * a_xa;
-        let m22 = e.cap_b + h * g_b - h * e.q_pb.g * a_pb - h * e.q_xb.g * a_xb;
+        let r1 = h * q_a + hg_pa * e_p + hg_xa * e_x;
+        let m21 = if AUX_IDLE && MAIN_CLOSED {
+            mc.m12_hold[ri]
+        } else {
+            -h * e.c_ab - u_ba - t_ba
+        };
+        let m22 = e.cap_b + h * g_b - u_bb - t_bb;
         let m23 = -h * ab;
-        let r2 = h * q_b + h * e.q_pb.g * e_p + h * e.q_xb.g * e_x;
+        let r2 = h * q_b + hg_pb * e_p + hg_xb * e_x;
 
-        // Rod: (m + h D + h² K) Δv = h (F − K h v) + h A_A Δp_A − h A_B Δp_B.
-        let h_mv = h / (self.c.mass + h * e.force_dv + h * h * e.force_ds);
-        let f_v = h_mv * (e.force - e.force_ds * h * v);
-        let (b_a, b_b) = (h_mv * aa, -h_mv * ab);
-        let n11 = m11 + m13 * b_a;
-        let n12 = m12 + m13 * b_b;
-        let s1 = r1 - m13 * f_v;
-        let n21 = m21 + m23 * b_a;
-        let n22 = m22 + m23 * b_b;
-        let s2 = r2 - m23 * f_v;
-        let inv_det = 1.0 / (n11 * n22 - n12 * n21);
-        let d_a = (s1 * n22 - n12 * s2) * inv_det;
-        let d_b = (n11 * s2 - n21 * s1) * inv_det;
-        let d_v = f_v + b_a * d_a + b_b * d_b;
+        // Rod: M Δv = f + h A_A Δp_A − h A_B Δp_B, M = m + h D + h² K,
+        // f = h (F − K h v), i.e. M Δv = f + m13 Δp_A + m23 Δp_B. Substituted into the
+        // chamber rows multiplied by M (no division by M on the step-to-step chain
+        // of the rod velocity), then Cramer's rule; Δv from its own numerator, so
+        // that it does not wait for Δp_A, Δp_B.
+        // M = m + h²K + h·D_linear + h·dsg·(F_seal + scrub_each·n_sum), the linkage
+        // ratio n_sum last (it ends the rod position's chain).
+        let h_dsg = h * e.friction_dsg;
+        let m_rod = (self.c.mass
+            + h * h * e.force_ds
+            + h * e.force_dv_linear
+            + h_dsg * self.params.hydraulics.seal_coulomb_friction_n)
+            + (h_dsg * e.scrub_each) * e.n_sum;
+        let inv_m_rod = 1.0 / m_rod;
+        let f_rod = h * (e.force - e.force_ds * h * v);
+        let n11 = m_rod * m11 + m13 * m13;
+        let n12 = m_rod * m12 + m13 * m23;
+        let s1 = m_rod * r1 - m13 * f_rod;
+        let n21 = m_rod * m21 + m23 * m13;
+        let n22 = m_rod * m22 + m23 * m23;
+        let s2 = m_rod * r2 - m23 * f_rod;
+        let det = n11 * n22 - n12 * n21;
+        let num_a = s1 * n22 - n12 * s2;
+        let num_b = n11 * s2 - n21 * s1;
+        let inv_det = 1.0 / det;
+        let d_a = num_a * inv_det;
+        let d_b = num_b * inv_det;
+        let d_v = (f_rod * det + m13 * num_a + m23 * num_b) * inv_m_rod * inv_det;
         let d_s = h * (v + d_v);
         let d_p_p = e_p + a_pa * d_a + a_pb * d_b;
         let d_p_x = e_x + a_xa * d_a + a_xb * d_b;
 
-        // Linearised element flows over the step (= flows at the new state to first order).
-        let lin = |f: Flow, d: f64| f.q + f.g * d;
+        // Linearised element flows over the step (= flows at the new state to first
+        // order), summed per destination: q + g·Δ of each element, the q parts
+        // aggregated above.
         let q_pump = e.q_pump.q - e.q_pump.g * d_p_p;
-        let q_rel = lin(e.q_rel, d_p_p);
-        let q_pa = lin(e.q_pa, d_p_p - d_a);
-        let q_pb = lin(e.q_pb, d_p_p - d_b);
-        let q_at = lin(e.q_at, d_a);
-        let q_bt = lin(e.q_bt, d_b);
+        let q_rel = e.q_rel.q + e.q_rel.g * d_p_p;
         let q_xp = e.q_xp.q - e.q_xp.g * d_p_x;
-        let q_xrel = lin(e.q_xrel, d_p_x);
-        let q_xa = lin(e.q_xa, d_p_x - d_a);
-        let q_xb = lin(e.q_xb, d_p_x - d_b);
-        let q_axt = lin(e.q_axt, d_a);
-        let q_bxt = lin(e.q_bxt, d_b);
-
-        let tank = q_rel + q_at + q_bt;
-        let to_reservoir = h * (q_xrel + q_axt + q_bxt);
+        let tank = tank0 + (e.q_rel.g * d_p_p + e.q_at.g * d_a + e.q_bt.g * d_b);
+        let to_reservoir = h * (res0 + (e.q_xrel.g * d_p_x + e.q_axt.g * d_a + e.q_bxt.g * d_b));
+        let into_a =
+            into_a0 + e.q_pa.g * (d_p_p - d_a) + e.q_xa.g * (d_p_x - d_a) - (e.q_at.g + e.q_axt.g) * d_a;
+        let into_b =
+            into_b0 + e.q_pb.g * (d_p_p - d_b) + e.q_xb.g * (d_p_x - d_b) - (e.q_bt.g + e.q_bxt.g) * d_b;
         let lg = &mut self.ledger;
         lg.main_pumped_m3 += h * q_pump;
         lg.aux_pumped_m3 += h * q_xp;
@@ -823,38 +1127,73 @@ impl Plant {
         // The state is updated in place (no copy of it per step).
         let beta = self.params.hydraulics.bulk_modulus_pa;
         let ns = &mut self.state;
-        ns.pump_pressure_pa = pressure_after(beta, ns.pump_pressure_pa, d_p_p);
-        ns.aux_pressure_pa = pressure_after(beta, ns.aux_pressure_pa, d_p_x);
-        ns.chamber_a_pa = pressure_after(beta, ns.chamber_a_pa, d_a);
-        ns.chamber_b_pa = pressure_after(beta, ns.chamber_b_pa, d_b);
+        let old = [
+            ns.pump_pressure_pa,
+            ns.aux_pressure_pa,
+            ns.chamber_a_pa,
+            ns.chamber_b_pa,
+        ];
+        let new = [old[0] + d_p_p, old[1] + d_p_x, old[2] + d_a, old[3] + d_b];
+        // All eight with a clear sign bit (≥ +0): `pressure_after` is p + Δp for each,
+        // so the four are taken at once; otherwise (−0, negative, NaN) each goes
+        // through `pressure_after` as before.
+        let signs = old.iter().chain(&new).fold(0u64, |acc, p| acc | p.to_bits());
+        if signs >> 63 == 0 {
+            [
+                ns.pump_pressure_pa,
+                ns.aux_pressure_pa,
+                ns.chamber_a_pa,
+                ns.chamber_b_pa,
+            ] = new;
+        } else {
+            ns.pump_pressure_pa = pressure_after(beta, old[0], d_p_p);
+            ns.aux_pressure_pa = pressure_after(beta, old[1], d_p_x);
+            ns.chamber_a_pa = pressure_after(beta, old[2], d_a);
+            ns.chamber_b_pa = pressure_after(beta, old[3], d_b);
+        }
         ns.rod_velocity_m_per_s += d_v;
         ns.rod_position_m += d_s;
         ns.secondary_reservoir_m3 += to_reservoir - h * q_xp;
 
         let (um, ua, us) = self.commands_cached;
-        self.main_lag
-            .step(&mut ns.main_spool, &mut ns.main_spool_rate_per_s, um);
-        self.aux_lag
-            .step(&mut ns.aux_spool, &mut ns.aux_spool_rate_per_s, ua);
-        let dc = (ns.shutoff_closure - us) * self.shutoff_decay;
+        // Both spools resting on their commands (bit for bit: then `step` would
+        // return at once) is tested with one branch.
+        let resting = (ns.main_spool.to_bits() ^ um.to_bits())
+            | ns.main_spool_rate_per_s.to_bits()
+            | (ns.aux_spool.to_bits() ^ ua.to_bits())
+            | ns.aux_spool_rate_per_s.to_bits();
+        if resting != 0 {
+            self.main_lag
+                .step(&mut ns.main_spool, &mut ns.main_spool_rate_per_s, um);
+            self.aux_lag
+                .step(&mut ns.aux_spool, &mut ns.aux_spool_rate_per_s, ua);
+        }
         // Snap onto the target once within 1e-9 (areas are cached while it rests).
-        ns.shutoff_closure = if libm::fabs(dc) < 1e-9 { us } else { us + dc };
+        // At rest on the target the update would give `us` again: skipped.
+        if ns.shutoff_closure != us {
+            let dc = (ns.shutoff_closure - us) * self.shutoff_decay;
+            ns.shutoff_closure = if libm::fabs(dc) < 1e-9 { us } else { us + dc };
+        }
 
         // Auxiliary motor: J ω̇ = k (V − k ω)/R − T_pump, implicit in the back-EMF.
         let hp = &self.params.hydraulics;
         let (km, ir, j) = (self.c.motor_k, self.c.inv_resistance, hp.aux_motor_inertia_kg_m2);
-        ns.aux_motor_speed_rad_per_s = (j * ns.aux_motor_speed_rad_per_s
-            + h * (km * u.aux_motor_voltage_v * ir - e.pump_torque))
-            * self.motor_inv_den;
+        // AUX_IDLE: ω = 0, V = 0, no pump torque: the update gives 0.
+        ns.aux_motor_speed_rad_per_s = if AUX_IDLE {
+            0.0
+        } else {
+            (j * ns.aux_motor_speed_rad_per_s + h * (km * u.aux_motor_voltage_v * ir - e.pump_torque))
+                * self.motor_inv_den
+        };
 
-        let new_pose = self.linkage.pose(ns.rod_position_m);
-        let k1 = new_pose.tan_mean() * self.c.inv_wheelbase;
+        let new_pose = PoseTerms::new(&self.linkage.pose(ns.rod_position_m));
+        let k1 = new_pose.tan_mean * self.c.inv_wheelbase;
         ns.vehicle.step(h, u.vehicle_speed_m_per_s, e.curvature, k1);
         self.last = LastFlows {
             pump: q_pump,
             relief: q_rel,
-            into_a: q_pa + q_xa - q_at - q_axt,
-            into_b: q_pb + q_xb - q_bt - q_bxt,
+            into_a,
+            into_b,
             tank,
             aux_pump: q_xp,
             motor_current: (u.aux_motor_voltage_v - km * ns.aux_motor_speed_rad_per_s) * ir,
@@ -888,7 +1227,9 @@ impl Plant {
         let ring = st.rod_position_m;
         let half_window = 0.5 * (sp.ring_width_m + sp.beam_width_m);
         let seen = |pos: f64| libm::fabs(ring - pos) <= half_window;
-        let tan_mean = self.pose.tan_mean();
+        // A pure function of the position: the same pose the step used.
+        let pose = self.linkage.pose(st.rod_position_m);
+        let tan_mean = pose.tan_mean();
         PlantOutputs {
             time_s: self.time_s,
             cylinder_position_m: st.rod_position_m,
@@ -899,8 +1240,8 @@ impl Plant {
                 seen(sp.p2_position_m),
                 seen(sp.p3_position_m),
             ],
-            wheel_angle_left_rad: self.pose.left.angle_rad(),
-            wheel_angle_right_rad: self.pose.right.angle_rad(),
+            wheel_angle_left_rad: pose.left.angle_rad(),
+            wheel_angle_right_rad: pose.right.angle_rad(),
             wheel_angle_mean_rad: libm::atan(tan_mean),
             pump_pressure_pa: st.pump_pressure_pa,
             aux_pressure_pa: st.aux_pressure_pa,

@@ -717,14 +717,9 @@ impl Plant {
         // the rod position's step-to-step chain) last.
         let mut force_dv_linear = h.seal_viscous_friction_n_s_per_m;
         let mut force_ds = 0.0;
-        let pen = if s > half {
-            s - half
-        } else if s < -half {
-            s + half
-        } else {
-            0.0
-        };
-        if pen != 0.0 {
+        // Beyond a stop (one test for both; the penetration is then non-zero).
+        if libm::fabs(s) > half {
+            let pen = if s > half { s - half } else { s + half };
             force -= h.end_stop_stiffness_n_per_m * pen + h.end_stop_damping_n_s_per_m * v;
             force_dv_linear += h.end_stop_damping_n_s_per_m;
             force_ds += h.end_stop_stiffness_n_per_m;
@@ -1083,7 +1078,6 @@ impl Plant {
             + h * e.force_dv_linear
             + h_dsg * self.params.hydraulics.seal_coulomb_friction_n)
             + (h_dsg * e.scrub_each) * e.n_sum;
-        let inv_m_rod = 1.0 / m_rod;
         let f_rod = h * (e.force - e.force_ds * h * v);
         let n11 = m_rod * m11 + m13 * m13;
         let n12 = m_rod * m12 + m13 * m23;
@@ -1097,7 +1091,7 @@ impl Plant {
         let inv_det = 1.0 / det;
         let d_a = num_a * inv_det;
         let d_b = num_b * inv_det;
-        let d_v = (f_rod * det + m13 * num_a + m23 * num_b) * inv_m_rod * inv_det;
+        let d_v = (f_rod * det + m13 * num_a + m23 * num_b) / (m_rod * det);
         let d_s = h * (v + d_v);
         let d_p_p = e_p + a_pa * d_a + a_pb * d_b;
         let d_p_x = e_x + a_xa * d_a + a_xb * d_b;
@@ -1116,7 +1110,10 @@ impl Plant {
             into_b0 + e.q_pb.g * (d_p_p - d_b) + e.q_xb.g * (d_p_x - d_b) - (e.q_bt.g + e.q_bxt.g) * d_b;
         let lg = &mut self.ledger;
         lg.main_pumped_m3 += h * q_pump;
-        lg.aux_pumped_m3 += h * q_xp;
+        // AUX_IDLE: q_xp is +0, adding it changes nothing.
+        if !AUX_IDLE {
+            lg.aux_pumped_m3 += h * q_xp;
+        }
         lg.tank_return_m3 += h * tank;
         lg.reservoir_return_m3 += to_reservoir;
         lg.compressed_m3 += e.cap_p * d_p_p + e.cap_x * d_p_x + e.cap_a * d_a + e.cap_b * d_b;
@@ -1153,7 +1150,12 @@ impl Plant {
         }
         ns.rod_velocity_m_per_s += d_v;
         ns.rod_position_m += d_s;
-        ns.secondary_reservoir_m3 += to_reservoir - h * q_xp;
+        // AUX_IDLE: q_xp is +0 (x − 0 = x).
+        ns.secondary_reservoir_m3 += if AUX_IDLE {
+            to_reservoir
+        } else {
+            to_reservoir - h * q_xp
+        };
 
         let (um, ua, us) = self.commands_cached;
         // Both spools resting on their commands (bit for bit: then `step` would
@@ -1196,7 +1198,12 @@ impl Plant {
             into_b,
             tank,
             aux_pump: q_xp,
-            motor_current: (u.aux_motor_voltage_v - km * ns.aux_motor_speed_rad_per_s) * ir,
+            // AUX_IDLE: V and ω are +0, so is the current.
+            motor_current: if AUX_IDLE {
+                0.0
+            } else {
+                (u.aux_motor_voltage_v - km * ns.aux_motor_speed_rad_per_s) * ir
+            },
         };
 
         self.pose = new_pose;

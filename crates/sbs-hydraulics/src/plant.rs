@@ -671,8 +671,11 @@ impl Plant {
         let s = st.rod_position_m;
         let half = h.cylinder_half_stroke_m;
         let dead = h.cylinder_dead_volume_m3;
-        let vol_a = (dead + c.area_a * (half + s)).max(0.1 * dead);
-        let vol_b = (dead + c.area_b * (half - s)).max(0.1 * dead);
+        // max(x, floor) written as a comparison: the same value (a NaN x also gives
+        // the floor) without `f64::max`'s NaN-handling instructions.
+        let at_least = |x: f64, floor: f64| if x > floor { x } else { floor };
+        let vol_a = at_least(dead + c.area_a * (half + s), 0.1 * dead);
+        let vol_b = at_least(dead + c.area_b * (half - s), 0.1 * dead);
         let ib = c.inv_beta;
         let cap = |v: f64, p: f64| {
             if p >= 0.0 {

@@ -243,6 +243,9 @@ pub fn csv(v: &Vehicle, a: &EffortAnalysis) -> String {
     out
 }
 
+/// Largest sweep: each value is one full analysis and one output row.
+pub const MAX_SWEEP_COUNT: usize = 100_000;
+
 /// A parsed `--sweep KEY=FROM:TO:COUNT`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
@@ -273,6 +276,9 @@ pub fn parse_sweep(arg: &str, base: &Vehicle) -> Result<Sweep, InputError> {
         .map_err(|_| bad("COUNT is not a whole number"))?;
     if count < 2 {
         return Err(bad("COUNT must be at least 2"));
+    }
+    if count > MAX_SWEEP_COUNT {
+        return Err(bad(&format!("COUNT must be at most {MAX_SWEEP_COUNT}")));
     }
     let values: Vec<f64> = (0..count)
         .map(|i| {
@@ -402,6 +408,7 @@ mod tests {
             "axle.load_n=-5:2:3",
             "name=1:2:3",
             "axle.load_n=a:2:3",
+            "axle.load_n=1:2:1000000000",
         ] {
             assert!(parse_sweep(bad, &v).is_err(), "{bad}");
         }

@@ -477,6 +477,52 @@ mod tests {
         assert!(e.message.starts_with("invalid TOML"));
     }
 
+    /// Every single-line mutation of the built-in file (line dropped, value replaced by
+    /// junk of another type, key garbled, line duplicated) either loads or gives a
+    /// located error: never a panic.
+    #[test]
+    fn mutated_vehicle_files_never_panic_and_errors_are_located() {
+        let lines: Vec<&str> = MF.lines().collect();
+        let junk = [
+            "= \"x\"",
+            "= -1",
+            "= 1e400",
+            "= nan",
+            "= [1, 2]",
+            "= { a = 1 }",
+            "= true",
+            "=",
+            "= 0",
+        ];
+        for i in 0..lines.len() {
+            let mut variants = vec![];
+            let mut dropped = lines.clone();
+            dropped.remove(i);
+            variants.push(dropped.join("\n"));
+            let mut doubled = lines.clone();
+            doubled.insert(i, lines[i]);
+            variants.push(doubled.join("\n"));
+            if let Some((key, _)) = lines[i].split_once('=') {
+                for j in junk {
+                    let mut v = lines.clone();
+                    let replaced = format!("{key}{j}");
+                    v[i] = &replaced;
+                    variants.push(v.join("\n"));
+                }
+                let mut v = lines.clone();
+                let garbled = lines[i].replacen('_', "", 1);
+                v[i] = &garbled;
+                variants.push(v.join("\n"));
+            }
+            for text in variants {
+                if let Err(e) = parse_vehicle(&text, "m.toml", Some(&Vehicle::builtin_default())) {
+                    assert!(e.line.is_some(), "no location for: {e}");
+                    let _ = e.to_string();
+                }
+            }
+        }
+    }
+
     #[test]
     fn set_number_checks_key_and_range() {
         let mut v = Vehicle::builtin_default();

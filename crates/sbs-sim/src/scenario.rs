@@ -849,6 +849,37 @@ engine = false
         assert_eq!(e.key.as_deref(), Some("fault[1].circuit"));
     }
 
+    /// Single-line mutations of every built-in scenario parse or give a located error,
+    /// never a panic.
+    #[test]
+    fn mutated_scenarios_never_panic_and_errors_are_located() {
+        let junk = [
+            "= \"x\"", "= -1", "= 1e400", "= nan", "= [1]", "= {}", "= true", "=",
+        ];
+        for (name, text) in BUILTIN_SCENARIOS {
+            let lines: Vec<&str> = text.lines().collect();
+            for i in 0..lines.len() {
+                let mut variants = vec![];
+                let mut dropped = lines.clone();
+                dropped.remove(i);
+                variants.push(dropped.join("\n"));
+                if let Some((key, _)) = lines[i].split_once('=') {
+                    for j in junk {
+                        let mut v = lines.clone();
+                        let replaced = format!("{key}{j}");
+                        v[i] = &replaced;
+                        variants.push(v.join("\n"));
+                    }
+                }
+                for t in variants {
+                    if let Err(e) = Scenario::parse(&t, name) {
+                        assert!(e.line.is_some(), "{name}: no location for: {e}");
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn lever_event_needs_exactly_one_target() {
         let e = err(&BASE.replace("travel_mm = 4.5", "travel_mm = 4.5\nposition = \"left\""));

@@ -98,15 +98,16 @@ fn resolve_fault(e: &FaultEvent, netlist: &Netlist, file: &str) -> Result<Fault,
         ))
     })?;
     let id = ElementId(idx);
-    match (&netlist.elements[idx].kind, e.kind.as_str()) {
-        (ElementKind::Contactor(_), k) if ContactorFault::parse(k).is_some() => {
-            Ok(Fault::Contactor(id, ContactorFault::parse(k).expect("checked")))
-        }
-        (ElementKind::Sensor(_), k) if SensorFault::parse(k).is_some() => {
-            Ok(Fault::Sensor(id, SensorFault::parse(k).expect("checked")))
-        }
-        (ElementKind::Supply(_), "voltage") => Ok(Fault::Voltage(id, e.voltage_v.unwrap_or(0.0))),
-        (kind, k) => Err(err(format!(
+    let kind = &netlist.elements[idx].kind;
+    let k = e.kind.as_str();
+    let fault = match kind {
+        ElementKind::Contactor(_) => ContactorFault::parse(k).map(|f| Fault::Contactor(id, f)),
+        ElementKind::Sensor(_) => SensorFault::parse(k).map(|f| Fault::Sensor(id, f)),
+        ElementKind::Supply(_) if k == "voltage" => Some(Fault::Voltage(id, e.voltage_v.unwrap_or(0.0))),
+        _ => None,
+    };
+    fault.ok_or_else(|| {
+        err(format!(
             "kind `{k}` does not apply to `{}` ({}); contactors take ok, coil-open, coil-short, welded, \
              wont-pick-up, wont-drop-out; sensors ok, stuck-open, stuck-closed; supplies voltage",
             e.element,
@@ -116,8 +117,8 @@ fn resolve_fault(e: &FaultEvent, netlist: &Netlist, file: &str) -> Result<Fault,
                 ElementKind::Supply(_) => "a supply",
                 _ => "an element that takes no faults",
             }
-        ))),
-    }
+        ))
+    })
 }
 
 /// How the lever reaches the main circuit.

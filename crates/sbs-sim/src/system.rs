@@ -16,8 +16,8 @@
 //!
 //! Time steps: logic 1 ms (the relays, sensors and coils have time constants of 1–20 ms;
 //! a sensor edge is seen at most 1 ms late, 0.13 mm of piston travel at full speed),
-//! plant 0.1 ms (docs/plant.md), output every 1 ms by default. Events between logic
-//! ticks take effect at the next tick. Nothing reads a clock: the same inputs give the
+//! plant 0.1 ms (docs/plant.md), output every 1 ms by default. An event takes effect
+//! at the logic tick nearest to its time. Nothing reads a clock: the same inputs give the
 //! same trace bit for bit.
 
 use crate::lever::{LeverGeometry, LeverTimeline};
@@ -547,4 +547,100 @@ fn lever_geometry_start(netlist: &Netlist) -> Result<f64, SystemError> {
             circuit: netlist.name.clone(),
             what: "no start switch b1".into(),
         })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn builtin(name: &str) -> Netlist {
+        sbs_circuit::builtin::load(name).unwrap().unwrap()
+    }
+
+    #[test]
+    fn hold_point_is_halfway_between_stop_and_start() {
+        // fig5-dc: 1-2 opens at 3 mm, 3-4 closes at 6 mm, 10 mm travel
+        let g = lever_geometry(&builtin("fig5-dc")).unwrap();
+        assert_eq!(
+            g,
+            LeverGeometry {
+                full_mm: 10.0,
+                hold_mm: 4.5
+            }
+        );
+        // the Fig 7 lever actuator gives the same geometry
+        assert_eq!(lever_geometry(&builtin("fig7-lever")).unwrap(), g);
+    }
+
+    #[test]
+    fn sensors_are_placed_where_the_vehicle_has_them() {
+        let mut n = builtin("fig5-dc");
+        let p = PlantParams::default();
+        place_sensors(&mut n, &p);
+        let sensor = |name: &str| match &n.elements[n.element_index(name).unwrap()].kind {
+            ElementKind::Sensor(s) => (s.position_mm, s.window_mm),
+            _ => unreachable!("{name} is a sensor in fig5-dc"),
+        };
+        let window = (p.sensors.ring_width_m + p.sensors.beam_width_m) * 1000.0;
+        assert_eq!(sensor("P1"), (p.sensors.p1_position_m * 1000.0, window));
+        assert_eq!(sensor("P2"), (p.sensors.p2_position_m * 1000.0, window));
+        assert_eq!(sensor("P3"), (0.0, window));
+    }
+
+    #[test]
+    fn a_control_circuit_without_the_valve_coils_is_refused() {
+        let s = Scenario::parse(
+            "name = \"t\"\nduration_s = 1.0\ncontrol = \"x\"\nvehicle = \"mf135\"\n",
+            "t",
+        )
+        .unwrap();
+        // Fig 5 with the S-A coil taken out: the coupling has nothing to drive port A with
+        let mut n = builtin("fig5-dc");
+        n.elements.retain(|e| e.name != "SA");
+        let err = System::new(
+            &s,
+            &n,
+            &builtin("fig8-auxiliary"),
+            PlantParams::default(),
+            1000.0,
+            Steps::default(),
+        )
+        .err()
+        .expect("no SA");
+        assert!(err.to_string().contains("no element `SA`"), "{err}");
+    }
+
+    #[test]
+    fn events_take_effect_at_the_nearest_logic_tick() {
+        let run = |t_event: &str| {
+            let s = Scenario::parse(
+                &format!(
+                    "name = \"t\"\nduration_s = 0.01\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\n[[set]]\nt_s = {t_event}\nengine = false\n"
+                ),
+                "t",
+            )
+            .unwrap();
+            let mut sys = System::new(
+                &s,
+                &builtin("fig5-dc"),
+                &builtin("fig8-auxiliary"),
+                PlantParams::default(),
+                1000.0,
+                Steps::default(),
+            )
+            .unwrap();
+            // the tick (in ms) at which the engine goes off
+            (0..10).find(|_| {
+                sys.step();
+                !sys.engine_on
+            })
+        };
+        assert_eq!(run("0.0024"), Some(2), "2.4 ms rounds to the 2 ms tick");
+        assert_eq!(run("0.0026"), Some(3), "2.6 ms rounds to the 3 ms tick");
+        assert_eq!(
+            run("0.003"),
+            Some(3),
+            "a time on the grid takes effect at its own tick"
+        );
+    }
 }

@@ -279,6 +279,47 @@ fn held_turn_at_10_kmh_drives_the_expected_circle() {
 }
 
 #[test]
+fn ackermann_trapezoid_turns_the_inner_wheel_more_and_the_circle_still_fits() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = stdout(&sbs(&["vehicle", "show"], dir.path()));
+    let line = text.lines().find(|l| l.starts_with("type = ")).unwrap();
+    let f = dir.path().join("ackermann.toml");
+    // the trapezoid's arms toggle beyond ≈ 58 mm of rod travel: a shorter cylinder, limits at 52 mm
+    let set = |text: String, key: &str, value: &str| {
+        let old = text
+            .lines()
+            .find(|l| l.starts_with(&format!("{key} = ")))
+            .unwrap()
+            .to_string();
+        text.replace(&old, &format!("{key} = {value}"))
+    };
+    let text = set(
+        text.replace(line, "type = \"trapezoid\""),
+        "cylinder_half_stroke_mm",
+        "55.0",
+    );
+    let text = set(set(text, "p1_position_mm", "52.0"), "p2_position_mm", "-52.0");
+    std::fs::write(&f, text).unwrap();
+    let (run, s) = simulate(&["circle-10kmh", "--vehicle", f.to_str().unwrap()]);
+    let t = trace_of(&run);
+    let (l, r, m) = (
+        t.at("wheel_left_deg", 10.0),
+        t.at("wheel_right_deg", 10.0),
+        t.at("wheel_angle_deg", 10.0),
+    );
+    assert!(l > r + 0.5, "inner (left) wheel turns more: {l} vs {r}");
+    assert!(
+        (m - 0.5 * (l + r)).abs() < 1e-9,
+        "wheel_angle_deg is the mean of both wheels"
+    );
+    let (path, kin) = (
+        s["path_radius_m"].as_f64().unwrap(),
+        s["kinematic_radius_m"].as_f64().unwrap(),
+    );
+    assert!((path - kin).abs() / kin < 0.02, "path {path} vs L/tan δ {kin}");
+}
+
+#[test]
 fn same_inputs_give_the_same_trace_bit_for_bit() {
     let (a, _) = simulate(&["supply-interruption"]);
     let (b, _) = simulate(&["supply-interruption"]);

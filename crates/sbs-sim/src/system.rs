@@ -491,7 +491,7 @@ impl System {
         TraceRow {
             t_s: self.time_s(),
             lever_travel_mm: self.lever_mm,
-            wheel_angle_deg: o.wheel_angle_mean_rad.to_degrees(),
+            wheel_angle_deg: 0.5 * (o.wheel_angle_left_rad + o.wheel_angle_right_rad).to_degrees(),
             wheel_left_deg: o.wheel_angle_left_rad.to_degrees(),
             wheel_right_deg: o.wheel_angle_right_rad.to_degrees(),
             cylinder_position_mm: o.cylinder_position_m * 1000.0,
@@ -513,6 +513,7 @@ impl System {
             aux_pressure_bar: o.aux_pressure_pa / 1e5,
             shutoff_closure: o.shutoff_closure,
             main_spool: o.main_spool,
+            single_track_deg: o.wheel_angle_mean_rad.to_degrees(),
         }
     }
 

@@ -12,7 +12,7 @@ pub struct TraceRow {
     pub t_s: f64,
     /// Lever travel, mm, + = left.
     pub lever_travel_mm: f64,
-    /// Mean (single-track) wheel angle, deg, + = left.
+    /// Mean of the left and right wheel angles, deg, + = left.
     pub wheel_angle_deg: f64,
     /// Left wheel angle, deg.
     pub wheel_left_deg: f64,
@@ -57,11 +57,15 @@ pub struct TraceRow {
     pub shutoff_closure: f64,
     /// Main valve spool position, −1 .. 1 (+ = S-A side).
     pub main_spool: f64,
+    /// Single-track equivalent wheel angle, deg: cot δ = (cot δ_L + cot δ_R)/2, the
+    /// angle whose wheelbase / tan δ is the turning radius (equal to the mean for the
+    /// parallel linkage, a little different for the Ackermann trapezoid).
+    pub single_track_deg: f64,
 }
 
 /// Column names of the CSV, in [`TraceRow::values`] order. The first 19 are the ones
 /// the issue lists; the rest are extra.
-pub const COLUMNS: [&str; 24] = [
+pub const COLUMNS: [&str; 25] = [
     "t_s",
     "lever_travel_mm",
     "wheel_angle_deg",
@@ -86,11 +90,12 @@ pub const COLUMNS: [&str; 24] = [
     "aux_pressure_bar",
     "shutoff_closure",
     "main_spool",
+    "single_track_deg",
 ];
 
 impl TraceRow {
     /// Values in [`COLUMNS`] order (booleans as 0/1).
-    pub fn values(&self) -> [f64; 24] {
+    pub fn values(&self) -> [f64; 25] {
         let b = |x: bool| if x { 1.0 } else { 0.0 };
         [
             self.t_s,
@@ -117,6 +122,7 @@ impl TraceRow {
             self.aux_pressure_bar,
             self.shutoff_closure,
             self.main_spool,
+            self.single_track_deg,
         ]
     }
 }
@@ -181,7 +187,7 @@ pub struct Summary {
 }
 
 /// Radius of the path over `rows` (speed / heading rate) and wheelbase / tan δ at
-/// their mean wheel angle, if the vehicle moves and turns.
+/// their mean single-track wheel angle, if the vehicle moves and turns.
 fn radii(rows: &[TraceRow], wheelbase_m: f64) -> (Option<f64>, Option<f64>) {
     let (Some(a), Some(b)) = (rows.first(), rows.last()) else {
         return (None, None);
@@ -195,7 +201,7 @@ fn radii(rows: &[TraceRow], wheelbase_m: f64) -> (Option<f64>, Option<f64>) {
     if dt <= 0.0 || dist < 1e-3 || dpsi.abs() < 1e-6 {
         return (None, None);
     }
-    let mean_delta = rows.iter().map(|r| r.wheel_angle_deg).sum::<f64>() / rows.len() as f64;
+    let mean_delta = rows.iter().map(|r| r.single_track_deg).sum::<f64>() / rows.len() as f64;
     let tan = mean_delta.to_radians().tan();
     (
         Some(dist / dpsi.abs()),
@@ -362,7 +368,7 @@ mod tests {
                     x_m: 10.0 * psi.sin(),
                     y_m: 10.0 * (1.0 - psi.cos()),
                     heading_deg: psi.to_degrees(),
-                    wheel_angle_deg: delta,
+                    single_track_deg: delta,
                     ..Default::default()
                 }
             })

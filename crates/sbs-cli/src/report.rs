@@ -203,18 +203,14 @@ impl ReportData {
                 .map(|x| x.chamber_a_bar - x.chamber_b_bar)
                 .sum::<f64>()
                 / held.len().max(1) as f64;
-            let leak = r.prepared.vehicle.plant_params().map(|p| {
-                let q_m3_s = p.hydraulics.cylinder_leakage_m3_per_s_per_pa * dp_bar * 1e5;
-                (q_m3_s * 6e7, q_m3_s / p.hydraulics.area_a_m2() * 1e3)
-            });
-            let leak_text = match leak {
-                Ok((cm3_min, mm_s)) => format!(
-                    "across the piston {dp_bar:.2} bar on average (at standstill the tyre scrub of Eq 1 is friction and \
-                     does not push the wheels back), which drives {cm3_min:.3} cm³/min of internal leakage, \
-                     {mm_s:.5} mm/s of rod creep; the rest is oil the closed-centre spool's clearances let in"
-                ),
-                Err(_) => String::new(),
-            };
+            let h = &r.prepared.plant.hydraulics;
+            let q_m3_s = h.cylinder_leakage_m3_per_s_per_pa * dp_bar * 1e5;
+            let (cm3_min, mm_s) = (q_m3_s * 6e7, q_m3_s / h.area_a_m2() * 1e3);
+            let leak_text = format!(
+                "across the piston {dp_bar:.2} bar on average (at standstill the tyre scrub of Eq 1 is friction and \
+                 does not push the wheels back), which drives {cm3_min:.3} cm³/min of internal leakage, \
+                 {mm_s:.5} mm/s of rod creep; the rest is oil the closed-centre spool's clearances let in"
+            );
             c.push((
                 "The third step: the staggered stop/start tongues stop the turn and hold the angle (STEERING PROCESS).".into(),
                 format!(

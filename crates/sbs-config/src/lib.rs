@@ -201,12 +201,33 @@ pub fn builtin_names() -> Vec<&'static str> {
     BUILTIN_VEHICLES.iter().map(|(n, _)| *n).collect()
 }
 
-fn unknown_key(file: &str, key: &str) -> ConfigError {
-    let e = ConfigError::new(file, "unknown key").key(key);
-    match error::nearest(key, schema::fields().map(|f| f.key)) {
-        Some(near) => e.expected(format!("a valid key; did you mean `{near}`?")),
-        None => e.expected("a valid key (see `sbs vehicle show` for all keys)"),
+/// An unknown-key error for `key`, suggesting the candidate nearest to `word`;
+/// `valid` says what would have been accepted.
+fn unknown<'a>(
+    file: &str,
+    key: String,
+    message: &str,
+    word: &str,
+    valid: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> ConfigError {
+    let e = ConfigError::new(file, message).key(key);
+    match error::nearest(word, candidates) {
+        Some(near) => e.expected(format!("{valid}; did you mean `{near}`?")),
+        None => e.expected(format!("{valid} (see `sbs vehicle show` for all keys)")),
     }
+}
+
+/// A dotted key (`--sweep`) that the schema does not have.
+fn unknown_key(file: &str, key: &str) -> ConfigError {
+    unknown(
+        file,
+        key.to_string(),
+        "unknown key",
+        key,
+        "a valid key",
+        schema::fields().map(|f| f.key),
+    )
 }
 
 /// Parse and validate a vehicle file. `file` names it in errors. Optional sections
@@ -282,22 +303,28 @@ fn unknown_top_level(file: &str, name: &str) -> ConfigError {
     let candidates = schema::sections()
         .map(|s| s.name)
         .chain(schema::fields().filter(|f| f.section().is_empty()).map(|f| f.key));
-    let e = ConfigError::new(file, "unknown key or section").key(name);
-    match error::nearest(name, candidates) {
-        Some(near) => e.expected(format!("a valid key or [section]; did you mean `{near}`?")),
-        None => e.expected("a valid key or [section] (see `sbs vehicle show`)"),
-    }
+    unknown(
+        file,
+        name.to_string(),
+        "unknown key or section",
+        name,
+        "a valid key or [section]",
+        candidates,
+    )
 }
 
 fn unknown_in_section(file: &str, section: &str, sub: &str) -> ConfigError {
     let names = schema::fields()
         .filter(|f| f.section() == section)
         .map(|f| f.name());
-    let e = ConfigError::new(file, "unknown key").key(format!("{section}.{sub}"));
-    match error::nearest(sub, names) {
-        Some(near) => e.expected(format!("a valid key of [{section}]; did you mean `{near}`?")),
-        None => e.expected(format!("a valid key of [{section}] (see `sbs vehicle show`)")),
-    }
+    unknown(
+        file,
+        format!("{section}.{sub}"),
+        "unknown key",
+        sub,
+        &format!("a valid key of [{section}]"),
+        names,
+    )
 }
 
 fn read_value(

@@ -6,6 +6,7 @@ use crate::system::{Steps, System, SystemError};
 use crate::trace::{summarize, Summary, TraceRow};
 use sbs_circuit::Netlist;
 use sbs_config::{ConfigError, Vehicle};
+use sbs_hydraulics::params::PlantParams;
 
 /// The auxiliary circuit used unless a scenario says otherwise (paper Fig 8).
 pub const DEFAULT_AUX_CIRCUIT: &str = "fig8-auxiliary";
@@ -58,6 +59,8 @@ pub struct Prepared {
     pub main: Netlist,
     /// Auxiliary circuit.
     pub aux: Netlist,
+    /// The vehicle's plant, in SI units.
+    pub plant: PlantParams,
 }
 
 /// Resolve a scenario's vehicle and circuits; `vehicle` and `control` override the
@@ -77,12 +80,13 @@ pub fn prepare(
     let vehicle = Vehicle::load(&scenario.vehicle)?;
     let main = load_circuit(&scenario.control)?;
     let aux = load_circuit(&scenario.aux_control)?;
+    let plant = crate::plant_params(&vehicle)?;
     // build once to check that the parts fit (cheap: no time is simulated)
     System::new(
         &scenario,
         &main,
         &aux,
-        crate::plant_params(&vehicle)?,
+        plant.clone(),
         spring(&vehicle),
         Steps::default(),
     )?;
@@ -91,6 +95,7 @@ pub fn prepare(
         vehicle,
         main,
         aux,
+        plant,
     })
 }
 
@@ -113,7 +118,7 @@ impl Prepared {
             &self.scenario,
             &self.main,
             &self.aux,
-            crate::plant_params(&self.vehicle).expect("checked by prepare"),
+            self.plant.clone(),
             spring(&self.vehicle),
             steps,
         )

@@ -4,6 +4,29 @@
 //! pressure drop, so the fixed-step integrator can linearise it (a flow and its
 //! slope cost one square root).
 
+/// IEEE square root (correctly rounded, so bit for bit the same as `libm::sqrt`).
+///
+/// On x86_64 this is the SSE2 intrinsic rather than `libm::sqrt`, whose x86 version
+/// is an `asm!` block: opaque to the optimiser, and always the legacy (non-VEX)
+/// encoding, which stalls badly when the surrounding code is compiled for AVX
+/// (measured here: the plant step 8× slower with `-C target-feature=+avx`). The
+/// intrinsic lets the compiler schedule it and pick the encoding. `core` has no
+/// stable `f64::sqrt`, hence this shim.
+#[inline(always)]
+pub fn sqrt(x: f64) -> f64 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    {
+        use core::arch::x86_64::{_mm_cvtsd_f64, _mm_set_sd, _mm_sqrt_pd};
+        // SAFETY: the three intrinsics need SSE2 only, which this branch is compiled
+        // for (`target_feature = "sse2"`); they touch no memory.
+        unsafe { _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(x))) }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    {
+        libm::sqrt(x)
+    }
+}
+
 /// A flow through an element and its derivative with respect to the pressure drop.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Flow {
@@ -28,7 +51,7 @@ pub fn orifice(k: f64, area_m2: f64, dp_pa: f64, p_t: f64, sqrt_p_t: f64) -> Flo
     if a >= p_t {
         // √a and 1/a run in parallel (shorter dependency chain than c/√a), and
         // g = √a·(c/2a) waits for one multiplication after the root.
-        let r = libm::sqrt(a);
+        let r = sqrt(a);
         let half_c_inv_a = 0.5 * c * (1.0 / a);
         let q = c * r;
         Flow {
@@ -53,7 +76,7 @@ pub fn series_area(a1: f64, a2: f64) -> f64 {
     if a1 <= 0.0 || a2 <= 0.0 {
         return 0.0;
     }
-    a1 * a2 / libm::sqrt(a1 * a1 + a2 * a2)
+    a1 * a2 / sqrt(a1 * a1 + a2 * a2)
 }
 
 /// Opening area of one metering edge for normalised spool travel x
@@ -100,13 +123,19 @@ pub fn flow_control(unregulated: Flow, setting: Option<f64>) -> Flow {
 /// Smooth sign v/√(v² + ε²) and its derivative ε²/(v² + ε²)^{3/2}.
 #[inline]
 pub fn smooth_sign(v: f64, eps: f64) -> (f64, f64) {
-    let d2 = v * v + eps * eps;
+    smooth_sign_eps_sq(v, eps * eps)
+}
+
+/// [`smooth_sign`] with ε² given (the plant keeps it precomputed).
+#[inline]
+pub fn smooth_sign_eps_sq(v: f64, eps_sq: f64) -> (f64, f64) {
+    let d2 = v * v + eps_sq;
     // √d2 and 1/d2 run in parallel (a shorter dependency chain than 1/√d2: the
     // rod velocity's step-to-step chain runs through here).
-    let r = libm::sqrt(d2);
+    let r = sqrt(d2);
     let inv_d2 = 1.0 / d2;
     let inv_r = r * inv_d2;
-    (v * inv_r, eps * eps * inv_d2 * inv_r)
+    (v * inv_r, eps_sq * inv_d2 * inv_r)
 }
 
 /// Atmospheric pressure, Pa: gauge −1 bar is absolute vacuum.

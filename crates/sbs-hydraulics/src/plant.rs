@@ -29,8 +29,8 @@
 //! volume ledger (pumped = returned + displaced + compressed) closes to round-off.
 
 use crate::components::{
-    bulk_modulus, edge_area, flow_control, orifice, pressure_after, relief, series_area, smooth_sign, Flow,
-    SecondOrderLag,
+    bulk_modulus, edge_area, flow_control, orifice, pressure_after, relief, series_area, smooth_sign_eps_sq,
+    Flow, SecondOrderLag,
 };
 use crate::linkage::{Linkage, LinkagePose};
 use crate::params::{ParamError, PlantParams, G_STANDARD};
@@ -292,6 +292,35 @@ struct Consts {
     pump_m3_per_rpm: f64,
     aux_pump_m3_per_rad: f64,
     axle_mass_kg: f64,
+    /// Chamber volumes (dead + hose + swept) with the piston at centre, m³.
+    vol_a_centre: f64,
+    vol_b_centre: f64,
+    /// Floor of a chamber volume (a tenth of the dead volume), m³.
+    vol_floor: f64,
+    /// ε² of the friction's smooth sign, (m/s)².
+    friction_eps_sq: f64,
+}
+
+/// The road's load on the rod at one vehicle speed (recomputed when it changes).
+#[derive(Clone, Copy, Debug, Default)]
+struct RoadLoad {
+    /// Half the axle's scrub torque (one wheel's share), N·m.
+    scrub_each_nm: f64,
+    /// One wheel's aligning torque per unit tan δ of the single-track angle, N·m:
+    /// (pneumatic + caster trail) · ½ · m_axle · V² / L.
+    align_each_per_tan_nm: f64,
+}
+
+/// Step-size dependent constants of the rod row.
+#[derive(Clone, Copy, Debug, Default)]
+struct RodStep {
+    /// h·A_A, m²·s.
+    h_area_a: f64,
+    /// −h·A_B, m²·s.
+    neg_h_area_b: f64,
+    /// m + h·c_viscous: the rod mass of the step before the friction slope and
+    /// end-stop terms, kg.
+    mass_base: f64,
 }
 
 /// Everything the rates depend on, evaluated at one state.
@@ -316,11 +345,10 @@ struct Eval {
     cap_a: f64,
     cap_b: f64,
     force: f64,
-    force_dv_linear: f64,
-    friction_dsg: f64,
-    scrub_each: f64,
-    n_sum: f64,
-    force_ds: f64,
+    /// Rod mass of the linearly implicit step, M = m + h·(−∂F/∂v) + h²·(−∂F/∂s), kg.
+    rod_mass: f64,
+    /// Rod impulse of the step, h·(F − h·(−∂F/∂s)·v), N·s.
+    rod_impulse: f64,
     motor_current: f64,
     pump_torque: f64,
     curvature: f64,
@@ -400,9 +428,10 @@ struct MainClosed {
     h_lm: f64,
     /// h·g·a_p.
     t_p: [f64; 2],
-    /// With the aux circuit idle too: Σg of each chamber row ...
-    g_hold: f64,
-    /// ... and the chamber rows' coupling.
+    /// With the aux circuit idle too: the chamber rows' diagonal less the
+    /// capacitance, h·Σg − t_P − t_X ...
+    diag_hold: [f64; 2],
+    /// ... and their coupling.
     m12_hold: [f64; 2],
 }
 
@@ -413,9 +442,9 @@ impl MainClosed {
         let cap_p = p.pump_line_volume_m3 * c.inv_beta;
         let g_pump = p.pump_leakage_m3_per_s_per_pa;
         let h_lm = h * lm;
+        let g_hold = lm + lx + lm + lx + c_ab;
         let mut out = Self {
             h_lm,
-            g_hold: lm + lx + lm + lx + c_ab,
             ..Self::default()
         };
         for (i, g_rel) in [0.0, c.relief_g].into_iter().enumerate() {
@@ -424,6 +453,7 @@ impl MainClosed {
             out.a_p[i] = hd_p * lm;
             out.t_p[i] = h_lm * out.a_p[i];
             out.m12_hold[i] = -h * c_ab - out.t_p[i] - aux.t_x;
+            out.diag_hold[i] = h * g_hold - out.t_p[i] - aux.t_x;
         }
         out
     }
@@ -451,9 +481,10 @@ pub struct Plant {
     motor_inv_den: f64,
     aux_idle_consts: AuxIdle,
     main_closed_consts: MainClosed,
-    // Speed-dependent scrub torque, recomputed when the speed input changes.
+    rod_step: RodStep,
+    // Speed-dependent road load, recomputed when the speed input changes.
     speed_cached: f64,
-    scrub_torque: f64,
+    road_load: RoadLoad,
     areas: Areas,
     // Coil commands, recomputed when a coil current changes.
     commands_key: [u64; 5],
@@ -487,6 +518,10 @@ impl Plant {
             pump_m3_per_rpm: h.pump_flow_m3_per_s / h.pump_rated_speed_rpm,
             aux_pump_m3_per_rad: h.aux_pump_displacement_m3_per_rev / (2.0 * PI),
             axle_mass_kg: params.linkage.axle_load_n / G_STANDARD,
+            vol_a_centre: h.cylinder_dead_volume_m3 + h.area_a_m2() * h.cylinder_half_stroke_m,
+            vol_b_centre: h.cylinder_dead_volume_m3 + h.area_b_m2() * h.cylinder_half_stroke_m,
+            vol_floor: 0.1 * h.cylinder_dead_volume_m3,
+            friction_eps_sq: h.friction_velocity_scale_m_per_s * h.friction_velocity_scale_m_per_s,
         };
         let linkage = Linkage::new(&params.linkage);
         let state = PlantState::initial(&params);
@@ -508,8 +543,9 @@ impl Plant {
             motor_inv_den: 0.0,
             aux_idle_consts: AuxIdle::default(),
             main_closed_consts: MainClosed::default(),
+            rod_step: RodStep::default(),
             speed_cached: f64::NAN,
-            scrub_torque: 0.0,
+            road_load: RoadLoad::default(),
             areas: Areas::default(),
             commands_key: [u64::MAX; 5],
             commands_cached: (0.0, 0.0, 0.0),
@@ -567,6 +603,18 @@ impl Plant {
         self.c.torque_scrub_standstill * f
     }
 
+    /// The road's load terms at a vehicle speed (see [`RoadLoad`]).
+    fn road_load(&self, speed_m_per_s: f64) -> RoadLoad {
+        let l = &self.params.linkage;
+        let c = &self.c;
+        RoadLoad {
+            scrub_each_nm: 0.5 * self.scrub_torque_nm(speed_m_per_s),
+            align_each_per_tan_nm: (l.pneumatic_trail_m + l.caster_trail_m)
+                * 0.5
+                * (c.axle_mass_kg * speed_m_per_s * speed_m_per_s * c.inv_wheelbase),
+        }
+    }
+
     /// Flows, capacitances and forces at a state.
     #[inline(always)]
     fn evaluate<const AUX_IDLE: bool, const MAIN_CLOSED: bool>(
@@ -574,8 +622,10 @@ impl Plant {
         st: &PlantState,
         u: &PlantInputs,
         pose: PoseTerms,
-        scrub: f64,
+        road_load: RoadLoad,
         areas: &Areas,
+        h_s: f64,
+        rod: &RodStep,
     ) -> Eval {
         let h = &self.params.hydraulics;
         let c = &self.c;
@@ -670,12 +720,11 @@ impl Plant {
         let beta = h.bulk_modulus_pa;
         let s = st.rod_position_m;
         let half = h.cylinder_half_stroke_m;
-        let dead = h.cylinder_dead_volume_m3;
         // max(x, floor) written as a comparison: the same value (a NaN x also gives
         // the floor) without `f64::max`'s NaN-handling instructions.
         let at_least = |x: f64, floor: f64| if x > floor { x } else { floor };
-        let vol_a = at_least(dead + c.area_a * (half + s), 0.1 * dead);
-        let vol_b = at_least(dead + c.area_b * (half - s), 0.1 * dead);
+        let vol_a = at_least(c.vol_a_centre + c.area_a * s, c.vol_floor);
+        let vol_b = at_least(c.vol_b_centre - c.area_b * s, c.vol_floor);
         let ib = c.inv_beta;
         let cap = |v: f64, p: f64| {
             if p >= 0.0 {
@@ -702,31 +751,30 @@ impl Plant {
 
         // Forces on the rod (+ = towards left steering).
         let v = st.rod_velocity_m_per_s;
-        let (sg, dsg) = smooth_sign(v, h.friction_velocity_scale_m_per_s);
-        let l = &self.params.linkage;
+        let (sg, dsg) = smooth_sign_eps_sq(v, c.friction_eps_sq);
         let n_sum = pose.n_sum;
         let curvature = pose.tan_mean * c.inv_wheelbase;
-        let speed = u.vehicle_speed_m_per_s;
         // Lateral force on the front axle for the kinematic path, half per wheel;
-        // aligning torque = (pneumatic + caster trail) · lateral force.
-        let lateral = c.axle_mass_kg * speed * speed * curvature;
-        let align_each = (l.pneumatic_trail_m + l.caster_trail_m) * 0.5 * lateral;
-        let scrub_each = 0.5 * scrub;
+        // aligning torque = (pneumatic + caster trail) · lateral force (RoadLoad).
+        let align_each = road_load.align_each_per_tan_nm * pose.tan_mean;
+        let scrub_each = road_load.scrub_each_nm;
         let road = (scrub_each * sg + align_each) * n_sum;
-        let seal = h.seal_coulomb_friction_n * sg + h.seal_viscous_friction_n_s_per_m * v;
+        let f_seal = h.seal_coulomb_friction_n;
+        let seal = f_seal * sg + h.seal_viscous_friction_n_s_per_m * v;
         let mut force = c.area_a * pa - c.area_b * pb - seal - road;
-        // ∂F/∂v = −(force_dv_linear + dsg·(F_seal + scrub_each·n_sum)), kept in parts
-        // so that the step can form its rod mass with the linkage ratio (the end of
-        // the rod position's step-to-step chain) last.
-        let mut force_dv_linear = h.seal_viscous_friction_n_s_per_m;
-        let mut force_ds = 0.0;
+        // M = m + h·c_v + h·dsg·(F_seal + scrub_each·n_sum) [+ h·D + h²·K beyond a
+        // stop], the linkage ratio n_sum last (it ends the rod position's chain).
+        let mut rod_mass = rod.mass_base + (h_s * dsg) * (f_seal + scrub_each * n_sum);
         // Beyond a stop (one test for both; the penetration is then non-zero).
-        if libm::fabs(s) > half {
+        let rod_impulse = if libm::fabs(s) > half {
             let pen = if s > half { s - half } else { s + half };
-            force -= h.end_stop_stiffness_n_per_m * pen + h.end_stop_damping_n_s_per_m * v;
-            force_dv_linear += h.end_stop_damping_n_s_per_m;
-            force_ds += h.end_stop_stiffness_n_per_m;
-        }
+            let (k_stop, d_stop) = (h.end_stop_stiffness_n_per_m, h.end_stop_damping_n_s_per_m);
+            force -= k_stop * pen + d_stop * v;
+            rod_mass += h_s * d_stop + h_s * h_s * k_stop;
+            h_s * (force - k_stop * h_s * v)
+        } else {
+            h_s * force
+        };
 
         Eval {
             q_pump,
@@ -748,11 +796,8 @@ impl Plant {
             cap_a,
             cap_b,
             force,
-            force_dv_linear,
-            friction_dsg: dsg,
-            scrub_each,
-            n_sum,
-            force_ds,
+            rod_mass,
+            rod_impulse,
             motor_current,
             pump_torque,
             curvature,
@@ -831,12 +876,15 @@ impl Plant {
     pub fn derivatives(&self, state: &PlantState, u: &PlantInputs) -> [f64; N_STATES] {
         let h = &self.params.hydraulics;
         let pose = PoseTerms::new(&self.linkage.pose(state.rod_position_m));
+        // h = 0: the step's rod mass and impulse are not used here.
         let e = self.evaluate::<false, false>(
             state,
             u,
             pose,
-            self.scrub_torque_nm(u.vehicle_speed_m_per_s),
+            self.road_load(u.vehicle_speed_m_per_s),
             &self.areas(state),
+            0.0,
+            &RodStep::default(),
         );
         let (um, ua, us) = self.commands(u);
         let c = &self.c;
@@ -871,12 +919,28 @@ impl Plant {
     /// dt_s = 1e-4 s (docs/plant.md); the step is stable for larger steps but less
     /// accurate. A non-positive or non-finite `dt_s` does nothing.
     pub fn step(&mut self, dt_s: f64, u: &PlantInputs) {
+        if !self.refresh_caches(dt_s, u) {
+            return;
+        }
+        match (self.aux_idle(u), self.main_closed()) {
+            (true, true) => self.integrate::<true, true>(dt_s, u),
+            (true, false) => self.integrate::<true, false>(dt_s, u),
+            (false, true) => self.integrate::<false, true>(dt_s, u),
+            (false, false) => self.integrate::<false, false>(dt_s, u),
+        }
+    }
+
+    /// Bring the caches (step-size constants, road load, valve areas, coil
+    /// commands) up to date for a step of `dt_s` with inputs `u`; false (and nothing
+    /// changed) for a step that is not positive and finite.
+    #[inline(always)]
+    fn refresh_caches(&mut self, dt_s: f64, u: &PlantInputs) -> bool {
         let h = dt_s;
         // `dt_cached` only ever holds a valid step (NaN at start), so the validity
         // check is needed only when the step changes.
         if h.to_bits() != self.dt_cached.to_bits() {
             if !(dt_s > 0.0 && dt_s.is_finite()) {
-                return;
+                return false;
             }
             let hp = &self.params.hydraulics;
             self.main_lag = SecondOrderLag::new(
@@ -892,13 +956,18 @@ impl Plant {
             self.shutoff_decay = libm::exp(-h / hp.shutoff_time_constant_s);
             let km = self.c.motor_k;
             self.motor_inv_den = 1.0 / (hp.aux_motor_inertia_kg_m2 + h * km * km * self.c.inv_resistance);
+            self.rod_step = RodStep {
+                h_area_a: h * self.c.area_a,
+                neg_h_area_b: -h * self.c.area_b,
+                mass_base: self.c.mass + h * hp.seal_viscous_friction_n_s_per_m,
+            };
             self.aux_idle_consts = AuxIdle::new(hp, self.c.inv_beta, h);
             self.main_closed_consts =
                 MainClosed::new(hp, &self.c, &self.aux_idle_consts, self.areas.main_leak, h);
             self.dt_cached = h;
         }
         if u.vehicle_speed_m_per_s.to_bits() != self.speed_cached.to_bits() {
-            self.scrub_torque = self.scrub_torque_nm(u.vehicle_speed_m_per_s);
+            self.road_load = self.road_load(u.vehicle_speed_m_per_s);
             self.speed_cached = u.vehicle_speed_m_per_s;
         }
         let key = [
@@ -935,11 +1004,15 @@ impl Plant {
             self.commands_cached = self.commands(u);
             self.commands_key = ckey;
         }
-        match (self.aux_idle(u), self.main_closed()) {
-            (true, true) => self.integrate::<true, true>(h, u),
-            (true, false) => self.integrate::<true, false>(h, u),
-            (false, true) => self.integrate::<false, true>(h, u),
-            (false, false) => self.integrate::<false, false>(h, u),
+        true
+    }
+
+    /// [`Self::step`] always through the general path (tests compare the fast
+    /// paths with it).
+    #[cfg(test)]
+    fn step_general(&mut self, dt_s: f64, u: &PlantInputs) {
+        if self.refresh_caches(dt_s, u) {
+            self.integrate::<false, false>(dt_s, u);
         }
     }
 
@@ -978,21 +1051,38 @@ impl Plant {
     /// already refreshed); `AUX_IDLE` only when [`Self::aux_idle`].
     #[inline(always)]
     fn integrate<const AUX_IDLE: bool, const MAIN_CLOSED: bool>(&mut self, h: f64, u: &PlantInputs) {
-        let e =
-            self.evaluate::<AUX_IDLE, MAIN_CLOSED>(&self.state, u, self.pose, self.scrub_torque, &self.areas);
+        let rod = self.rod_step;
+        let e = self.evaluate::<AUX_IDLE, MAIN_CLOSED>(
+            &self.state,
+            u,
+            self.pose,
+            self.road_load,
+            &self.areas,
+            h,
+            &rod,
+        );
         let (aa, ab) = (self.c.area_a, self.c.area_b);
         let v = self.state.rod_velocity_m_per_s;
 
         // Net flows into each node at the old state.
         let q_p = e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q;
-        let q_x = e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q;
+        // AUX_IDLE: no pump or relief flow (both +0; 0 − 0 − a − b = −(a + b)).
+        let q_x = if AUX_IDLE {
+            -(e.q_xa.q + e.q_xb.q)
+        } else {
+            e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q
+        };
         // Valve flows into the chambers (the chamber rows below extend them, and the
         // outputs linearise them), and the returns, aggregated here so that the
         // twelve element flows need not stay live over the solve.
         let into_a0 = e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q;
         let into_b0 = e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q;
         let tank0 = e.q_rel.q + e.q_at.q + e.q_bt.q;
-        let res0 = e.q_xrel.q + e.q_axt.q + e.q_bxt.q;
+        let res0 = if AUX_IDLE {
+            e.q_axt.q + e.q_bxt.q
+        } else {
+            e.q_xrel.q + e.q_axt.q + e.q_bxt.q
+        };
         let q_a = into_a0 - e.q_ab - aa * v;
         let q_b = into_b0 + e.q_ab + ab * v;
 
@@ -1006,19 +1096,14 @@ impl Plant {
             (hd_p * q_p, hd_p * e.q_pa.g, hd_p * e.q_pb.g)
         };
         // h·g_P·a_P products of the chamber rows (constants while closed).
-        let (u_aa, u_ab, u_ba, u_bb, hg_pa, hg_pb) = if MAIN_CLOSED {
+        // The block is symmetric: u_AB = h·g_PA·hd_P·g_PB = u_BA (one product for
+        // both; likewise t_AB = t_BA below).
+        let (u_aa, u_ab, u_bb, hg_pa, hg_pb) = if MAIN_CLOSED {
             let t = mc.t_p[ri];
-            (t, t, t, t, mc.h_lm, mc.h_lm)
+            (t, t, t, mc.h_lm, mc.h_lm)
         } else {
             let (hg_pa, hg_pb) = (h * e.q_pa.g, h * e.q_pb.g);
-            (
-                hg_pa * a_pa,
-                hg_pa * a_pb,
-                hg_pb * a_pa,
-                hg_pb * a_pb,
-                hg_pa,
-                hg_pb,
-            )
+            (hg_pa * a_pa, hg_pa * a_pb, hg_pb * a_pb, hg_pa, hg_pb)
         };
         let ai = self.aux_idle_consts;
         let (e_x, a_xa, a_xb) = if AUX_IDLE {
@@ -1028,73 +1113,52 @@ impl Plant {
             (hd_x * q_x, hd_x * e.q_xa.g, hd_x * e.q_xb.g)
         };
         // h·g_X·a_X products of the chamber rows (constants while idle).
-        let (t_aa, t_ab, t_ba, t_bb, hg_xa, hg_xb) = if AUX_IDLE {
-            (ai.t_x, ai.t_x, ai.t_x, ai.t_x, ai.h_lx, ai.h_lx)
+        let (t_aa, t_ab, t_bb, hg_xa, hg_xb) = if AUX_IDLE {
+            (ai.t_x, ai.t_x, ai.t_x, ai.h_lx, ai.h_lx)
         } else {
             let (hg_xa, hg_xb) = (h * e.q_xa.g, h * e.q_xb.g);
-            (
-                hg_xa * a_xa,
-                hg_xa * a_xb,
-                hg_xb * a_xa,
-                hg_xb * a_xb,
-                hg_xa,
-                hg_xb,
-            )
+            (hg_xa * a_xa, hg_xa * a_xb, hg_xb * a_xb, hg_xa, hg_xb)
         };
 
-        // Chamber rows.
-        let (g_a, g_b) = if AUX_IDLE && MAIN_CLOSED {
-            (mc.g_hold, mc.g_hold)
+        // Chamber rows: P Δp + m Δv = r, P = [m11 m12; m12 m22], m = [m13; m23].
+        let (m11, m12, m22) = if AUX_IDLE && MAIN_CLOSED {
+            // Everything but the capacitances is constant while holding.
+            let (diag, off) = (mc.diag_hold[ri], mc.m12_hold[ri]);
+            (e.cap_a + diag, off, e.cap_b + diag)
         } else {
+            let g_a = e.q_pa.g + e.q_xa.g + e.q_at.g + e.q_axt.g + e.c_ab;
+            let g_b = e.q_pb.g + e.q_xb.g + e.q_bt.g + e.q_bxt.g + e.c_ab;
             (
-                e.q_pa.g + e.q_xa.g + e.q_at.g + e.q_axt.g + e.c_ab,
-                e.q_pb.g + e.q_xb.g + e.q_bt.g + e.q_bxt.g + e.c_ab,
+                e.cap_a + h * g_a - u_aa - t_aa,
+                -h * e.c_ab - u_ab - t_ab,
+                e.cap_b + h * g_b - u_bb - t_bb,
             )
         };
-        let m11 = e.cap_a + h * g_a - u_aa - t_aa;
-        let m12 = if AUX_IDLE && MAIN_CLOSED {
-            mc.m12_hold[ri]
-        } else {
-            -h * e.c_ab - u_ab - t_ab
-        };
-        let m13 = h * aa;
+        let (m13, m23) = (rod.h_area_a, rod.neg_h_area_b);
         let r1 = h * q_a + hg_pa * e_p + hg_xa * e_x;
-        let m21 = if AUX_IDLE && MAIN_CLOSED {
-            mc.m12_hold[ri]
-        } else {
-            -h * e.c_ab - u_ba - t_ba
-        };
-        let m22 = e.cap_b + h * g_b - u_bb - t_bb;
-        let m23 = -h * ab;
         let r2 = h * q_b + hg_pb * e_p + hg_xb * e_x;
 
         // Rod: M Δv = f + h A_A Δp_A − h A_B Δp_B, M = m + h D + h² K,
-        // f = h (F − K h v), i.e. M Δv = f + m13 Δp_A + m23 Δp_B. Substituted into the
-        // chamber rows multiplied by M (no division by M on the step-to-step chain
-        // of the rod velocity), then Cramer's rule; Δv from its own numerator, so
-        // that it does not wait for Δp_A, Δp_B.
-        // M = m + h²K + h·D_linear + h·dsg·(F_seal + scrub_each·n_sum), the linkage
-        // ratio n_sum last (it ends the rod position's chain).
-        let h_dsg = h * e.friction_dsg;
-        let m_rod = (self.c.mass
-            + h * h * e.force_ds
-            + h * e.force_dv_linear
-            + h_dsg * self.params.hydraulics.seal_coulomb_friction_n)
-            + (h_dsg * e.scrub_each) * e.n_sum;
-        let f_rod = h * (e.force - e.force_ds * h * v);
-        let n11 = m_rod * m11 + m13 * m13;
-        let n12 = m_rod * m12 + m13 * m23;
-        let s1 = m_rod * r1 - m13 * f_rod;
-        let n21 = m_rod * m21 + m23 * m13;
-        let n22 = m_rod * m22 + m23 * m23;
-        let s2 = m_rod * r2 - m23 * f_rod;
-        let det = n11 * n22 - n12 * n21;
-        let num_a = s1 * n22 - n12 * s2;
-        let num_b = n11 * s2 - n21 * s1;
-        let inv_det = 1.0 / det;
-        let d_a = num_a * inv_det;
-        let d_b = num_b * inv_det;
-        let d_v = (f_rod * det + m13 * num_a + m23 * num_b) / (m_rod * det);
+        // f = h (F − K h v) (Eval::rod_mass, Eval::rod_impulse), i.e.
+        // −m13 Δp_A − m23 Δp_B + M Δv = f.
+        //
+        // Block elimination with the chamber block first: P holds no term of the rod
+        // velocity, so its determinant D and adjugate products are formed while the
+        // velocity's friction terms (smooth sign: a root and a division) are still
+        // running. With z = adj(P) m (= (mᵀ adj(P))ᵀ, P being symmetric)
+        //   Δv = (D f + z·r) / (D M + z·m),
+        //   Δp = (adj(P) r − z Δv) / D,
+        // one division between the rod's state and its update, and no product of M
+        // with the 2×2 block (as a Cramer solve of the reduced system would have).
+        let (m_rod, f_rod) = (e.rod_mass, e.rod_impulse);
+        let det_p = m11 * m22 - m12 * m12;
+        let inv_det_p = 1.0 / det_p;
+        let (z1, z2) = (m22 * m13 - m12 * m23, m11 * m23 - m12 * m13);
+        let coupling = z1 * m13 + z2 * m23;
+        let (y1, y2) = (m22 * r1 - m12 * r2, m11 * r2 - m12 * r1);
+        let d_v = (det_p * f_rod + (z1 * r1 + z2 * r2)) / (det_p * m_rod + coupling);
+        let d_a = (y1 - z1 * d_v) * inv_det_p;
+        let d_b = (y2 - z2 * d_v) * inv_det_p;
         let d_s = h * (v + d_v);
         let d_p_p = e_p + a_pa * d_a + a_pb * d_b;
         let d_p_x = e_x + a_xa * d_a + a_xb * d_b;
@@ -1104,9 +1168,18 @@ impl Plant {
         // aggregated above.
         let q_pump = e.q_pump.q - e.q_pump.g * d_p_p;
         let q_rel = e.q_rel.q + e.q_rel.g * d_p_p;
-        let q_xp = e.q_xp.q - e.q_xp.g * d_p_x;
+        let q_xp = if AUX_IDLE {
+            0.0
+        } else {
+            e.q_xp.q - e.q_xp.g * d_p_x
+        };
         let tank = tank0 + (e.q_rel.g * d_p_p + e.q_at.g * d_a + e.q_bt.g * d_b);
-        let to_reservoir = h * (res0 + (e.q_xrel.g * d_p_x + e.q_axt.g * d_a + e.q_bxt.g * d_b));
+        // AUX_IDLE: the aux relief's slope is +0.
+        let to_reservoir = if AUX_IDLE {
+            h * (res0 + (e.q_axt.g * d_a + e.q_bxt.g * d_b))
+        } else {
+            h * (res0 + (e.q_xrel.g * d_p_x + e.q_axt.g * d_a + e.q_bxt.g * d_b))
+        };
         let into_a =
             into_a0 + e.q_pa.g * (d_p_p - d_a) + e.q_xa.g * (d_p_x - d_a) - (e.q_at.g + e.q_axt.g) * d_a;
         let into_b =

@@ -715,3 +715,56 @@ fn random_input_sequences_stay_finite_and_conserve_oil() {
         );
     }
 }
+
+#[test]
+fn fast_paths_agree_with_the_general_step() {
+    // Left turn, hold, right turn to the stop, hold, then the auxiliary circuit
+    // (shut-off valves closed, main pump stopped) and back to the engine: every
+    // combination of "aux idle" and "main valve closed" occurs. One plant takes
+    // `step` (which picks the fast paths), the other always the general path; the
+    // fast paths are the same equations with constant coefficients folded, so the
+    // two agree to round-off at every step.
+    let aux_left = PlantInputs {
+        aux_left_current_a: RATED,
+        shutoff_current_a: RATED,
+        aux_motor_voltage_v: 24.0,
+        vehicle_speed_m_per_s: 1.5,
+        ..PlantInputs::default()
+    };
+    let u = |t: f64| {
+        let mut u = match t {
+            t if t < 0.5 => inputs(RATED, 0.0),
+            t if t < 0.8 => inputs(0.0, 0.0),
+            t if t < 1.8 => inputs(0.0, RATED),
+            t if t < 2.1 => inputs(0.0, 0.0),
+            t if t < 2.6 => aux_left,
+            _ => inputs(RATED, 0.0),
+        };
+        u.vehicle_speed_m_per_s = 1.5;
+        u
+    };
+    let mut fast = Plant::new(PlantParams::default()).unwrap();
+    let mut general = fast.clone();
+    // Smallest magnitude each state counts as (Pa, m, m/s, spool, ..., m³, m, rad).
+    let floor = [
+        1e-3, 1e-3, 1e-3, 1e-3, 1e-12, 1e-12, 1e-12, 1e-9, 1e-12, 1e-9, 1e-12, 1e-9, 1e-15, 1e-12, 1e-12,
+        1e-12,
+    ];
+    let mut paths = [[0u32; 2]; 2];
+    let mut worst = 0.0f64;
+    for i in 0..30_000 {
+        let inp = u(i as f64 * DT);
+        fast.refresh_caches(DT, &inp);
+        paths[fast.aux_idle(&inp) as usize][fast.main_closed() as usize] += 1;
+        fast.step(DT, &inp);
+        general.step_general(DT, &inp);
+        let (a, b) = (fast.state().to_array(), general.state().to_array());
+        for k in 0..N_STATES {
+            let d = (a[k] - b[k]).abs() / a[k].abs().max(b[k].abs()).max(floor[k]);
+            worst = worst.max(d);
+            assert!(d < 1e-9, "step {i}, state {k}: fast {} general {}", a[k], b[k]);
+        }
+    }
+    assert!(paths.iter().flatten().all(|&n| n > 100), "paths taken {paths:?}");
+    assert!(worst.is_finite());
+}

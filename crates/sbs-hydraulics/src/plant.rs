@@ -314,6 +314,8 @@ struct RoadLoad {
 /// Step-size dependent constants of the rod row.
 #[derive(Clone, Copy, Debug, Default)]
 struct RodStep {
+    /// The step these are for, s.
+    h_s: f64,
     /// h·A_A, m²·s.
     h_area_a: f64,
     /// −h·A_B, m²·s.
@@ -624,7 +626,6 @@ impl Plant {
         pose: PoseTerms,
         road_load: RoadLoad,
         areas: &Areas,
-        h_s: f64,
         rod: &RodStep,
     ) -> Eval {
         let h = &self.params.hydraulics;
@@ -764,6 +765,7 @@ impl Plant {
         let mut force = c.area_a * pa - c.area_b * pb - seal - road;
         // M = m + h·c_v + h·dsg·(F_seal + scrub_each·n_sum) [+ h·D + h²·K beyond a
         // stop], the linkage ratio n_sum last (it ends the rod position's chain).
+        let h_s = rod.h_s;
         let mut rod_mass = rod.mass_base + (h_s * dsg) * (f_seal + scrub_each * n_sum);
         // Beyond a stop (one test for both; the penetration is then non-zero).
         let rod_impulse = if libm::fabs(s) > half {
@@ -883,7 +885,6 @@ impl Plant {
             pose,
             self.road_load(u.vehicle_speed_m_per_s),
             &self.areas(state),
-            0.0,
             &RodStep::default(),
         );
         let (um, ua, us) = self.commands(u);
@@ -957,6 +958,7 @@ impl Plant {
             let km = self.c.motor_k;
             self.motor_inv_den = 1.0 / (hp.aux_motor_inertia_kg_m2 + h * km * km * self.c.inv_resistance);
             self.rod_step = RodStep {
+                h_s: h,
                 h_area_a: h * self.c.area_a,
                 neg_h_area_b: -h * self.c.area_b,
                 mass_base: self.c.mass + h * hp.seal_viscous_friction_n_s_per_m,
@@ -1058,7 +1060,6 @@ impl Plant {
             self.pose,
             self.road_load,
             &self.areas,
-            h,
             &rod,
         );
         let (aa, ab) = (self.c.area_a, self.c.area_b);

@@ -375,6 +375,12 @@ struct Areas {
     key: [u64; 3],
     pa: f64,
     pb: f64,
+    /// |Δp| above which the flow control valve saturates on P→A, P→B, Pa:
+    /// (q_set / (k·A))², the drop at which the open edge would pass the setting
+    /// (∞ without a flow control valve, for a closed edge, or when that drop lies
+    /// in the orifice's regularised region, where the full evaluation decides).
+    pa_saturation_pa: f64,
+    pb_saturation_pa: f64,
     at: f64,
     bt: f64,
     xa: f64,
@@ -665,8 +671,23 @@ impl Plant {
                 edge(area, dp, lm, fc)
             }
         };
-        let q_pa = main_edge(ar.pa, pp - pa, fcv);
-        let q_pb = main_edge(ar.pb, pp - pb, fcv);
+        // Beyond the saturation drop the flow control valve holds its setting:
+        // `flow_control` would return (q_set·sign Δp, 0) after the root, so the
+        // root is skipped.
+        let supply_edge = |area: f64, saturation_pa: f64, dp: f64| {
+            if !MAIN_CLOSED && libm::fabs(dp) > saturation_pa {
+                // saturation_pa is finite only with the valve fitted.
+                let q_set = fcv.unwrap_or(0.0);
+                Flow {
+                    q: (if dp < 0.0 { -q_set } else { q_set }) + lm * dp,
+                    g: lm,
+                }
+            } else {
+                main_edge(area, dp, fcv)
+            }
+        };
+        let q_pa = supply_edge(ar.pa, ar.pa_saturation_pa, pp - pa);
+        let q_pb = supply_edge(ar.pb, ar.pb_saturation_pa, pp - pb);
         let q_at = main_edge(ar.at, pa, None);
         let q_bt = main_edge(ar.bt, pb, None);
 
@@ -825,6 +846,18 @@ impl Plant {
         let xa = st.aux_spool;
         let xa_area = edge_area(xa, av.overlap_fraction, av.max_area_m2);
         let xb_area = edge_area(-xa, av.overlap_fraction, av.max_area_m2);
+        let saturation = |area: f64| match h.flow_control_m3_per_s {
+            Some(q_set) if area > 0.0 => {
+                let r = q_set / (self.c.k * area);
+                let dp = r * r;
+                if dp >= self.c.p_t {
+                    dp
+                } else {
+                    f64::INFINITY
+                }
+            }
+            _ => f64::INFINITY,
+        };
         Areas {
             key: [
                 st.main_spool.to_bits(),
@@ -833,6 +866,8 @@ impl Plant {
             ],
             pa,
             pb,
+            pa_saturation_pa: saturation(pa),
+            pb_saturation_pa: saturation(pb),
             at: a_pb,
             bt: a_pa,
             xa: xa_area,
@@ -1090,21 +1125,42 @@ impl Plant {
         // Pump nodes: Δp_P = e_P + a_PA Δp_A + a_PB Δp_B (and likewise X).
         let mc = &self.main_closed_consts;
         let ri = (e.q_rel.g != 0.0) as usize;
-        let (e_p, a_pa, a_pb) = if MAIN_CLOSED {
-            (mc.hd_p[ri] * q_p, mc.a_p[ri], mc.a_p[ri])
+        // The P row has the closed valve's coefficients whenever both supply edges
+        // pass their laminar leakage slope alone (closed, or the flow control valve
+        // saturated: slope 0 + leakage) and p_P ≥ 0 (C_P = V_P/β): the same
+        // expressions, evaluated in `MainClosed`, so the same numbers.
+        let lm = self.areas.main_leak;
+        let p_row_const = MAIN_CLOSED
+            || ((e.q_pa.g == lm) & (e.q_pb.g == lm) & (self.state.pump_pressure_pa.to_bits() >> 63 == 0));
+        // h·g_P·a_P products of the chamber rows. The block is symmetric:
+        // u_AB = h·g_PA·hd_P·g_PB = u_BA (one product for both; likewise t_AB = t_BA
+        // below).
+        let (e_p, a_pa, a_pb, u_aa, u_ab, u_bb, hg_pa, hg_pb) = if p_row_const {
+            let t = mc.t_p[ri];
+            (
+                mc.hd_p[ri] * q_p,
+                mc.a_p[ri],
+                mc.a_p[ri],
+                t,
+                t,
+                t,
+                mc.h_lm,
+                mc.h_lm,
+            )
         } else {
             let hd_p = h / (e.cap_p + h * (e.q_pump.g + e.q_rel.g + e.q_pa.g + e.q_pb.g));
-            (hd_p * q_p, hd_p * e.q_pa.g, hd_p * e.q_pb.g)
-        };
-        // h·g_P·a_P products of the chamber rows (constants while closed).
-        // The block is symmetric: u_AB = h·g_PA·hd_P·g_PB = u_BA (one product for
-        // both; likewise t_AB = t_BA below).
-        let (u_aa, u_ab, u_bb, hg_pa, hg_pb) = if MAIN_CLOSED {
-            let t = mc.t_p[ri];
-            (t, t, t, mc.h_lm, mc.h_lm)
-        } else {
+            let (a_pa, a_pb) = (hd_p * e.q_pa.g, hd_p * e.q_pb.g);
             let (hg_pa, hg_pb) = (h * e.q_pa.g, h * e.q_pb.g);
-            (hg_pa * a_pa, hg_pa * a_pb, hg_pb * a_pb, hg_pa, hg_pb)
+            (
+                hd_p * q_p,
+                a_pa,
+                a_pb,
+                hg_pa * a_pa,
+                hg_pa * a_pb,
+                hg_pb * a_pb,
+                hg_pa,
+                hg_pb,
+            )
         };
         let ai = self.aux_idle_consts;
         let (e_x, a_xa, a_xb) = if AUX_IDLE {

@@ -768,3 +768,24 @@ fn fast_paths_agree_with_the_general_step() {
     assert!(paths.iter().flatten().all(|&n| n > 100), "paths taken {paths:?}");
     assert!(worst.is_finite());
 }
+
+#[test]
+fn saturation_drop_is_where_the_flow_control_valve_starts_to_hold() {
+    // The step skips the orifice root beyond `pa_saturation_pa`; that drop must be
+    // where the full evaluation (orifice, then flow control valve) saturates.
+    let plant = Plant::new(PlantParams::default()).unwrap();
+    let q_set = plant.params().hydraulics.flow_control_m3_per_s.unwrap();
+    let c = plant.c;
+    for spool in [0.3, 0.6, 1.0] {
+        let mut st = *plant.state();
+        st.main_spool = spool;
+        let ar = plant.areas(&st);
+        let dp = ar.pa_saturation_pa;
+        assert!(dp.is_finite() && dp >= c.p_t, "spool {spool}: {dp}");
+        assert_eq!(ar.pb_saturation_pa, f64::INFINITY, "P→B closed");
+        let full = |dp: f64| flow_control(orifice(c.k, ar.pa, dp, c.p_t, c.sqrt_p_t), Some(q_set));
+        let (below, above) = (full(dp * (1.0 - 1e-9)), full(dp * (1.0 + 1e-9)));
+        assert!(below.g > 0.0 && below.q < q_set, "spool {spool}: {below:?}");
+        assert_eq!((above.q, above.g), (q_set, 0.0), "spool {spool}");
+    }
+}

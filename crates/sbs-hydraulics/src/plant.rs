@@ -441,6 +441,14 @@ struct MainClosed {
     diag_hold: [f64; 2],
     /// ... and their coupling.
     m12_hold: [f64; 2],
+    /// g_X, the aux valve's laminar leakage per edge, m³/(s·Pa) (holding path).
+    aux_leak: f64,
+    /// 2·g_X.
+    two_aux_leak: f64,
+    /// 2·g_M.
+    two_main_leak: f64,
+    /// 2·(g_M + g_X): each chamber's leakage to both valves' P and T ports.
+    two_leak_sum: f64,
 }
 
 impl MainClosed {
@@ -453,6 +461,10 @@ impl MainClosed {
         let g_hold = lm + lx + lm + lx + c_ab;
         let mut out = Self {
             h_lm,
+            aux_leak: lx,
+            two_aux_leak: 2.0 * lx,
+            two_main_leak: 2.0 * lm,
+            two_leak_sum: 2.0 * (lm + lx),
             ..Self::default()
         };
         for (i, g_rel) in [0.0, c.relief_g].into_iter().enumerate() {
@@ -1100,24 +1112,54 @@ impl Plant {
         let (aa, ab) = (self.c.area_a, self.c.area_b);
         let v = self.state.rod_velocity_m_per_s;
 
-        // Net flows into each node at the old state.
-        let q_p = e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q;
-        // AUX_IDLE: no pump or relief flow (both +0; 0 − 0 − a − b = −(a + b)).
-        let q_x = if AUX_IDLE {
-            -(e.q_xa.q + e.q_xb.q)
+        // Net flows into each node at the old state; valve flows into the chambers
+        // (the chamber rows below extend them, and the outputs linearise them), and
+        // the returns, aggregated here so that the twelve element flows need not
+        // stay live over the solve.
+        let hold = AUX_IDLE && MAIN_CLOSED;
+        let lm = self.areas.main_leak;
+        let (q_p, q_x, into_a0, into_b0, tank0, res0) = if hold {
+            // Holding, every valve edge is laminar leakage (g_M on the main valve,
+            // g_X on the aux valve) and neither the aux pump nor its relief flows:
+            // the same sums collected per pressure,
+            //   q_P = q_pump − q_rel − g_M (2 p_P − p_A − p_B),
+            //   q_X = −g_X (2 p_X − p_A − p_B),
+            //   into_A = g_M p_P + g_X p_X − 2 (g_M + g_X) p_A   (and B),
+            //   tank = q_rel + g_M (p_A + p_B),   reservoir = g_X (p_A + p_B).
+            let st = &self.state;
+            let (pp, px) = (st.pump_pressure_pa, st.aux_pressure_pa);
+            let (pa, pb) = (st.chamber_a_pa, st.chamber_b_pa);
+            let ho = &self.main_closed_consts;
+            let sum_ab = pa + pb;
+            let feed = lm * pp + ho.aux_leak * px;
+            (
+                e.q_pump.q - e.q_rel.q - (ho.two_main_leak * pp - lm * sum_ab),
+                ho.aux_leak * sum_ab - ho.two_aux_leak * px,
+                feed - ho.two_leak_sum * pa,
+                feed - ho.two_leak_sum * pb,
+                e.q_rel.q + lm * sum_ab,
+                ho.aux_leak * sum_ab,
+            )
         } else {
-            e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q
-        };
-        // Valve flows into the chambers (the chamber rows below extend them, and the
-        // outputs linearise them), and the returns, aggregated here so that the
-        // twelve element flows need not stay live over the solve.
-        let into_a0 = e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q;
-        let into_b0 = e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q;
-        let tank0 = e.q_rel.q + e.q_at.q + e.q_bt.q;
-        let res0 = if AUX_IDLE {
-            e.q_axt.q + e.q_bxt.q
-        } else {
-            e.q_xrel.q + e.q_axt.q + e.q_bxt.q
+            // AUX_IDLE: no pump or relief flow (both +0; 0 − 0 − a − b = −(a + b)).
+            let q_x = if AUX_IDLE {
+                -(e.q_xa.q + e.q_xb.q)
+            } else {
+                e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q
+            };
+            let res0 = if AUX_IDLE {
+                e.q_axt.q + e.q_bxt.q
+            } else {
+                e.q_xrel.q + e.q_axt.q + e.q_bxt.q
+            };
+            (
+                e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q,
+                q_x,
+                e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q,
+                e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q,
+                e.q_rel.q + e.q_at.q + e.q_bt.q,
+                res0,
+            )
         };
         let q_a = into_a0 - e.q_ab - aa * v;
         let q_b = into_b0 + e.q_ab + ab * v;
@@ -1129,7 +1171,6 @@ impl Plant {
         // pass their laminar leakage slope alone (closed, or the flow control valve
         // saturated: slope 0 + leakage) and p_P ≥ 0 (C_P = V_P/β): the same
         // expressions, evaluated in `MainClosed`, so the same numbers.
-        let lm = self.areas.main_leak;
         let p_row_const = MAIN_CLOSED
             || ((e.q_pa.g == lm) & (e.q_pb.g == lm) & (self.state.pump_pressure_pa.to_bits() >> 63 == 0));
         // h·g_P·a_P products of the chamber rows. The block is symmetric:
@@ -1230,17 +1271,32 @@ impl Plant {
         } else {
             e.q_xp.q - e.q_xp.g * d_p_x
         };
-        let tank = tank0 + (e.q_rel.g * d_p_p + e.q_at.g * d_a + e.q_bt.g * d_b);
-        // AUX_IDLE: the aux relief's slope is +0.
-        let to_reservoir = if AUX_IDLE {
-            h * (res0 + (e.q_axt.g * d_a + e.q_bxt.g * d_b))
+        let (tank, to_reservoir, into_a, into_b) = if hold {
+            // The same sums as above, collected per Δp.
+            let ho = &self.main_closed_consts;
+            let sum_d = d_a + d_b;
+            let feed = lm * d_p_p + ho.aux_leak * d_p_x;
+            (
+                tank0 + (e.q_rel.g * d_p_p + lm * sum_d),
+                h * (res0 + ho.aux_leak * sum_d),
+                into_a0 + (feed - ho.two_leak_sum * d_a),
+                into_b0 + (feed - ho.two_leak_sum * d_b),
+            )
         } else {
-            h * (res0 + (e.q_xrel.g * d_p_x + e.q_axt.g * d_a + e.q_bxt.g * d_b))
+            let tank = tank0 + (e.q_rel.g * d_p_p + e.q_at.g * d_a + e.q_bt.g * d_b);
+            // AUX_IDLE: the aux relief's slope is +0.
+            let to_reservoir = if AUX_IDLE {
+                h * (res0 + (e.q_axt.g * d_a + e.q_bxt.g * d_b))
+            } else {
+                h * (res0 + (e.q_xrel.g * d_p_x + e.q_axt.g * d_a + e.q_bxt.g * d_b))
+            };
+            (
+                tank,
+                to_reservoir,
+                into_a0 + e.q_pa.g * (d_p_p - d_a) + e.q_xa.g * (d_p_x - d_a) - (e.q_at.g + e.q_axt.g) * d_a,
+                into_b0 + e.q_pb.g * (d_p_p - d_b) + e.q_xb.g * (d_p_x - d_b) - (e.q_bt.g + e.q_bxt.g) * d_b,
+            )
         };
-        let into_a =
-            into_a0 + e.q_pa.g * (d_p_p - d_a) + e.q_xa.g * (d_p_x - d_a) - (e.q_at.g + e.q_axt.g) * d_a;
-        let into_b =
-            into_b0 + e.q_pb.g * (d_p_p - d_b) + e.q_xb.g * (d_p_x - d_b) - (e.q_bt.g + e.q_bxt.g) * d_b;
         let lg = &mut self.ledger;
         lg.main_pumped_m3 += h * q_pump;
         // AUX_IDLE: q_xp is +0, adding it changes nothing.

@@ -386,6 +386,8 @@ struct Areas {
     xa: f64,
     xb: f64,
     main_leak: f64,
+    /// Shut-off valve opening (leakage + open area), m².
+    shutoff: f64,
     /// pa, pb, at, bt all 0.
     main_closed: bool,
     /// xa, xb both 0.
@@ -843,21 +845,37 @@ impl Plant {
     #[inline]
     fn areas(&self, st: &PlantState) -> Areas {
         let h = &self.params.hydraulics;
-        let mv = &h.main_valve;
-        let av = &h.aux_valve;
-        let xm = st.main_spool;
         let openness = 1.0 - st.shutoff_closure.clamp(0.0, 1.0);
-        let a_so = h.shutoff_leakage_area_m2 + openness * h.shutoff_open_area_m2;
-        let a_pa = series_area(edge_area(xm, mv.overlap_fraction, mv.max_area_m2), a_so);
-        let a_pb = series_area(edge_area(-xm, mv.overlap_fraction, mv.max_area_m2), a_so);
+        let shutoff = h.shutoff_leakage_area_m2 + openness * h.shutoff_open_area_m2;
+        let mut ar = Areas {
+            key: [
+                st.main_spool.to_bits(),
+                st.aux_spool.to_bits(),
+                st.shutoff_closure.to_bits(),
+            ],
+            shutoff,
+            main_leak: h.main_valve.leakage_m3_per_s_per_pa * shutoff
+                / (h.shutoff_leakage_area_m2 + h.shutoff_open_area_m2),
+            ..Areas::default()
+        };
+        self.set_main_areas(&mut ar, st.main_spool);
+        self.set_aux_areas(&mut ar, st.aux_spool);
+        ar
+    }
+
+    /// The main valve's edge areas in `ar` for spool position `xm` (and the
+    /// shut-off opening already in `ar`).
+    #[inline]
+    fn set_main_areas(&self, ar: &mut Areas, xm: f64) {
+        let h = &self.params.hydraulics;
+        let mv = &h.main_valve;
+        let a_pa = series_area(edge_area(xm, mv.overlap_fraction, mv.max_area_m2), ar.shutoff);
+        let a_pb = series_area(edge_area(-xm, mv.overlap_fraction, mv.max_area_m2), ar.shutoff);
         // P→A opens with B→T, P→B with A→T (same spool lands).
         let (pa, pb) = match self.c.fcv_area {
             Some(af) => (series_area(a_pa, af), series_area(a_pb, af)),
             None => (a_pa, a_pb),
         };
-        let xa = st.aux_spool;
-        let xa_area = edge_area(xa, av.overlap_fraction, av.max_area_m2);
-        let xb_area = edge_area(-xa, av.overlap_fraction, av.max_area_m2);
         let saturation = |area: f64| match h.flow_control_m3_per_s {
             Some(q_set) if area > 0.0 => {
                 let r = q_set / (self.c.k * area);
@@ -870,41 +888,56 @@ impl Plant {
             }
             _ => f64::INFINITY,
         };
-        Areas {
-            key: [
-                st.main_spool.to_bits(),
-                st.aux_spool.to_bits(),
-                st.shutoff_closure.to_bits(),
-            ],
-            pa,
-            pb,
-            pa_saturation_pa: saturation(pa),
-            pb_saturation_pa: saturation(pb),
-            at: a_pb,
-            bt: a_pa,
-            xa: xa_area,
-            xb: xb_area,
-            main_leak: mv.leakage_m3_per_s_per_pa * a_so
-                / (h.shutoff_leakage_area_m2 + h.shutoff_open_area_m2),
-            main_closed: pa == 0.0 && pb == 0.0 && a_pb == 0.0 && a_pa == 0.0,
-            aux_closed: xa_area == 0.0 && xb_area == 0.0,
-        }
+        ar.pa = pa;
+        ar.pb = pb;
+        ar.pa_saturation_pa = saturation(pa);
+        ar.pb_saturation_pa = saturation(pb);
+        ar.at = a_pb;
+        ar.bt = a_pa;
+        ar.main_closed = pa == 0.0 && pb == 0.0 && a_pb == 0.0 && a_pa == 0.0;
     }
 
-    /// Whether the cached areas also hold for the spool positions and closure in `key`:
-    /// the closure is the same and each spool is either unchanged or, before and
-    /// after, inside its overlap (|x| ≤ overlap), where both of its edges are
-    /// exactly closed (`edge_area` clamps to 0, and a series area with 0 is 0).
+    /// The aux valve's edge areas in `ar` for spool position `xa`.
     #[inline]
-    fn areas_unchanged(&self, key: &[u64; 3]) -> bool {
-        let h = &self.params.hydraulics;
-        let old = &self.areas.key;
-        let closed = |a: u64, b: u64, overlap: f64| {
-            a == b || (libm::fabs(f64::from_bits(a)) <= overlap && libm::fabs(f64::from_bits(b)) <= overlap)
-        };
-        key[2] == old[2]
-            && closed(key[0], old[0], h.main_valve.overlap_fraction)
-            && closed(key[1], old[1], h.aux_valve.overlap_fraction)
+    fn set_aux_areas(&self, ar: &mut Areas, xa: f64) {
+        let av = &self.params.hydraulics.aux_valve;
+        ar.xa = edge_area(xa, av.overlap_fraction, av.max_area_m2);
+        ar.xb = edge_area(-xa, av.overlap_fraction, av.max_area_m2);
+        ar.aux_closed = ar.xa == 0.0 && ar.xb == 0.0;
+    }
+
+    /// Whether a valve's cached areas also hold for its spool moving from the bits
+    /// `old` to `new`: unchanged, or before and after inside its overlap
+    /// (|x| ≤ overlap), where both of its edges are exactly closed (`edge_area`
+    /// clamps to 0, and a series area with 0 is 0).
+    #[inline]
+    fn spool_areas_unchanged(old: u64, new: u64, overlap: f64) -> bool {
+        old == new
+            || (libm::fabs(f64::from_bits(old)) <= overlap && libm::fabs(f64::from_bits(new)) <= overlap)
+    }
+
+    /// Bring the cached valve areas to the spool positions and closure in `key`,
+    /// recomputing only the valve whose spool left the cached areas (the areas are
+    /// the same functions of their own spool either way), and the closed-valve
+    /// coefficients only when the shut-off opening changed.
+    fn refresh_areas(&mut self, key: [u64; 3], h_s: f64) {
+        let hp = &self.params.hydraulics;
+        let old = self.areas.key;
+        if key[2] != old[2] {
+            self.areas = self.areas(&self.state);
+            self.main_closed_consts =
+                MainClosed::new(hp, &self.c, &self.aux_idle_consts, self.areas.main_leak, h_s);
+            return;
+        }
+        let mut ar = self.areas;
+        if !Self::spool_areas_unchanged(old[0], key[0], hp.main_valve.overlap_fraction) {
+            self.set_main_areas(&mut ar, f64::from_bits(key[0]));
+        }
+        if !Self::spool_areas_unchanged(old[1], key[1], hp.aux_valve.overlap_fraction) {
+            self.set_aux_areas(&mut ar, f64::from_bits(key[1]));
+        }
+        ar.key = key;
+        self.areas = ar;
     }
 
     /// Spool, shut-off valve targets from the coil currents.
@@ -1026,18 +1059,7 @@ impl Plant {
         ];
         let ak = &self.areas.key;
         if (key[0] ^ ak[0]) | (key[1] ^ ak[1]) | (key[2] ^ ak[2]) != 0 {
-            if self.areas_unchanged(&key) {
-                self.areas.key = key;
-            } else {
-                self.areas = self.areas(&self.state);
-                self.main_closed_consts = MainClosed::new(
-                    &self.params.hydraulics,
-                    &self.c,
-                    &self.aux_idle_consts,
-                    self.areas.main_leak,
-                    h,
-                );
-            }
+            self.refresh_areas(key, h);
         }
         let ckey = [
             u.sa_current_a.to_bits(),

@@ -1093,14 +1093,16 @@ impl Plant {
     /// deliver (its check valve holds, ω = 0, p_X ≥ 0), the relief is shut, the
     /// aux edges are laminar leakage only and the X node's capacitance is V/β: the
     /// X row of the step has constant coefficients ([`AuxIdle`]), evaluated once
-    /// with the same expressions, so the idle path gives the same numbers bit for
-    /// bit as the general one (p_X still moves with the leakage).
+    /// with the same expressions as the general path (p_X still moves with the
+    /// leakage). With the main valve closed as well, the holding path also sums
+    /// its leakage flows per pressure: the same equations, the same numbers to
+    /// round-off (test `fast_paths_agree_with_the_general_step`).
     #[inline]
     fn aux_idle(&self, u: &PlantInputs) -> bool {
         let st = &self.state;
         // Tested on the bits, without branches: ω and V are +0, p_X has a clear
         // sign bit (a stricter test than == 0 / ≥ 0, which only sends the rare −0
-        // to the general path, which gives the same numbers).
+        // to the general path).
         let px = st.aux_pressure_pa;
         let zero =
             (st.aux_motor_speed_rad_per_s.to_bits() | u.aux_motor_voltage_v.to_bits() | (px.to_bits() >> 63))
@@ -1111,8 +1113,7 @@ impl Plant {
     /// Whether all four main valve edges are closed (spool inside its overlap) and
     /// p_P ≥ 0: then every main edge is laminar leakage only and C_P = V_P/β, so the
     /// P row of the step has constant coefficients for each state of the relief
-    /// ([`MainClosed`], evaluated with the same expressions as the general path:
-    /// bit for bit the same numbers).
+    /// ([`MainClosed`], evaluated with the same expressions as the general path).
     #[inline]
     fn main_closed(&self) -> bool {
         self.areas.main_closed & (self.state.pump_pressure_pa.to_bits() >> 63 == 0)

@@ -1341,23 +1341,14 @@ resistance_ohm = 18
     #[test]
     fn mutated_fig5_never_panics_and_errors_stay_inside_the_file() {
         let src = include_str!("../../../circuits/fig5-dc.toml");
-        let lines: Vec<&str> = src.lines().collect();
-        let mut variants = Vec::new();
-        for i in 0..lines.len() {
-            let mut v = lines.clone();
-            v.remove(i);
-            variants.push(v.join("\n"));
-            if let Some((key, value)) = lines[i].split_once(" = ") {
-                if value.parse::<f64>().is_ok() {
-                    for hostile in ["-1.0", "0.0", "nan", "inf", "1e308", "\"x\"", "true"] {
-                        let mut v = lines.clone();
-                        let line = format!("{key} = {hostile}");
-                        v[i] = &line;
-                        variants.push(v.join("\n"));
-                    }
-                }
-            }
-        }
+        let hostile = ["-1.0", "0.0", "nan", "inf", "1e308", "\"x\"", "true"];
+        let mutations = sbs_testkit::Mutations {
+            drop_line: true,
+            replacements: &hostile,
+            numeric_values_only: true,
+            ..Default::default()
+        };
+        let variants = sbs_testkit::line_mutations(src, &mutations);
         assert!(variants.len() > 250, "{}", variants.len());
         let mut rejected = 0;
         for v in &variants {

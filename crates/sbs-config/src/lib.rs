@@ -509,7 +509,6 @@ mod tests {
     /// located error: never a panic.
     #[test]
     fn mutated_vehicle_files_never_panic_and_errors_are_located() {
-        let lines: Vec<&str> = MF.lines().collect();
         let junk = [
             "= \"x\"",
             "= -1",
@@ -521,31 +520,17 @@ mod tests {
             "=",
             "= 0",
         ];
-        for i in 0..lines.len() {
-            let mut variants = vec![];
-            let mut dropped = lines.clone();
-            dropped.remove(i);
-            variants.push(dropped.join("\n"));
-            let mut doubled = lines.clone();
-            doubled.insert(i, lines[i]);
-            variants.push(doubled.join("\n"));
-            if let Some((key, _)) = lines[i].split_once('=') {
-                for j in junk {
-                    let mut v = lines.clone();
-                    let replaced = format!("{key}{j}");
-                    v[i] = &replaced;
-                    variants.push(v.join("\n"));
-                }
-                let mut v = lines.clone();
-                let garbled = lines[i].replacen('_', "", 1);
-                v[i] = &garbled;
-                variants.push(v.join("\n"));
-            }
-            for text in variants {
-                if let Err(e) = parse_vehicle(&text, "m.toml", Some(&Vehicle::builtin_default())) {
-                    assert!(e.line.is_some(), "no location for: {e}");
-                    let _ = e.to_string();
-                }
+        let mutations = sbs_testkit::Mutations {
+            drop_line: true,
+            duplicate_line: true,
+            replacements: &junk,
+            garble_key: true,
+            ..Default::default()
+        };
+        for text in sbs_testkit::line_mutations(MF, &mutations) {
+            if let Err(e) = parse_vehicle(&text, "m.toml", Some(&Vehicle::builtin_default())) {
+                assert!(e.line.is_some(), "no location for: {e}");
+                let _ = e.to_string();
             }
         }
     }

@@ -856,25 +856,15 @@ engine = false
         let junk = [
             "= \"x\"", "= -1", "= 1e400", "= nan", "= [1]", "= {}", "= true", "=",
         ];
+        let mutations = sbs_testkit::Mutations {
+            drop_line: true,
+            replacements: &junk,
+            ..Default::default()
+        };
         for (name, text) in BUILTIN_SCENARIOS {
-            let lines: Vec<&str> = text.lines().collect();
-            for i in 0..lines.len() {
-                let mut variants = vec![];
-                let mut dropped = lines.clone();
-                dropped.remove(i);
-                variants.push(dropped.join("\n"));
-                if let Some((key, _)) = lines[i].split_once('=') {
-                    for j in junk {
-                        let mut v = lines.clone();
-                        let replaced = format!("{key}{j}");
-                        v[i] = &replaced;
-                        variants.push(v.join("\n"));
-                    }
-                }
-                for t in variants {
-                    if let Err(e) = Scenario::parse(&t, name) {
-                        assert!(e.line.is_some(), "{name}: no location for: {e}");
-                    }
+            for t in sbs_testkit::line_mutations(text, &mutations) {
+                if let Err(e) = Scenario::parse(&t, name) {
+                    assert!(e.line.is_some(), "{name}: no location for: {e}");
                 }
             }
         }

@@ -751,7 +751,6 @@ fn fast_paths_agree_with_the_general_step() {
         1e-12,
     ];
     let mut paths = [[0u32; 2]; 2];
-    let mut worst = 0.0f64;
     for i in 0..30_000 {
         let inp = u(i as f64 * DT);
         fast.refresh_caches(DT, &inp);
@@ -761,12 +760,10 @@ fn fast_paths_agree_with_the_general_step() {
         let (a, b) = (fast.state().to_array(), general.state().to_array());
         for k in 0..N_STATES {
             let d = (a[k] - b[k]).abs() / a[k].abs().max(b[k].abs()).max(floor[k]);
-            worst = worst.max(d);
             assert!(d < 1e-9, "step {i}, state {k}: fast {} general {}", a[k], b[k]);
         }
     }
     assert!(paths.iter().flatten().all(|&n| n > 100), "paths taken {paths:?}");
-    assert!(worst.is_finite());
 }
 
 #[test]

@@ -47,7 +47,6 @@ pub fn ten_seconds_by_ticks(plant: &mut Plant, dt_s: f64) -> f64 {
 
 /// The same turn with the inputs evaluated before every step (the older harness:
 /// its figure includes the input function).
-#[allow(dead_code)] // `examples/speed.rs` uses it only when asked
 pub fn ten_seconds_by_steps(plant: &mut Plant, dt_s: f64) -> f64 {
     let n = (10.0 / dt_s).round() as u32;
     let mut acc = 0.0;

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The SciPy peer, side by side with the Rust plant (issue 17 item 5; docs/performance.md,
+# "Peer: SciPy"). One command on a fresh machine with Rust (cargo) and Python ≥ 3.11 (NumPy 2.4, SciPy 1.17):
+#
+#     benches/peers/run.sh
+#
+# 1. creates its own virtual environment from PyPI (numpy, scipy: requirements.txt) in
+#    target/peers/venv, once;
+# 2. builds and runs the Rust example `peer_timeline` in release: the plant on the 10 s
+#    benchmark turn at its default 1e-4 s step (timed, median of 31), at 1e-5 s (for
+#    the accuracy against the step) and at 1e-6 s (the equations check); each writes
+#    its trace and the parameters it used;
+# 3. runs the SciPy peer (scipy_plant.py) with solve_ivp BDF and LSODA at rtol 1e-6 on the
+#    same timeline and parameters, compares (compare.py), prints the table.
+# Exit status 1 if an agreement check fails (see compare.py), 0 if all pass.
+# Not part of CI's test command. Outputs: target/peers/ (PEER_OUT to change),
+# Python: PYTHON (default python3); REPEATS: SciPy timed runs (default 5).
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+root=$(cd "$here/../.." && pwd)
+out=${PEER_OUT:-$root/target/peers}
+python=${PYTHON:-python3}
+venv=$out/venv
+mkdir -p "$out"
+
+if ! "$venv/bin/python" -c "import numpy, scipy" 2>/dev/null; then
+  echo "== creating $venv (numpy, scipy from PyPI)"
+  "$python" -m venv "$venv"
+  "$venv/bin/python" -m pip install --quiet --upgrade pip
+  "$venv/bin/python" -m pip install --quiet -r "$here/requirements.txt"
+fi
+
+echo "== Rust plant (release build of sbs-sim's example peer_timeline)"
+cd "$root"
+cargo build --quiet --release -p sbs-sim --example peer_timeline
+run_rust() { cargo run --quiet --release -p sbs-sim --example peer_timeline -- "$@"; }
+run_rust --out "$out/dt1e-4" --dt 1e-4 --repeats 31
+run_rust --out "$out/dt1e-5" --dt 1e-5 --repeats 5
+run_rust --out "$out/dt1e-6" --dt 1e-6 --repeats 3
+
+echo "== SciPy peer"
+"$venv/bin/python" -B "$here/compare.py" "$out/dt1e-4" --extra "$out/dt1e-5" --fine "$out/dt1e-6" --repeats "${REPEATS:-5}"

@@ -23,11 +23,14 @@ python=${PYTHON:-python3}
 venv=$out/venv
 mkdir -p "$out"
 
-if ! "$venv/bin/python" -c "import numpy, scipy" 2>/dev/null; then
+# (Re)made when missing or when requirements.txt changed since it was made.
+if ! cmp -s "$here/requirements.txt" "$venv/requirements.txt" || ! "$venv/bin/python" -c "import numpy, scipy" 2>/dev/null; then
   echo "== creating $venv (numpy, scipy from PyPI)"
+  rm -rf "$venv"
   "$python" -m venv "$venv"
   "$venv/bin/python" -m pip install --quiet --upgrade pip
   "$venv/bin/python" -m pip install --quiet -r "$here/requirements.txt"
+  cp "$here/requirements.txt" "$venv/requirements.txt"
 fi
 
 echo "== Rust plant (release build of sbs-sim's example peer_timeline)"

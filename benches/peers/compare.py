@@ -65,11 +65,18 @@ def run_peer(plant, run, method, samples, rtol=None):
     held = {k: False for k in ("sa", "sb", "aux_left", "aux_right", "v1", "v2")}
     y = plant.initial_state()
     wall = 0.0
-    counts = {"steps": 0, "nfev": 0, "njev": 0, "nlu": 0}
+    counts = {"steps": 0, "calls": 0, "nfev": 0, "njev": 0, "nlu": 0}
     sols = []
     for seg, t_end in zip(timeline, ends):
         held, cmd = plant.segment_commands(held, seg["inputs"])
-        f = plant.rhs(seg["inputs"], cmd)
+        rhs = plant.rhs(seg["inputs"], cmd)
+
+        def f(t, y, rhs=rhs):
+            # Every call counted, the finite-difference Jacobians' included (SciPy's
+            # own nfev leaves those out for BDF and counts them for LSODA).
+            counts["calls"] += 1
+            return rhs(t, y)
+
         t0 = time.perf_counter()
         sol = solve_ivp(f, (seg["t_s"], t_end), y, method=method, rtol=rtol, atol=rtol * SCALE,
                         dense_output=True)
@@ -185,7 +192,8 @@ def main():
         f"{scipy.__version__}; SciPy atol = rtol·(state scale), restarted at each of the "
         f"{len(run['timeline'])} input segments.",
         "",
-        "| solver | steps | RHS evaluations | Jacobians / LU | wall time | real-time factor | wall time / Rust's |",
+        "| solver | steps | RHS evaluations (with the Jacobians') | Jacobians / LU | wall time | real-time factor "
+        "| wall time / Rust's |",
         "| --- | --- | --- | --- | --- | --- | --- |",
         speed_row(f"Rust `sbs-hydraulics`, fixed step {r['dt_s']:g} s", r["steps"], r["evaluations"],
                   "analytic, 1 per step", r["wall_median_s"], r["repeats"]),
@@ -196,7 +204,7 @@ def main():
                                fr["evaluations"], "analytic, 1 per step", fr["wall_median_s"], fr["repeats"]))
     for p in peers:
         c = p["counts"]
-        lines.append(speed_row(p["solver"], c["steps"], c["nfev"], f"{c['njev']} / {c['nlu']} (finite differences)",
+        lines.append(speed_row(p["solver"], c["steps"], c["calls"], f"{c['njev']} / {c['nlu']} (finite differences)",
                                p["wall_s"], len(p["walls_s"])))
     lines += [
         "",

@@ -10,8 +10,9 @@
 #    benchmark turn at its default 1e-4 s step (timed, median of 31), at 1e-5 s (for
 #    the accuracy against the step) and at 1e-6 s (the equations check); each writes
 #    its trace and the parameters it used;
-# 3. runs the SciPy peer (scipy_plant.py) with solve_ivp BDF and LSODA at rtol 1e-6 on the
-#    same timeline and parameters, compares (compare.py), prints the table.
+# 3. checks the SciPy peer (scipy_plant.py) against closed forms (test_scipy_plant.py), then
+#    runs it with solve_ivp BDF and LSODA at rtol 1e-6 on the same timeline and parameters,
+#    compares (compare.py), prints the tables.
 # Exit status 1 if an agreement check fails (see compare.py), 0 if all pass.
 # Not part of CI's test command. Outputs: target/peers/ (PEER_OUT to change),
 # Python: PYTHON (default python3); REPEATS: SciPy timed runs (default 5).
@@ -41,5 +42,8 @@ run_rust --out "$out/dt1e-4" --dt 1e-4 --repeats 31
 run_rust --out "$out/dt1e-5" --dt 1e-5 --repeats 5
 run_rust --out "$out/dt1e-6" --dt 1e-6 --repeats 3
 
-echo "== SciPy peer"
+echo "== SciPy peer: its own checks against closed forms (test_scipy_plant.py)"
+(cd "$here" && PEER_RUN_JSON="$out/dt1e-4/run.json" "$venv/bin/python" -B -m unittest -q test_scipy_plant)
+
+echo "== SciPy peer against the Rust plant"
 "$venv/bin/python" -B "$here/compare.py" "$out/dt1e-4" --extra "$out/dt1e-5" --fine "$out/dt1e-6" --repeats "${REPEATS:-5}"

@@ -24,7 +24,6 @@ and writes them to OUT_DIR/table.md, the numbers to OUT_DIR/peer.json.
 
 import argparse
 import json
-import math
 import os
 import platform
 import sys

@@ -61,9 +61,7 @@ P_ATM = 1.0e5  # Pa: gauge -1 bar is absolute vacuum (cavitation law)
 BETA_FLOOR = 1.0e-4  # bulk modulus floor as a fraction of beta_0 (vapour cavity)
 G_STANDARD = 9.80665  # m/s^2, turns the axle load W into a mass
 
-N_STATES = 17
-NAMES = ["p_P", "p_X", "p_A", "p_B", "s", "v", "x_m", "xd_m", "x_x", "xd_x",
-         "c_1", "c_2", "w_M", "V_R", "X", "Y", "psi"]
+N_STATES = 17  # the state vector of the header
 
 
 class Plant:

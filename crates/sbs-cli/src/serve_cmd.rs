@@ -14,9 +14,11 @@ pub struct ServeArgs {
     /// the page, the downloads and the WebSocket).
     #[arg(long, value_name = "T")]
     token: Option<String>,
-    /// Vehicle file (TOML) or built-in name; default: the paper's tractor.
-    #[arg(long, value_name = "FILE", default_value = "mf135")]
-    vehicle: String,
+    /// Vehicle file (TOML) or built-in name; default: the paper's tractor, `mf135`,
+    /// and under `--control ecu` `mf135-was` (the same tractor with the wheel-angle
+    /// sensor the ECU's guidance needs).
+    #[arg(long, value_name = "FILE")]
+    vehicle: Option<String>,
     /// Control variant: a circuit name or netlist path, or `ecu`.
     #[arg(long, value_name = "NAME", default_value = "fig5-dc")]
     control: String,
@@ -47,7 +49,10 @@ pub fn run(a: ServeArgs) -> anyhow::Result<()> {
     };
     sbs_live::check_exposure(&o).map_err(exit::input_error)?;
     // a vehicle or circuit the session cannot use is bad input too
-    sbs_live::session::Session::new(&o.vehicle, &o.control)
-        .map_err(|e| exit::input_error(format!("{e:#}")))?;
+    sbs_live::session::Session::new(
+        &sbs_live::vehicle_for(o.vehicle.as_deref(), &o.control),
+        &o.control,
+    )
+    .map_err(|e| exit::input_error(format!("{e:#}")))?;
     sbs_live::serve_blocking(o)
 }

@@ -45,12 +45,49 @@ pub enum Pgn {
         /// Cross-track error byte (AgOpenGPS's units; not used by the model).
         xte: u8,
     },
-    /// PGN 252 (settings): accepted; the relay machine has nothing they map to.
-    SteerSettings,
-    /// PGN 251 (config): accepted; nothing maps.
-    SteerConfig,
+    /// PGN 252, Steer Settings: decoded, shown, and ignored (docs/live.md says why
+    /// for each byte).
+    SteerSettings(SteerSettings),
+    /// PGN 251, Steer Config: decoded, shown, and ignored.
+    SteerConfig(SteerConfig),
     /// A well-formed frame of another PGN.
     Other(u8),
+}
+
+/// PGN 252's data, as the module firmware reads it (Autosteer_UDP_v5.ino): the
+/// proportional steering loop of a PWM-driven motor or proportional valve and the
+/// raw wheel-angle sensor's calibration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SteerSettings {
+    /// Proportional gain: PWM counts per degree of error (byte 5).
+    pub gain_p: u8,
+    /// Largest PWM drive, counts of 255 (byte 6).
+    pub high_pwm: u8,
+    /// PWM drive at small errors, counts (byte 7; the firmware overwrites it with
+    /// 1.2 × minPWM).
+    pub low_pwm: u8,
+    /// PWM added to any non-zero drive ("instant on"), counts (byte 8).
+    pub min_pwm: u8,
+    /// WAS counts per degree (byte 9).
+    pub counts_per_deg: u8,
+    /// WAS zero offset, counts (bytes 10–11, i16).
+    pub steer_offset: i16,
+    /// Factor on right-hand angles, percent (byte 12).
+    pub ackerman_fix_pct: u8,
+}
+
+/// PGN 251's data (Autosteer_UDP_v5.ino): the module's wiring options.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SteerConfig {
+    /// Bits: 0 invert WAS, 1 relay active high, 2 motor direction, 3 single-input
+    /// WAS, 4 Cytron driver, 5 steer switch, 6 steer button, 7 shaft encoder (byte 5).
+    pub set0: u8,
+    /// Encoder or pressure kick-out count (byte 6).
+    pub pulse_count_max: u8,
+    /// Minimum speed byte (byte 7; the firmware does not read it).
+    pub min_speed: u8,
+    /// Bits: 0 Danfoss valve, 1 pressure sensor, 2 current sensor, 3 X axis (byte 8).
+    pub set1: u8,
 }
 
 /// Why a datagram was refused.
@@ -125,8 +162,31 @@ pub fn parse(d: &[u8]) -> Result<Pgn, FrameError> {
                 xte: data[5],
             }
         }
-        252 => Pgn::SteerSettings,
-        251 => Pgn::SteerConfig,
+        252 => {
+            if len != 8 {
+                return Err(FrameError::Length(pgn));
+            }
+            Pgn::SteerSettings(SteerSettings {
+                gain_p: data[0],
+                high_pwm: data[1],
+                low_pwm: data[2],
+                min_pwm: data[3],
+                counts_per_deg: data[4],
+                steer_offset: u16_at(5) as i16,
+                ackerman_fix_pct: data[7],
+            })
+        }
+        251 => {
+            if len != 8 {
+                return Err(FrameError::Length(pgn));
+            }
+            Pgn::SteerConfig(SteerConfig {
+                set0: data[0],
+                pulse_count_max: data[1],
+                min_speed: data[2],
+                set1: data[3],
+            })
+        }
         other => Pgn::Other(other),
     })
 }
@@ -172,6 +232,38 @@ mod tests {
         bad[13] ^= 1;
         assert!(matches!(parse(&bad), Err(FrameError::Crc { .. })));
         assert_eq!(parse(&d[..10]), Err(FrameError::Short));
+    }
+
+    #[test]
+    fn pgn_252_and_251_decode_byte_by_byte_as_the_firmware_reads_them() {
+        // by hand: Kp 20, high 235, low 50, min 40, 110 counts/deg, offset -300
+        // (0xFED4 little-endian), Ackermann 100 %
+        let d = frame(0x7F, 252, &[20, 235, 50, 40, 110, 0xD4, 0xFE, 100]);
+        assert_eq!(
+            parse(&d),
+            Ok(Pgn::SteerSettings(SteerSettings {
+                gain_p: 20,
+                high_pwm: 235,
+                low_pwm: 50,
+                min_pwm: 40,
+                counts_per_deg: 110,
+                steer_offset: -300,
+                ackerman_fix_pct: 100
+            }))
+        );
+        let c = frame(0x7F, 251, &[0b0010_0001, 3, 5, 0b10, 0, 0, 0, 0]);
+        assert_eq!(
+            parse(&c),
+            Ok(Pgn::SteerConfig(SteerConfig {
+                set0: 0b0010_0001,
+                pulse_count_max: 3,
+                min_speed: 5,
+                set1: 0b10
+            }))
+        );
+        // the firmware's frames are 8 data bytes: a short one is refused, not guessed
+        assert_eq!(parse(&frame(0x7F, 252, &[])), Err(FrameError::Length(252)));
+        assert_eq!(parse(&frame(0x7F, 251, &[1, 2, 3])), Err(FrameError::Length(251)));
     }
 
     #[test]

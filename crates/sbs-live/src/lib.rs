@@ -12,4 +12,4 @@ pub mod protocol;
 pub mod server;
 pub mod session;
 
-pub use server::{check_exposure, serve_blocking, start, Options, Running};
+pub use server::{check_exposure, default_vehicle, serve_blocking, start, vehicle_for, Options, Running};

@@ -13,6 +13,10 @@ pub const MAX_COMMAND_BYTES: usize = 4096;
 /// Fastest and slowest real-time factor (issue 13: ×0.1 to ×10).
 pub const RATE_RANGE: (f64, f64) = (0.1, 10.0);
 
+/// Largest guidance target, deg: a scenario's `[[guidance]]` `target_deg` range
+/// (docs/scenarios.md; the ECU clamps it further to its ±60° limit).
+pub const GUIDANCE_MAX_DEG: f64 = 90.0;
+
 /// Largest single-step request, logic steps (10 s of simulated time).
 pub const MAX_STEP_COUNT: u64 = 10_000;
 
@@ -64,8 +68,14 @@ pub enum Command {
         /// Control variant of the new session; `None` keeps the present one.
         control: Option<String>,
     },
-    /// `{"guidance": {"seq": 17, "target_deg": 12.0}}`: for the ECU's command channel.
-    Guidance(Value),
+    /// `{"guidance": {"seq": 17, "target_deg": 12.0}}`: one message of a guidance
+    /// stream, for the ECU's command channel (signed by the server).
+    Guidance {
+        /// The sender's sequence number: a number not above the last one is a replay.
+        seq: u32,
+        /// Target mean wheel angle, deg, + = left.
+        target_deg: f64,
+    },
 }
 
 impl Command {
@@ -84,7 +94,7 @@ impl Command {
             Command::Rate(_) => "rate",
             Command::Step(_) => "step",
             Command::Reset { .. } => "reset",
-            Command::Guidance(_) => "guidance",
+            Command::Guidance { .. } => "guidance",
         }
     }
 }
@@ -226,7 +236,21 @@ pub fn parse(text: &str) -> Result<Command, String> {
                 duration_s,
             })
         }
-        "guidance" => Command::Guidance(v.clone()),
+        "guidance" => {
+            let seq = v
+                .get("seq")
+                .and_then(Value::as_u64)
+                .filter(|n| *n <= u64::from(u32::MAX))
+                .ok_or_else(|| format!("`guidance.seq`: expected a whole number 0 to {}", u32::MAX))?;
+            let target = v
+                .get("target_deg")
+                .ok_or("`guidance.target_deg`: expected the target wheel angle, deg")?;
+            let target_deg = number(target, "guidance.target_deg", -GUIDANCE_MAX_DEG, GUIDANCE_MAX_DEG)?;
+            Command::Guidance {
+                seq: seq as u32,
+                target_deg,
+            }
+        }
         other => {
             return Err(format!(
                 "unknown command `{}`: expected one of {KEYS}",
@@ -255,8 +279,23 @@ mod tests {
         assert_eq!(parse(r#"{"rate":10}"#), Ok(Command::Rate(10.0)));
         assert!(matches!(
             parse(r#"{"guidance":{"seq":17,"target_deg":12.0}}"#),
-            Ok(Command::Guidance(_))
+            Ok(Command::Guidance {
+                seq: 17,
+                target_deg: 12.0
+            })
         ));
+        for bad in [
+            r#"{"guidance":{"target_deg":12.0}}"#,
+            r#"{"guidance":{"seq":-1,"target_deg":12.0}}"#,
+            r#"{"guidance":{"seq":1.5,"target_deg":12.0}}"#,
+            r#"{"guidance":{"seq":4294967296,"target_deg":1}}"#,
+            r#"{"guidance":{"seq":1}}"#,
+            r#"{"guidance":{"seq":1,"target_deg":91}}"#,
+            r#"{"guidance":{"seq":1,"target_deg":"12"}}"#,
+        ] {
+            let e = parse(bad).unwrap_err();
+            assert!(e.contains("guidance."), "{bad}: {e}");
+        }
         let f = parse(r#"{"fault":{"element":"C1","kind":"welded"}}"#).unwrap();
         assert_eq!(
             f,

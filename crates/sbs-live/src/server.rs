@@ -4,7 +4,7 @@
 
 use crate::aog::{self, Pgn};
 use crate::protocol::{self, Command};
-use crate::session::{Follow, Session};
+use crate::session::Session;
 use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
 use axum::extract::{Query, State};
 use axum::http::{header, HeaderMap, StatusCode};
@@ -38,8 +38,8 @@ pub struct Options {
     pub listen: SocketAddr,
     /// Access token: required in `?token=` on the page, downloads and WebSocket.
     pub token: Option<String>,
-    /// Vehicle file or built-in name.
-    pub vehicle: String,
+    /// Vehicle file or built-in name; `None`: [`default_vehicle`] of the control.
+    pub vehicle: Option<String>,
     /// Control variant (circuit name, netlist path or `ecu`).
     pub control: String,
     /// The AgOpenGPS steer port's address, when enabled.
@@ -54,12 +54,28 @@ impl Default for Options {
         Self {
             listen: SocketAddr::from(([127, 0, 0, 1], 8080)),
             token: None,
-            vehicle: "mf135".into(),
+            vehicle: None,
             control: "fig5-dc".into(),
             agopengps: None,
             aog_reply_port: aog::REPLY_PORT,
         }
     }
+}
+
+/// The vehicle a session runs when none is given: the paper's tractor `mf135` under
+/// the relay circuits; under `ecu`, `mf135-was`, the same tractor with a wheel-angle
+/// sensor, which the ECU's guidance needs (without one it refuses guidance, E95).
+pub fn default_vehicle(control: &str) -> &'static str {
+    if sbs_sim::runner::is_ecu(control) {
+        "mf135-was"
+    } else {
+        "mf135"
+    }
+}
+
+/// The vehicle of a session: the given one, or [`default_vehicle`] of the control.
+pub fn vehicle_for(given: Option<&str>, control: &str) -> String {
+    given.unwrap_or(default_vehicle(control)).to_string()
 }
 
 /// Refuse to listen beyond loopback without a token (the caller exits 2).
@@ -90,15 +106,21 @@ struct AogStats {
     rx: u64,
     tx: u64,
     bad: u64,
-    /// PGN 252/251 accepted but with nothing to map to on the relay machine.
+    /// PGN 252/251 accepted and ignored (nothing of the machine maps to them).
     ignored_settings: u64,
     other: u64,
     last_target_deg: Option<f64>,
+    /// Sequence number of the last guidance message the port sent on.
+    seq: u32,
+    /// The last PGN 252 and 251 received, decoded.
+    settings: Option<aog::SteerSettings>,
+    config: Option<aog::SteerConfig>,
 }
 
 struct Live {
     session: Session,
-    vehicle: String,
+    /// The `--vehicle` given, if any.
+    vehicle: Option<String>,
     paused: bool,
     rate: f64,
     pending_steps: u64,
@@ -170,14 +192,14 @@ impl Running {
 pub async fn start(o: Options) -> anyhow::Result<Running> {
     check_exposure(&o).map_err(anyhow::Error::msg)?;
     // build the first session here, so a bad vehicle or circuit fails the start
-    Session::new(&o.vehicle, &o.control)?;
+    Session::new(&vehicle_for(o.vehicle.as_deref(), &o.control), &o.control)?;
     let (frames, _) = broadcast::channel(8);
     let (sim, requests) = mpsc::channel();
     {
         let (frames, vehicle, control) = (frames.clone(), o.vehicle.clone(), o.control.clone());
         std::thread::Builder::new()
             .name("sbs-live-sim".into())
-            .spawn(move || sim_thread(&vehicle, &control, requests, frames))?;
+            .spawn(move || sim_thread(vehicle.as_deref(), &control, requests, frames))?;
     }
     let app = App {
         sim,
@@ -241,17 +263,17 @@ pub fn serve_blocking(o: Options) -> anyhow::Result<()> {
 /// The simulation thread: steps the session by wall-clock time × rate (read here,
 /// outside the model), applies requests between steps, publishes state frames.
 fn sim_thread(
-    vehicle: &str,
+    vehicle: Option<&str>,
     control: &str,
     requests: mpsc::Receiver<Req>,
     frames: broadcast::Sender<Arc<str>>,
 ) {
-    let Ok(session) = Session::new(vehicle, control) else {
+    let Ok(session) = Session::new(&vehicle_for(vehicle, control), control) else {
         return;
     };
     let mut l = Live {
         session,
-        vehicle: vehicle.to_string(),
+        vehicle: vehicle.map(str::to_string),
         paused: false,
         rate: 1.0,
         pending_steps: 0,
@@ -357,11 +379,20 @@ fn state_frame(l: &Live) -> String {
         "lever_geometry_mm": {"full": g.full_mm, "hold": g.hold_mm},
         "columns": cols,
         "elements": s.elements(),
+        "ecu": s.ecu_io(),
         "follow_target_deg": s.follow().map(|f| f.target_deg),
         "agopengps": {
             "rx": l.aog.rx, "tx": l.aog.tx, "bad": l.aog.bad,
             "ignored_settings": l.aog.ignored_settings, "other": l.aog.other,
             "target_deg": l.aog.last_target_deg,
+            "settings": l.aog.settings.map(|v| json!({
+                "gain_p": v.gain_p, "high_pwm": v.high_pwm, "low_pwm": v.low_pwm, "min_pwm": v.min_pwm,
+                "counts_per_deg": v.counts_per_deg, "steer_offset": v.steer_offset,
+                "ackerman_fix_pct": v.ackerman_fix_pct,
+            })),
+            "config": l.aog.config.map(|v| json!({
+                "set0": v.set0, "pulse_count_max": v.pulse_count_max, "min_speed": v.min_speed, "set1": v.set1,
+            })),
         },
     })
     .to_string()
@@ -590,7 +621,7 @@ fn handle(l: &mut Live, me: u64, text: &str) -> Option<String> {
         }
         Command::Reset { control } => {
             let control = control.unwrap_or_else(|| l.session.control().to_string());
-            match Session::new(&l.vehicle, &control) {
+            match Session::new(&vehicle_for(l.vehicle.as_deref(), &control), &control) {
                 Ok(s) => {
                     l.session = s;
                     l.budget_steps = 0.0;
@@ -599,15 +630,13 @@ fn handle(l: &mut Live, me: u64, text: &str) -> Option<String> {
                 Err(e) => Err(format!("reset: {e:#}")),
             }
         }
-        Command::Guidance(_) => {
-            // HOOK(ecu-guidance): when the ECU's guidance command channel lands
-            // (ControllerInputs::guidance with its 200 ms timeout), pass
-            // {"seq", "target_deg"} through to it here, under `control = "ecu"`.
-            Err(
-                "guidance needs the software ECU's command channel, which is not in this build yet; \
-                 the AgOpenGPS port (--agopengps) steers the relay machine with an angle follower meanwhile"
-                    .into(),
-            )
+        Command::Guidance { seq, target_deg } => {
+            // under the ECU: signed into its command channel (200 ms timeout); under
+            // the relay circuits: the angle follower for the same timeout
+            l.session
+                .guidance(seq, target_deg)
+                .map(|_| ())
+                .map_err(|e| format!("guidance: {e:#}"))
         }
         c => l.session.apply(&c).map_err(|e| format!("{e:#}")),
     };
@@ -645,11 +674,18 @@ fn datagram(l: &mut Live, d: &[u8]) -> Option<Vec<u8>> {
             l.aog.tx += 1;
             Some(steer_data(l, speed_kmh, guidance_on, target_deg))
         }
-        Ok(Pgn::SteerSettings | Pgn::SteerConfig) => {
+        Ok(p @ (Pgn::SteerSettings(_) | Pgn::SteerConfig(_))) => {
+            match p {
+                Pgn::SteerSettings(v) => l.aog.settings = Some(v),
+                Pgn::SteerConfig(v) => l.aog.config = Some(v),
+                _ => {}
+            }
             l.aog.ignored_settings += 1;
             if l.aog.ignored_settings.is_power_of_two() {
                 eprintln!(
-                    "sbs serve: warning: AgOpenGPS PGN 252/251 ignored ({} so far): nothing on this machine maps to them yet",
+                    "sbs serve: warning: AgOpenGPS PGN 252/251 decoded and ignored ({} so far): they tune a \
+                     proportional drive and a raw WAS, which this switching valve and calibrated WAS do not \
+                     have (docs/live.md)",
                     l.aog.ignored_settings
                 );
             }
@@ -667,7 +703,10 @@ fn datagram(l: &mut Live, d: &[u8]) -> Option<Vec<u8>> {
 }
 
 /// Apply a PGN 254 and build the PGN 253 answer. The module firmware steers only with
-/// guidance on and at 0.1 km/h or more (Autosteer_UDP_v5.ino); so does this.
+/// guidance on and at 0.1 km/h or more (Autosteer_UDP_v5.ino); so does this. Each
+/// such PGN 254 is one guidance message ([`Session::guidance`]): under the ECU into
+/// its command channel, under the relay circuits to the angle follower; both let go
+/// 200 ms after the last one.
 fn steer_data(l: &mut Live, speed_kmh: f64, guidance_on: bool, target_deg: f64) -> Vec<u8> {
     let s = &mut l.session;
     let now_kmh = s.system().row().speed_kmh;
@@ -677,7 +716,14 @@ fn steer_data(l: &mut Live, speed_kmh: f64, guidance_on: bool, target_deg: f64) 
         ));
     }
     let engaged = guidance_on && speed_kmh >= 0.1;
-    let _ = s.set_follow(engaged.then_some(Follow { target_deg }));
+    if engaged {
+        // one guidance message per PGN 254, numbered by the port
+        l.aog.seq = l.aog.seq.wrapping_add(1);
+        let _ = s.guidance(l.aog.seq, target_deg);
+    } else if !s.is_ecu() {
+        // the follower lets go at once; the ECU ends guidance at its timeout
+        let _ = s.set_follow(None);
+    }
     l.aog.last_target_deg = Some(target_deg);
     let row = l.session.system().row();
     let full = l.session.geometry().full_mm;

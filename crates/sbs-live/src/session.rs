@@ -11,7 +11,8 @@ use sbs_sim::fault::{Fault, FaultValues};
 use sbs_sim::lever::{LeverGeometry, LeverTimeline};
 use sbs_sim::runner::{self, Prepared};
 use sbs_sim::scenario::{
-    AuxEvent, AuxPress, FaultCircuit, FaultEvent, LeverEvent, LeverPosition, LeverTarget, SetEvent, Speed,
+    AuxEvent, AuxPress, FaultCircuit, FaultEvent, GuidanceEvent, GuidanceStream, LeverEvent, LeverPosition,
+    LeverTarget, SetEvent, Speed, DEFAULT_GUIDANCE_RATE_HZ,
 };
 use sbs_sim::system::{Steps, System};
 use sbs_sim::trace::TraceRow;
@@ -55,6 +56,40 @@ pub const FOLLOW_LEAD_S: f64 = 0.08;
 /// Re-decide the follower's lever every this many 1 ms steps.
 pub const FOLLOW_EVERY_STEPS: u64 = 10;
 
+/// How long a guidance message keeps the relay machine's angle follower engaged, s:
+/// the ECU's guidance timeout (`EcuParams::guidance_timeout_s`, 0.2 s, issue 10), so
+/// a stream that stops hands back to the driver the same way under either control.
+pub fn guidance_timeout_s() -> f64 {
+    sbs_ecu::EcuParams::default().guidance_timeout_s
+}
+
+/// What became of a guidance message ([`Session::guidance`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GuidanceRoute {
+    /// Signed and sent to the ECU's command channel, a new sequence number.
+    Ecu,
+    /// Sent to the ECU as a replay (its sequence number not above the last one): the
+    /// ECU rejects and counts it.
+    EcuReplay,
+    /// The relay machine's stand-in: the angle follower, for the timeout.
+    Follower,
+}
+
+/// The guidance stream a session has sent, for the state frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GuidanceLog {
+    /// Messages received (every route).
+    pub messages: u64,
+    /// The last new sequence number.
+    pub last_seq: Option<u32>,
+    /// The last target, deg.
+    pub last_target_deg: Option<f64>,
+    /// When the last message arrived, s of simulated time.
+    pub last_at_s: Option<f64>,
+    /// Messages sent as replays (an old sequence number).
+    pub replays: u64,
+}
+
 /// A running session.
 pub struct Session {
     prepared: Prepared,
@@ -67,6 +102,11 @@ pub struct Session {
     follow: Option<Follow>,
     follow_lever: Option<LeverPosition>,
     follow_last_deg: Option<f64>,
+    /// The follower lets go at this time unless guidance renews it.
+    follow_until_s: Option<f64>,
+    /// A guidance message was pushed for this step: its `stop` entry follows it.
+    guidance_stop_due: bool,
+    guidance: GuidanceLog,
 }
 
 impl Session {
@@ -88,6 +128,9 @@ impl Session {
             follow: None,
             follow_lever: None,
             follow_last_deg: None,
+            follow_until_s: None,
+            guidance_stop_due: false,
+            guidance: GuidanceLog::default(),
         })
     }
 
@@ -131,12 +174,81 @@ impl Session {
                 self.stopped = Some(d.to_string());
             }
             self.rows.push(self.sys.row());
+            if std::mem::take(&mut self.guidance_stop_due) {
+                // one message per client message: the stream stops after it, so a
+                // client that stops sending meets the ECU's timeout
+                let stop = GuidanceEvent {
+                    t_s: self.time_s(),
+                    target_deg: None,
+                    rate_hz: DEFAULT_GUIDANCE_RATE_HZ,
+                    stream: GuidanceStream::Stop,
+                };
+                if let Err(e) = self.sys.push_guidance(stop) {
+                    self.stopped = Some(format!("guidance: {e}"));
+                }
+            }
             if self.time_s() >= MAX_SESSION_S - 1e-9 {
                 self.stopped = Some(format!(
                     "the session reached {MAX_SESSION_S} s, a scenario's longest: reset to go on"
                 ));
             }
         }
+    }
+
+    /// Whether the software ECU runs the logic (`control = "ecu"`).
+    pub fn is_ecu(&self) -> bool {
+        runner::is_ecu(self.control())
+    }
+
+    /// The guidance messages so far.
+    pub fn guidance_log(&self) -> GuidanceLog {
+        self.guidance
+    }
+
+    /// One guidance message now (the WebSocket's `guidance`, AgOpenGPS's PGN 254).
+    /// Under the ECU: a `[[guidance]]` entry at now that sends one message, signed
+    /// with the simulation's key by the scenario's sender (a `replay` entry when `seq`
+    /// is not above the last new one), and a `stop` entry one step later, so each
+    /// message of the client is one message of the channel and a client that stops
+    /// sending meets the ECU's 200 ms timeout; the record carries both entries and
+    /// replays. Under a relay control: the angle follower steers to the target for
+    /// [`guidance_timeout_s`] (the documented stand-in; the relay machine has no
+    /// command channel).
+    pub fn guidance(&mut self, seq: u32, target_deg: f64) -> anyhow::Result<GuidanceRoute> {
+        let t_s = self.time_s();
+        let fresh = self.guidance.last_seq.is_none_or(|l| seq > l);
+        let route = if !self.is_ecu() {
+            self.set_follow(Some(Follow { target_deg }))?;
+            self.follow_until_s = Some(t_s + guidance_timeout_s());
+            GuidanceRoute::Follower
+        } else {
+            let stream = if fresh {
+                GuidanceStream::Send
+            } else {
+                GuidanceStream::Replay
+            };
+            self.sys.push_guidance(GuidanceEvent {
+                t_s,
+                target_deg: fresh.then_some(target_deg),
+                rate_hz: DEFAULT_GUIDANCE_RATE_HZ,
+                stream,
+            })?;
+            self.guidance_stop_due = true;
+            if fresh {
+                GuidanceRoute::Ecu
+            } else {
+                GuidanceRoute::EcuReplay
+            }
+        };
+        self.guidance.messages += 1;
+        if fresh {
+            self.guidance.last_seq = Some(seq);
+            self.guidance.last_target_deg = Some(target_deg);
+        } else {
+            self.guidance.replays += 1;
+        }
+        self.guidance.last_at_s = Some(t_s);
+        Ok(route)
     }
 
     /// Set or clear the angle follower's target (AgOpenGPS guidance on/off).
@@ -156,6 +268,14 @@ impl Session {
     }
 
     fn follow_tick(&mut self) {
+        if self
+            .follow_until_s
+            .is_some_and(|u| self.follow.is_some() && self.time_s() > u + 1e-9)
+        {
+            // the guidance stream stopped: hand back to the driver
+            self.follow_until_s = None;
+            let _ = self.set_follow(None);
+        }
         let Some(f) = self.follow else { return };
         let angle = self.sys.row().wheel_angle_deg;
         let rate_deg_s = self
@@ -213,6 +333,7 @@ impl Session {
     /// afresh when guidance engages again.
     fn take_over(&mut self) {
         self.follow = None;
+        self.follow_until_s = None;
         self.follow_lever = None;
         self.follow_last_deg = None;
     }
@@ -355,6 +476,82 @@ impl Session {
         Value::Array(out)
     }
 
+    /// The controller's inputs and outputs now, for the circuit panel under the ECU
+    /// (a software controller has no circuit to draw): each switch's tongues
+    /// (`closed`), the photo sensors, the WAS, the pressure signal, the supplies, each
+    /// coil's measured current and drive (duty, 0…1), the motor relay, lamp and
+    /// buzzer, the mode read off the drives, the codes latched so far, and the
+    /// guidance stream. `null` under the relay circuits (their elements are drawn).
+    pub fn ecu_io(&self) -> Value {
+        if !self.is_ecu() {
+            return Value::Null;
+        }
+        use sbs_control::{Coil, PhotoSensor, PressureSignal, SwitchContacts};
+        let i = self.sys.controller_inputs();
+        let o = self.sys.controller_outputs();
+        let sw = |c: &SwitchContacts| -> Value {
+            c.tongues()
+                .iter()
+                .map(
+                    |t| json!({"kind": if t.normally_closed { "stop" } else { "start" }, "closed": t.closed}),
+                )
+                .collect()
+        };
+        let coils: Vec<Value> = Coil::ALL
+            .iter()
+            .map(|c| {
+                json!({"name": c.netlist_name(), "duty": finite(o.coil(*c).level()),
+                       "current_a": finite(i.coil_current_a[*c as usize])})
+            })
+            .collect();
+        let photo: Vec<Value> = PhotoSensor::ALL
+            .iter()
+            .map(|p| json!({"name": p.name(), "closed": i.photo_closed[*p as usize]}))
+            .collect();
+        let pressure = match i.main_pressure {
+            None => Value::Null,
+            Some(PressureSignal::Switch { closed }) => json!({"switch_closed": closed}),
+            Some(PressureSignal::Transducer { pressure_pa }) => json!({"bar": finite(pressure_pa * 1e-5)}),
+        };
+        let driven = |c: Coil| o.coil(c).level() > 0.05;
+        let mode = match (
+            driven(Coil::Sa),
+            driven(Coil::Sb),
+            driven(Coil::AuxSa),
+            driven(Coil::AuxSb),
+        ) {
+            (true, true, _, _) | (_, _, true, true) => "both sides driven",
+            (true, _, _, _) => "main left",
+            (_, true, _, _) => "main right",
+            (_, _, true, _) => "aux left",
+            (_, _, _, true) => "aux right",
+            _ => "idle",
+        };
+        let row = self.sys.row();
+        let g = self.guidance;
+        json!({
+            "mode": mode,
+            "inputs": {
+                "b1": sw(&i.b1), "b2": sw(&i.b2), "aux_b1": sw(&i.aux_b1), "aux_b2": sw(&i.aux_b2),
+                "photo": photo,
+                "was_deg": i.wheel_angle_rad.map(|r| finite(r.to_degrees())),
+                "pressure": pressure,
+                "supply_v": finite(i.supply_voltage_v), "aux_supply_v": finite(i.aux_supply_voltage_v),
+                "engine_running": i.engine_running,
+            },
+            "outputs": {
+                "coils": coils,
+                "aux_motor": finite(o.aux_motor.level()),
+                "warning_lamp": o.warning_lamp, "buzzer": o.buzzer,
+            },
+            "diag": sbs_sim::trace::diag_names(&row.diag),
+            "guidance": {
+                "messages": g.messages, "replays": g.replays, "last_seq": g.last_seq,
+                "last_target_deg": g.last_target_deg, "last_at_s": g.last_at_s,
+            },
+        })
+    }
+
     /// The trace rows so far (t = 0 and after every step).
     pub fn rows(&self) -> &[TraceRow] {
         &self.rows
@@ -458,6 +655,17 @@ pub fn scenario_toml(s: &Scenario) -> String {
             if let Some(v) = v {
                 o.push_str(&format!("{k} = {v}\n"));
             }
+        }
+    }
+    for e in &s.guidance {
+        o.push_str(&format!(
+            "\n[[guidance]]\nt_s = {}\nrate_hz = {}\nstream = \"{}\"\n",
+            f(e.t_s),
+            f(e.rate_hz),
+            GuidanceStream::NAMES[e.stream as usize]
+        ));
+        if let Some(d) = e.target_deg {
+            o.push_str(&format!("target_deg = {}\n", f(d)));
         }
     }
     for e in &s.fault {
@@ -570,6 +778,110 @@ mod tests {
         assert_eq!(replay.rows.as_slice(), s.rows());
     }
 
+    /// A client that sends `target_deg` at 50 Hz for `n` messages from `seq0`.
+    fn stream(s: &mut Session, seq0: u32, n: u32, target_deg: f64) -> u32 {
+        for k in 0..n {
+            s.guidance(seq0 + k, target_deg).unwrap();
+            s.step(20);
+        }
+        seq0 + n
+    }
+
+    fn first_time_with(s: &Session, code: &str) -> Option<f64> {
+        s.rows()
+            .iter()
+            .find(|r| sbs_sim::trace::diag_names(&r.diag).iter().any(|c| c == code))
+            .map(|r| r.t_s)
+    }
+
+    #[test]
+    fn guidance_through_the_ecu_is_followed_and_a_silent_client_meets_the_200_ms_timeout() {
+        let mut s = Session::new("mf135-was", "ecu").unwrap();
+        s.step(600); // the engine's start grace (0.5 s) before guidance
+        stream(&mut s, 1, 150, 12.0);
+        // the ECU's guidance lands inside its 0.5° deadband plus the 0.3° a stop
+        // lands short (docs/ecu.md: 20° followed to 19.70°)
+        let a = angle(&s);
+        assert!((a - 12.0).abs() < 0.8, "followed to {a}");
+        assert_eq!(first_time_with(&s, "E95"), None, "no timeout while it streams");
+        let last_s = s.guidance_log().last_at_s.unwrap();
+        s.step(400);
+        let end = first_time_with(&s, "E95").expect("the timeout ends guidance");
+        // the ECU ends guidance at its first tick after 200 ms without a message
+        assert!(
+            end > last_s + guidance_timeout_s() && end <= last_s + guidance_timeout_s() + 0.003,
+            "last message {last_s} s, timeout at {end} s"
+        );
+        // the wheels hold where they are (no automatic return after a timeout)
+        assert!((angle(&s) - a).abs() < 0.5, "held {a} → {}", angle(&s));
+    }
+
+    #[test]
+    fn an_old_sequence_number_is_a_replay_the_ecu_rejects() {
+        let mut s = Session::new("mf135-was", "ecu").unwrap();
+        s.step(600);
+        stream(&mut s, 10, 5, 5.0);
+        assert_eq!(s.guidance(10, -20.0).unwrap(), GuidanceRoute::EcuReplay);
+        s.step(1);
+        assert!(
+            first_time_with(&s, "E96").is_some(),
+            "the ECU counted a rejected message"
+        );
+        assert_eq!(s.guidance_log().replays, 1);
+        assert_eq!(s.guidance_log().last_target_deg, Some(5.0));
+    }
+
+    #[test]
+    fn a_guided_ecu_session_replays_bit_for_bit_from_its_record() {
+        let mut s = Session::new("mf135-was", "ecu").unwrap();
+        s.apply(&Command::SpeedKmh(6.0)).unwrap();
+        s.step(600);
+        let next = stream(&mut s, 1, 60, 10.0);
+        s.guidance(next - 1, 3.0).unwrap(); // a replay
+        s.step(20);
+        stream(&mut s, next, 30, -6.0);
+        s.step(500); // silent: the timeout
+        s.apply(&Command::Lever(LeverPosition::Left)).unwrap();
+        s.step(300);
+        let text = s.record().unwrap();
+        assert!(
+            text.contains("[[guidance]]") && text.contains("stream = \"replay\""),
+            "{text}"
+        );
+        let sc = Scenario::parse(&text, "r.toml").unwrap();
+        let replay = runner::prepare(&sc, None, None)
+            .unwrap()
+            .run(Steps::default(), |_| {})
+            .unwrap();
+        assert_eq!(replay.rows.len(), s.rows().len());
+        assert_eq!(replay.rows.as_slice(), s.rows());
+    }
+
+    #[test]
+    fn guidance_under_the_relays_drives_the_follower_and_lets_go_after_the_timeout() {
+        let mut s = Session::new("mf135", "fig5-dc").unwrap();
+        assert_eq!(s.guidance(1, 12.0).unwrap(), GuidanceRoute::Follower);
+        stream(&mut s, 2, 100, 12.0);
+        assert!(
+            (angle(&s) - 12.0).abs() < FOLLOW_START_DEG + FOLLOW_BAND_DEG,
+            "{}",
+            angle(&s)
+        );
+        let last_s = s.guidance_log().last_at_s.unwrap();
+        s.step(250);
+        assert!(s.follow().is_none(), "the follower let go");
+        // it let go at its first decision after the timeout: the lever went neutral then
+        assert!(
+            s.system().scenario().lever.last().is_some_and(|e| {
+                e.target == LeverTarget::Position(LeverPosition::Neutral)
+                    && e.t_s > last_s + guidance_timeout_s()
+                    && e.t_s <= last_s + guidance_timeout_s() + FOLLOW_EVERY_STEPS as f64 * 1e-3 + 1e-9
+            }),
+            "last lever event {:?}, last message {last_s}",
+            s.system().scenario().lever.last()
+        );
+    }
+
     #[test]
     fn a_written_scenario_reads_back_to_the_same_value() {
         for name in sbs_sim::scenario::builtin_names() {
@@ -582,6 +894,7 @@ mod tests {
             assert_eq!(back.speed, s.speed, "{name}");
             assert_eq!(back.duration_s, s.duration_s, "{name}");
             assert_eq!(back.engine, s.engine, "{name}");
+            assert_eq!(back.guidance, s.guidance, "{name}");
             let strip = |v: &[FaultEvent]| v.iter().map(|e| (e.t_s, e.fault.clone())).collect::<Vec<_>>();
             assert_eq!(strip(&back.fault), strip(&s.fault), "{name}");
         }

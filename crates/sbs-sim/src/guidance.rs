@@ -40,6 +40,12 @@ impl GuidanceSender {
         }
     }
 
+    /// Append an entry at the end of the timeline (a live session: see
+    /// [`crate::system::System::push_guidance`]); the caller keeps the time order.
+    pub fn push(&mut self, e: GuidanceEvent) {
+        self.events.push(e);
+    }
+
     /// Messages sent so far (of every kind).
     pub fn sent(&self) -> u32 {
         self.sent

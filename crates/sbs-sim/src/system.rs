@@ -735,6 +735,41 @@ impl System {
         Ok(())
     }
 
+    /// Append a change of the guidance command stream (`[[guidance]]`, see
+    /// [`System::push_lever`]): the scenario's sender signs and sends from it as it does
+    /// from the file's entries. A relay controller takes no stream (as
+    /// `runner::prepare` refuses it in a file).
+    pub fn push_guidance(&mut self, e: crate::scenario::GuidanceEvent) -> Result<(), SystemError> {
+        self.check_live_time(e.t_s, self.scenario.guidance.last().map(|l| l.t_s))?;
+        if matches!(self.control, Control::Relay(_)) {
+            return Err(SystemError::Controller(
+                "a relay circuit takes no guidance stream: `control = \"ecu\"` does".into(),
+            ));
+        }
+        if e.stream != crate::scenario::GuidanceStream::Stop
+            && e.target_deg.is_none()
+            && self.scenario.guidance.iter().all(|g| g.target_deg.is_none())
+        {
+            return Err(SystemError::Controller("a guidance stream needs a target".into()));
+        }
+        self.scenario.guidance.push(e);
+        self.guidance.push(e);
+        Ok(())
+    }
+
+    /// What the controller read at its last tick's instant, rebuilt from the machine
+    /// now (switch tongues, photo sensors, WAS, pressure, supplies, coil currents); the
+    /// guidance frame is not kept (`None`).
+    pub fn controller_inputs(&self) -> ControllerInputs {
+        self.inputs()
+    }
+
+    /// The controller's outputs now (held since its last tick): coil drives, motor
+    /// relay, lamp, buzzer, the codes raised at that tick.
+    pub fn controller_outputs(&self) -> &ControllerOutputs {
+        &self.outputs
+    }
+
     /// Append a change of engine or supplies (see [`System::push_lever`]).
     pub fn push_set(&mut self, e: SetEvent) -> Result<(), SystemError> {
         self.check_live_time(e.t_s, self.scenario.set.last().map(|l| l.t_s))?;

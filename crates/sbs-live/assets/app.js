@@ -9,7 +9,7 @@
   $("trace").href = "trace.csv" + q;
 
   let ws = null, geometry = { full: 10, hold: 4.5 }, last = null, paused = false;
-  let elementsKey = "", faults = [];
+  let faults = [];
   const trail = [], hist = [];
   const HIST_S = 10;
 
@@ -62,7 +62,8 @@
       fe.appendChild(o);
     });
     faultKinds();
-    trail.length = 0; hist.length = 0; elementsKey = "";
+    buildSchematics(f.schematics || []);
+    trail.length = 0; hist.length = 0;
   }
 
   function faultKinds() {
@@ -104,8 +105,9 @@
       asa: c.aux_sa_a, asb: c.aux_sb_a, p: c.pump_pressure_bar, pa: c.chamber_a_bar, pb: c.chamber_b_bar });
     while (hist.length && hist[0].t < f.t_s - HIST_S) hist.shift();
     drawWorld(c);
-    drawCircuit(f.elements);
-    drawHydraulics(c);
+    updateSchematics(f.elements);
+    drawEcu(f.ecu);
+    drawHydraulics(c, f.hydraulics);
     drawCharts(f.t_s);
   }
 
@@ -123,7 +125,7 @@
     for (let gy = Math.floor((c.y_m - H / 2 / s) / step) * step; gy < c.y_m + H / 2 / s; gy += step) {
       g.beginPath(); g.moveTo(0, Y(gy)); g.lineTo(W, Y(gy)); g.stroke();
     }
-    g.strokeStyle = "#c0392b"; g.lineWidth = 2; g.beginPath();
+    g.strokeStyle = "#D55E00"; g.lineWidth = 2; g.beginPath();
     trail.forEach((p, i) => (i ? g.lineTo(X(p[0]), Y(p[1])) : g.moveTo(X(p[0]), Y(p[1]))));
     g.stroke();
     // body: rear axle at the reference point, heading along +x
@@ -131,7 +133,7 @@
     g.save();
     g.translate(ox, oy);
     g.rotate(-c.heading_deg * Math.PI / 180);
-    g.fillStyle = "#d35400";
+    g.fillStyle = "#E69F00";
     g.fillRect(-0.4 * s, -0.45 * s, (wb + 0.8) * s, 0.9 * s);
     g.fillStyle = "#333";
     for (const side of [-1, 1]) g.fillRect(-0.6 * s, side * track / 2 * s - 0.25 * s, 1.2 * s, 0.5 * s);
@@ -148,113 +150,262 @@
     g.fillText("grid 5 m · trail in red", 6, H - 6);
   }
 
-  // ---- circuit elements ----
-  function colourOf(e) {
-    if (e.kind === "contactor" || e.kind === "solenoid" || e.kind === "motor" || e.kind === "lamp")
-      return e.on ? "#f5c400" : "#ddd";
-    if (e.kind === "sensor") return e.on ? "#6c6" : "#ddd";
-    if (e.kind === "supply") return e.on ? "#7ab" : "#a55";
-    if (e.kind === "fuse") return e.on ? "#ccc" : "#a55";
-    return e.on ? "#bde" : "#eee";
+  // ---- palette: Okabe–Ito (colour-blind safe; sbs-plot's) ----
+  const OI = { black: "#000000", orange: "#E69F00", sky: "#56B4E9", green: "#009E73", yellow: "#F0E442",
+    blue: "#0072B2", red: "#D55E00", purple: "#CC79A7", grey: "#8c8c8c", off: "#ffffff" };
+
+  function el(name, attrs, parent) {
+    const e = document.createElementNS(SVG, name);
+    for (const k in attrs) e.setAttribute(k, attrs[k]);
+    if (parent) parent.appendChild(e);
+    return e;
   }
-  function drawCircuit(els) {
-    const svg = $("circuit");
-    const key = els.map((e) => e.circuit + e.name).join(",");
-    if (key !== elementsKey) {
-      elementsKey = key;
-      svg.textContent = "";
-      const shown = els.filter((e) => e.kind !== "wire" && e.kind !== "diode");
-      const cols = 7, w = 62, h = 50;
-      svg.setAttribute("height", Math.max(60, Math.ceil(shown.length / cols) * h + 10));
-      shown.forEach((e, i) => {
-        const x = 4 + (i % cols) * w, y = 4 + Math.floor(i / cols) * h;
-        const grp = document.createElementNS(SVG, "g");
-        grp.setAttribute("transform", "translate(" + x + "," + y + ")");
-        const r = document.createElementNS(SVG, "rect");
-        r.setAttribute("width", w - 6); r.setAttribute("height", 26); r.setAttribute("rx", 4);
-        r.setAttribute("stroke", "#888"); r.id = "el-" + e.circuit + "-" + e.name;
-        const t = document.createElementNS(SVG, "text");
-        t.setAttribute("x", 4); t.setAttribute("y", 17); t.setAttribute("font-size", "11");
-        t.textContent = (e.circuit === "aux" ? "aux " : "") + e.name;
-        const tip = document.createElementNS(SVG, "title");
-        tip.id = "tip-" + e.circuit + "-" + e.name;
-        grp.append(r, t, tip);
-        e.contacts.forEach((k, j) => {
-          const c = document.createElementNS(SVG, "rect");
-          c.setAttribute("x", 2 + j * 9); c.setAttribute("y", 30); c.setAttribute("width", 7); c.setAttribute("height", 7);
-          c.setAttribute("stroke", "#555"); c.id = "ct-" + e.circuit + "-" + e.name + "-" + j;
-          const ct = document.createElementNS(SVG, "title"); ct.textContent = e.name + " " + k.label;
-          c.appendChild(ct);
-          grp.appendChild(c);
-        });
-        svg.appendChild(grp);
-      });
+  function text(parent, x, y, str, attrs) {
+    const t = el("text", Object.assign({ x: x, y: y, "font-size": 10 }, attrs || {}), parent);
+    t.textContent = str;
+    return t;
+  }
+
+  // ---- control circuits: drawn from the netlists (hello.schematics) ----
+  let schem = [];
+  function buildSchematics(list) {
+    const host = $("circuit-host");
+    host.textContent = "";
+    schem = [];
+    for (const s of list) {
+      const svg = el("svg", { viewBox: "0 0 " + s.width + " " + s.height, width: 460,
+        height: Math.round(460 * s.height / s.width), id: "schematic-" + s.circuit, class: "schematic",
+        role: "img", "aria-label": s.circuit + " circuit " + s.name }, host);
+      text(svg, 4, 14, (s.circuit === "aux" ? "auxiliary · " : "main · ") + s.name +
+        (s.layout === "grid" ? " (generic layout)" : ""), { "font-size": 12, "font-weight": "bold" });
+      for (const b of s.buses) {
+        el("line", { x1: b.x0, y1: b.y, x2: b.x1, y2: b.y, stroke: OI.black, "stroke-width": 2.5 }, svg);
+        text(svg, b.x1 - 2, b.y - 4, b.node === "0" ? "0 V" : b.node, { "text-anchor": "end", fill: "#555" });
+      }
+      const ends = {};
+      for (const p of s.parts) {
+        el("polyline", { points: p.points.map((q) => q.join(",")).join(" "), fill: "none", stroke: "#333",
+          "stroke-width": 1.4 }, svg);
+        for (const q of [p.points[0], p.points[p.points.length - 1]]) {
+          const k = q.join(",");
+          ends[k] = (ends[k] || 0) + 1;
+        }
+      }
+      for (const n of s.nodes) {
+        if ((ends[n.x + "," + n.y] || 0) >= 3) el("circle", { cx: n.x, cy: n.y, r: 2.8, fill: OI.black }, svg);
+      }
+      for (const p of s.parts) {
+        if (p.symbol === "wire") continue;
+        const g = el("g", { transform: "translate(" + p.at[0] + "," + p.at[1] + ") rotate(" + p.angle_deg + ")",
+          class: "part", "data-key": s.circuit + ":" + p.key, "data-element": p.element }, svg);
+        const tip = el("title", {}, g);
+        el("rect", { x: -13, y: -10, width: 26, height: 20, fill: "#fbfbf8", stroke: "none" }, g);
+        const part = { circuit: s.circuit, p: p, g: g, tip: tip };
+        drawSymbol(part);
+        const vertical = Math.abs(Math.abs(p.angle_deg) - 90) < 1;
+        const label = p.contact ? p.element + " " + p.contact : p.element;
+        if (vertical) text(svg, p.at[0] + 13, p.at[1] + 4, label);
+        else text(svg, p.at[0], p.at[1] - 12, label, { "text-anchor": "middle" });
+        schem.push(part);
+      }
     }
-    for (const e of els) {
-      const r = document.getElementById("el-" + e.circuit + "-" + e.name);
-      if (!r) continue;
-      r.setAttribute("fill", colourOf(e));
-      const tip = document.getElementById("tip-" + e.circuit + "-" + e.name);
-      tip.textContent = e.kind + " " + e.name + ": " + (e.on ? "on" : "off") + ", " + fmt(e.current_a, 3) + " A";
-      e.contacts.forEach((k, j) => {
-        const c = document.getElementById("ct-" + e.circuit + "-" + e.name + "-" + j);
-        if (c) c.setAttribute("fill", k.closed ? "#2a2" : "#fff");
-      });
+    $("circuit-legend").classList.toggle("hidden", !list.length);
+  }
+  function drawSymbol(part) {
+    const g = part.g, sym = part.p.symbol;
+    const line = (x1, y1, x2, y2, w) => el("line", { x1: x1, y1: y1, x2: x2, y2: y2, stroke: OI.black,
+      "stroke-width": w || 1.4 }, g);
+    if (sym === "contact-no" || sym === "contact-nc" || sym === "sensor") {
+      line(-13, 0, -9, 0); line(9, 0, 13, 0);
+      el("circle", { cx: -9, cy: 0, r: 1.6, fill: OI.black }, g);
+      el("circle", { cx: 9, cy: 0, r: 1.6, fill: OI.black }, g);
+      if (sym === "contact-nc") line(9, 0, 9, -7);
+      if (sym === "sensor") {
+        // light falling on the photo sensor's output contact
+        line(-7, -16, -2, -10, 1); line(-2, -10, -4, -10, 1); line(-2, -10, -2, -12, 1);
+        line(0, -16, 5, -10, 1); line(5, -10, 3, -10, 1); line(5, -10, 5, -12, 1);
+      }
+      part.blade = line(-9, 0, 8, -8, 2);
+    } else if (sym === "coil") {
+      part.body = el("rect", { x: -10, y: -7, width: 20, height: 14, fill: OI.off, stroke: OI.black }, g);
+    } else if (sym === "solenoid") {
+      part.body = el("rect", { x: -10, y: -7, width: 20, height: 14, fill: OI.off, stroke: OI.black }, g);
+      line(-10, 7, 10, -7, 1);
+    } else if (sym === "motor" || sym === "lamp") {
+      part.body = el("circle", { cx: 0, cy: 0, r: 9, fill: OI.off, stroke: OI.black }, g);
+      if (sym === "motor") text(g, 0, 4, "M", { "text-anchor": "middle", "font-size": 10, transform: "rotate(" + (-part.p.angle_deg) + ")" });
+      else { line(-6, -6, 6, 6, 1); line(-6, 6, 6, -6, 1); }
+    } else if (sym === "diode") {
+      part.body = el("polygon", { points: "-6,-7 -6,7 6,0", fill: OI.off, stroke: OI.black }, g);
+      line(6, -7, 6, 7, 1.8);
+    } else if (sym === "fuse") {
+      part.body = el("rect", { x: -10, y: -4, width: 20, height: 8, fill: OI.off, stroke: OI.black }, g);
+      line(-10, 0, 10, 0, 1);
+    } else if (sym === "supply" || sym === "supply-ac") {
+      part.body = el("circle", { cx: 0, cy: 0, r: 9, fill: OI.off, stroke: OI.black }, g);
+      text(g, 0, 4, sym === "supply" ? "=" : "~", { "text-anchor": "middle", "font-size": 12, transform: "rotate(" + (-part.p.angle_deg) + ")" });
+    }
+  }
+  function updateSchematics(els) {
+    const by = {};
+    for (const e of els) by[e.circuit + ":" + e.name] = e;
+    for (const part of schem) {
+      const e = by[part.circuit + ":" + part.p.element];
+      if (!e) continue;
+      const sym = part.p.symbol;
+      let lit = false, word = "";
+      if (sym === "contact-no" || sym === "contact-nc" || sym === "sensor") {
+        const k = e.contacts.find((c) => c.label === part.p.contact);
+        const closed = sym === "sensor" ? e.on : !!(k && k.closed);
+        part.blade.setAttribute("x2", closed ? 9 : 8);
+        part.blade.setAttribute("y2", closed ? 0 : -8);
+        part.blade.setAttribute("stroke", closed ? OI.green : OI.black);
+        lit = closed; word = closed ? "closed" : "open";
+      } else if (part.body) {
+        let fill = OI.off;
+        if (sym === "coil") { lit = e.on; fill = lit ? OI.yellow : OI.off; word = lit ? "picked up" : "dropped out"; }
+        else if (sym === "solenoid" || sym === "motor" || sym === "lamp") { lit = e.on; fill = lit ? OI.orange : OI.off; word = lit ? "energised" : "off"; }
+        else if (sym === "diode") { lit = e.on; fill = lit ? OI.sky : OI.off; word = lit ? "conducting" : "blocking"; }
+        else if (sym === "fuse") { lit = !e.on; fill = lit ? OI.red : OI.off; word = lit ? "BLOWN" : "intact"; }
+        else if (sym === "supply" || sym === "supply-ac") { lit = e.on; fill = lit ? OI.off : OI.red; word = lit ? "live" : "OFF"; }
+        part.body.setAttribute("fill", fill);
+      }
+      part.g.setAttribute("data-lit", lit ? "1" : "0");
+      part.tip.textContent = part.p.key + " (" + part.circuit + "): " + word + " · " + fmt(e.current_a, 3) + " A";
     }
   }
 
-  // ---- hydraulics ----
-  function bar(svg, x, y, w, h, frac, colour, label) {
-    const bg = document.createElementNS(SVG, "rect");
-    bg.setAttribute("x", x); bg.setAttribute("y", y); bg.setAttribute("width", w); bg.setAttribute("height", h);
-    bg.setAttribute("fill", "#eee"); bg.setAttribute("stroke", "#999");
-    const fg = document.createElementNS(SVG, "rect");
-    const f = Math.max(0, Math.min(1, frac || 0));
-    fg.setAttribute("x", x); fg.setAttribute("y", y + h * (1 - f)); fg.setAttribute("width", w); fg.setAttribute("height", h * f);
-    fg.setAttribute("fill", colour);
-    const t = document.createElementNS(SVG, "text");
-    t.setAttribute("x", x - 4); t.setAttribute("y", y + h + 13); t.setAttribute("font-size", "10");
-    t.textContent = label;
-    svg.append(bg, fg, t);
+  // ---- the ECU's inputs and outputs (control = "ecu": no circuit to draw) ----
+  function drawEcu(io) {
+    const svg = $("ecu-io");
+    svg.classList.toggle("hidden", !io);
+    if (!io) return;
+    svg.textContent = "";
+    el("rect", { x: 190, y: 20, width: 120, height: 250, rx: 8, fill: "#f3f3f3", stroke: OI.black }, svg);
+    text(svg, 250, 40, "ECU", { "text-anchor": "middle", "font-size": 14, "font-weight": "bold" });
+    text(svg, 250, 58, io.mode, { "text-anchor": "middle", "font-size": 11, id: "ecu-mode" });
+    text(svg, 250, 76, "diag " + (io.diag.length ? io.diag.join(" ") : "–"), { "text-anchor": "middle", "font-size": 10, fill: io.diag.length ? OI.red : "#555" });
+    const g = io.guidance;
+    text(svg, 250, 94, "guidance " + g.messages + " msg", { "text-anchor": "middle" });
+    text(svg, 250, 106, "seq " + (g.last_seq === null ? "–" : g.last_seq) + " · " + fmt(g.last_target_deg, 1) + "°", { "text-anchor": "middle" });
+    // inputs, left
+    let y = 30;
+    const lamp = (x, yy, on, colour, label, title) => {
+      const c = el("circle", { cx: x, cy: yy - 4, r: 5, fill: on ? colour : OI.off, stroke: OI.black, class: "io", "data-on": on ? "1" : "0" }, svg);
+      el("title", {}, c).textContent = title || label;
+      text(svg, x + 9, yy, label);
+      el("line", { x1: x + 100, y1: yy - 4, x2: 190, y2: yy - 4, stroke: "#bbb" }, svg);
+    };
+    text(svg, 6, 16, "inputs", { "font-weight": "bold" });
+    for (const [name, sw] of [["b1", io.inputs.b1], ["b2", io.inputs.b2], ["aux b1", io.inputs.aux_b1], ["aux b2", io.inputs.aux_b2]]) {
+      sw.forEach((t, k) => { lamp(10, y, t.closed, OI.green, name + " " + t.kind + " " + (t.closed ? "closed" : "open")); y += 14; });
+    }
+    for (const p of io.inputs.photo) { lamp(10, y, p.closed, OI.green, p.name + (p.closed ? " conducting" : " ring in front")); y += 14; }
+    text(svg, 10, y, "WAS " + (io.inputs.was_deg === null ? "none" : fmt(io.inputs.was_deg, 2) + "°")); y += 14;
+    const pr = io.inputs.pressure;
+    text(svg, 10, y, "pressure " + (pr === null ? "none" : pr.bar !== undefined ? fmt(pr.bar, 1) + " bar" : pr.switch_closed ? "switch closed" : "switch open")); y += 14;
+    text(svg, 10, y, "supply " + fmt(io.inputs.supply_v, 1) + " V · aux " + fmt(io.inputs.aux_supply_v, 1) + " V"); y += 14;
+    text(svg, 10, y, "engine " + (io.inputs.engine_running ? "running" : "stopped"));
+    // outputs, right
+    text(svg, 330, 16, "outputs", { "font-weight": "bold" });
+    y = 34;
+    for (const c of io.outputs.coils) {
+      el("line", { x1: 310, y1: y - 4, x2: 330, y2: y - 4, stroke: "#bbb" }, svg);
+      el("rect", { x: 330, y: y - 10, width: 60, height: 10, fill: OI.off, stroke: OI.black }, svg);
+      const bar = el("rect", { x: 330, y: y - 10, width: 60 * Math.max(0, Math.min(1, c.duty || 0)), height: 10, fill: OI.orange, class: "io", "data-on": c.duty > 0.05 ? "1" : "0" }, svg);
+      el("title", {}, bar).textContent = c.name + ": duty " + fmt(c.duty, 2) + ", " + fmt(c.current_a, 3) + " A";
+      text(svg, 396, y, c.name + " " + fmt(c.duty, 2) + " · " + fmt(c.current_a, 2) + " A");
+      y += 16;
+    }
+    const out = (on, label) => {
+      el("circle", { cx: 335, cy: y - 4, r: 5, fill: on ? OI.orange : OI.off, stroke: OI.black }, svg);
+      text(svg, 345, y, label); y += 16;
+    };
+    out(io.outputs.aux_motor > 0.05, "motor relay M " + fmt(io.outputs.aux_motor, 2));
+    out(io.outputs.warning_lamp, "warning lamp");
+    out(io.outputs.buzzer, "buzzer");
   }
-  function drawHydraulics(c) {
+
+  // ---- hydraulics: Fig 9 drawn ----
+  function drawHydraulics(c, h) {
     const svg = $("hydraulics");
     svg.textContent = "";
-    const pmax = Math.max(150, c.pump_pressure_bar || 0, c.chamber_a_bar || 0, c.chamber_b_bar || 0);
-    bar(svg, 14, 10, 22, 110, c.pump_pressure_bar / pmax, "#c0392b", "P " + fmt(c.pump_pressure_bar, 0));
-    bar(svg, 64, 10, 22, 110, c.chamber_a_bar / pmax, "#e67e22", "A " + fmt(c.chamber_a_bar, 0));
-    bar(svg, 114, 10, 22, 110, c.chamber_b_bar / pmax, "#e67e22", "B " + fmt(c.chamber_b_bar, 0));
-    bar(svg, 164, 10, 22, 110, c.aux_pressure_bar / pmax, "#8e44ad", "aux " + fmt(c.aux_pressure_bar, 0));
-    // spool: -1 (S-B) … +1 (S-A)
-    const sx = 230, sw = 200;
-    const body = document.createElementNS(SVG, "rect");
-    body.setAttribute("x", sx); body.setAttribute("y", 20); body.setAttribute("width", sw); body.setAttribute("height", 26);
-    body.setAttribute("fill", "#f8f8f8"); body.setAttribute("stroke", "#666");
-    const sp = document.createElementNS(SVG, "rect");
-    const pos = Math.max(-1, Math.min(1, c.main_spool || 0));
-    sp.setAttribute("x", sx + sw / 2 - 30 + pos * 60); sp.setAttribute("y", 24); sp.setAttribute("width", 60); sp.setAttribute("height", 18);
-    sp.setAttribute("fill", Math.abs(pos) > 0.05 ? "#3498db" : "#aaa");
-    const st = document.createElementNS(SVG, "text");
-    st.setAttribute("x", sx); st.setAttribute("y", 14); st.setAttribute("font-size", "11");
-    st.textContent = "main spool " + fmt(c.main_spool, 2) + " · V1 " + fmt(c.v1_closure, 2) + " · V2 " + fmt(c.v2_closure, 2);
-    // cylinder rod
-    const cyl = document.createElementNS(SVG, "rect");
-    cyl.setAttribute("x", sx); cyl.setAttribute("y", 70); cyl.setAttribute("width", sw); cyl.setAttribute("height", 20);
-    cyl.setAttribute("fill", "#fff"); cyl.setAttribute("stroke", "#666");
-    const rod = document.createElementNS(SVG, "rect");
-    const rodMm = Math.max(-150, Math.min(150, c.cylinder_position_mm || 0)); // drawn ±150 mm
-    rod.setAttribute("x", sx + sw / 2 - 4 + rodMm / 150 * (sw / 2 - 4)); rod.setAttribute("y", 66);
-    rod.setAttribute("width", 8); rod.setAttribute("height", 28); rod.setAttribute("fill", "#555");
-    const ct = document.createElementNS(SVG, "text");
-    ct.setAttribute("x", sx); ct.setAttribute("y", 108); ct.setAttribute("font-size", "11");
-    ct.textContent = "cylinder " + fmt(c.cylinder_position_mm, 1) + " mm · relief " + fmt(c.relief_power_w, 0) + " W";
-    const m = document.createElementNS(SVG, "circle");
-    m.setAttribute("cx", sx + 14); m.setAttribute("cy", 135); m.setAttribute("r", 12);
-    m.setAttribute("fill", c.aux_motor_on ? "#f5c400" : "#ddd"); m.setAttribute("stroke", "#666");
-    const mt = document.createElementNS(SVG, "text");
-    mt.setAttribute("x", sx + 32); mt.setAttribute("y", 139); mt.setAttribute("font-size", "11");
-    mt.textContent = "aux motor " + (c.aux_motor_on ? "on" : "off") + " " + fmt(c.aux_motor_a, 1) + " A · supply " + fmt(c.supply_v, 1) + " V";
-    svg.append(body, sp, st, cyl, rod, ct, m, mt);
+    h = h || {};
+    const ln = (pts, colour, w) => el("polyline", { points: pts.map((q) => q.join(",")).join(" "), fill: "none", stroke: colour || OI.black, "stroke-width": w || 1.6 }, svg);
+    const tank = (x, y) => { ln([[x - 10, y - 8], [x - 10, y], [x + 10, y], [x + 10, y - 8]]); };
+    const pressureColour = (bar) => (bar > 5 ? OI.red : OI.black);
+    // cylinder (double rod), + = left: chamber A on the left drives it left
+    const cx0 = 200, cx1 = 420, cy = 40;
+    el("rect", { x: cx0, y: cy - 14, width: cx1 - cx0, height: 28, fill: OI.off, stroke: OI.black }, svg);
+    const rod = Math.max(-1, Math.min(1, (c.cylinder_position_mm || 0) / 150));
+    const px = (cx0 + cx1) / 2 - rod * ((cx1 - cx0) / 2 - 10);
+    ln([[cx0 - 40, cy], [cx1 + 40, cy]], OI.black, 3);
+    el("rect", { x: px - 4, y: cy - 13, width: 8, height: 26, fill: "#444", id: "piston" }, svg);
+    text(svg, cx0, cy - 18, "cylinder " + fmt(c.cylinder_position_mm, 1) + " mm · rod " + fmt(h.rod_speed_mm_s, 0) + " mm/s");
+    // lines A and B from the valve through V1 and V2
+    const ax = 240, bx = 380, vy = 190;
+    ln([[ax, cy + 14], [ax, 150], [(ax + bx) / 2 - 13, 150], [(ax + bx) / 2 - 13, vy - 20]], pressureColour(c.chamber_a_bar));
+    ln([[bx, cy + 14], [bx, 150], [(ax + bx) / 2 + 13, 150], [(ax + bx) / 2 + 13, vy - 20]], pressureColour(c.chamber_b_bar));
+    for (const [x, closure, name, bar, q] of [[ax, c.v1_closure, "V1", c.chamber_a_bar, h.flow_into_a_lpm], [bx, c.v2_closure, "V2", c.chamber_b_bar, h.flow_into_b_lpm]]) {
+      const shut = (closure || 0) > 0.5;
+      const v = el("rect", { x: x - 9, y: 96, width: 18, height: 18, fill: shut ? OI.purple : OI.off, stroke: OI.black, id: "valve-" + name }, svg);
+      el("title", {}, v).textContent = name + " closure " + fmt(closure, 2);
+      if (shut) ln([[x - 6, 105], [x + 6, 105]], OI.black, 2); else ln([[x, 98], [x, 112]], OI.black, 1.2);
+      text(svg, x + 12, 104, name + (shut ? " shut" : " open"));
+      text(svg, x + 12, 80, (name === "V1" ? "A " : "B ") + fmt(bar, 1) + " bar");
+      text(svg, x + 12, 130, fmt(q, 2) + " L/min");
+    }
+    // main valve, 4/3: three boxes; the body moves with the spool (S-A: +1, left box)
+    const vw = 46, vx = (ax + bx) / 2, top = vy - 20, spool = Math.max(-1, Math.min(1, c.main_spool || 0));
+    // S-A (+1) brings the left box (P→A, B→T) under the ports
+    const g = el("g", { transform: "translate(" + (spool * vw) + ",0)", id: "main-spool" }, svg);
+    for (let k = -1; k <= 1; k++) {
+      const x = vx + k * vw - vw / 2;
+      el("rect", { x: x, y: top, width: vw, height: 36, fill: k === -Math.round(spool) ? "#fff7d6" : OI.off, stroke: OI.black }, g);
+      const gl = (x1, y1, x2, y2) => el("line", { x1: x1, y1: y1, x2: x2, y2: y2, stroke: OI.black, "stroke-width": 1.2 }, g);
+      if (k === -1) { gl(x + 10, top + 36, x + 10, top); gl(x + 36, top, x + 36, top + 36); }
+      else if (k === 1) { gl(x + 10, top + 36, x + 36, top); gl(x + 36, top + 36, x + 10, top); }
+      else { gl(x + 6, top + 18, x + 40, top + 18); }
+    }
+    // solenoids S-A (left end), S-B (right end)
+    for (const [x, amps, name] of [[vx - 1.5 * vw - 18, c.sa_a, "S-A"], [vx + 1.5 * vw, c.sb_a, "S-B"]]) {
+      const on = (amps || 0) > 0.3;
+      const r = el("rect", { x: x, y: top + 6, width: 18, height: 24, fill: on ? OI.orange : OI.off, stroke: OI.black }, g);
+      el("title", {}, r).textContent = name + " " + fmt(amps, 3) + " A";
+      text(g, x + 9, top + 46, name + " " + fmt(amps, 2) + " A", { "text-anchor": "middle" });
+    }
+    text(svg, 130, top + 20, "main spool " + fmt(c.main_spool, 2), { "text-anchor": "end" });
+    // pump from tank to P, relief from P to tank, T to tank
+    const py = 262, pxp = 110;
+    ln([[vx - 12, top + 36], [vx - 12, 236], [pxp, 236], [pxp, py - 14]], pressureColour(c.pump_pressure_bar));
+    ln([[vx + 12, top + 36], [vx + 12, 276]]); tank(vx + 12, 290);
+    el("circle", { cx: pxp, cy: py, r: 14, fill: OI.off, stroke: OI.black }, svg);
+    el("polygon", { points: (pxp - 6) + "," + (py + 4) + " " + (pxp + 6) + "," + (py + 4) + " " + pxp + "," + (py - 8), fill: OI.black }, svg);
+    ln([[pxp, py + 14], [pxp, 282]]); tank(pxp, 296);
+    text(svg, pxp + 20, py - 2, "pump " + fmt(c.pump_pressure_bar, 1) + " bar");
+    text(svg, pxp + 20, py + 10, fmt(h.pump_flow_lpm, 2) + " L/min");
+    const rx = 40, relieving = (h.relief_flow_lpm || 0) > 0.05;
+    ln([[pxp, 236], [rx, 236], [rx, 250]]);
+    const rv = el("rect", { x: rx - 9, y: 250, width: 18, height: 26, fill: relieving ? OI.red : OI.off, stroke: OI.black, id: "relief" }, svg);
+    el("title", {}, rv).textContent = "relief " + fmt(h.relief_flow_lpm, 2) + " L/min, " + fmt(c.relief_power_w, 0) + " W";
+    ln([[rx - 5, 272], [rx + 5, 254]], OI.black, 1);
+    ln([[rx, 276], [rx, 282]]); tank(rx, 296);
+    text(svg, 4, 228, "relief " + fmt(h.relief_flow_lpm, 2) + " L/min");
+    text(svg, vx + 18, 270, "T " + fmt(h.tank_return_lpm, 2) + " L/min");
+    // auxiliary motor-pump (Fig 8 / Fig 9): its own pump and spool
+    const mx = 520, my = 230, run = !!c.aux_motor_on;
+    const m = el("circle", { cx: mx, cy: my, r: 14, fill: run ? OI.orange : OI.off, stroke: OI.black, id: "aux-motor" }, svg);
+    el("title", {}, m).textContent = "aux motor " + fmt(c.aux_motor_a, 1) + " A";
+    text(svg, mx, my + 4, "M", { "text-anchor": "middle", "font-size": 12 });
+    el("circle", { cx: mx, cy: my - 40, r: 12, fill: OI.off, stroke: OI.black }, svg);
+    el("polygon", { points: (mx - 5) + "," + (my - 37) + " " + (mx + 5) + "," + (my - 37) + " " + mx + "," + (my - 47), fill: OI.black }, svg);
+    ln([[mx, my - 14], [mx, my - 28]], OI.black, 2.5);
+    ln([[mx, my - 52], [mx, 60], [cx1 + 40, 60], [cx1 + 40, cy]], pressureColour(c.aux_pressure_bar));
+    text(svg, mx - 60, my + 30, "aux motor " + (run ? "on " : "off ") + fmt(c.aux_motor_a, 1) + " A");
+    text(svg, mx - 60, my + 42, "aux " + fmt(c.aux_pressure_bar, 1) + " bar · " + fmt(h.aux_pump_flow_lpm, 2) + " L/min");
+    text(svg, mx - 60, 76, "aux spool " + fmt(h.aux_spool, 2));
+    text(svg, 4, 12, "supply " + fmt(c.supply_v, 1) + " V · relief " + fmt(c.relief_power_w, 0) + " W", { fill: "#555" });
+    text(svg, 4, 24, "lines above 5 bar in vermillion", { fill: "#555" });
   }
 
   // ---- strip charts ----
@@ -278,10 +429,10 @@
     g.fillStyle = "#555"; g.fillText(unit, W - 40, 12);
   }
   function drawCharts(t) {
-    chart("chart-angle", t, [{ k: "a", n: "wheel angle °", c: "#c0392b" }, { k: "l", n: "lever mm", c: "#2980b9" }], -5, 5, "deg");
-    chart("chart-current", t, [{ k: "sa", n: "S-A", c: "#d35400" }, { k: "sb", n: "S-B", c: "#16a085" },
-      { k: "asa", n: "aux S-A", c: "#8e44ad" }, { k: "asb", n: "aux S-B", c: "#7f8c8d" }], 0, 1, "A");
-    chart("chart-pressure", t, [{ k: "p", n: "pump", c: "#c0392b" }, { k: "pa", n: "A", c: "#e67e22" }, { k: "pb", n: "B", c: "#2c3e50" }], 0, 10, "bar");
+    chart("chart-angle", t, [{ k: "a", n: "wheel angle °", c: OI.red }, { k: "l", n: "lever mm", c: OI.blue }], -5, 5, "deg");
+    chart("chart-current", t, [{ k: "sa", n: "S-A", c: OI.blue }, { k: "sb", n: "S-B", c: OI.red },
+      { k: "asa", n: "aux S-A", c: OI.green }, { k: "asb", n: "aux S-B", c: OI.purple }], 0, 1, "A");
+    chart("chart-pressure", t, [{ k: "p", n: "pump", c: OI.black }, { k: "pa", n: "A", c: OI.blue }, { k: "pb", n: "B", c: OI.red }], 0, 10, "bar");
   }
 
   // ---- controls ----

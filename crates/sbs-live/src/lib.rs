@@ -9,6 +9,7 @@
 
 pub mod aog;
 pub mod protocol;
+pub mod schematic;
 pub mod server;
 pub mod session;
 

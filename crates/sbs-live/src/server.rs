@@ -380,6 +380,7 @@ fn state_frame(l: &Live) -> String {
         "columns": cols,
         "elements": s.elements(),
         "ecu": s.ecu_io(),
+        "hydraulics": s.hydraulics(),
         "follow_target_deg": s.follow().map(|f| f.target_deg),
         "agopengps": {
             "rx": l.aog.rx, "tx": l.aog.tx, "bad": l.aog.bad,
@@ -571,6 +572,7 @@ fn hello_frame(l: &Live, me: u64) -> String {
         "control": l.session.control(),
         "controls": controls(),
         "faults": l.session.fault_menu(),
+        "schematics": l.session.schematics(),
         "lever_geometry_mm": {"full": g.full_mm, "hold": g.hold_mm},
     })
     .to_string()

@@ -500,7 +500,15 @@ impl Session {
         let coils: Vec<Value> = Coil::ALL
             .iter()
             .map(|c| {
-                json!({"name": c.netlist_name(), "duty": finite(o.coil(*c).level()),
+                let name = match c {
+                    Coil::Sa => "S-A",
+                    Coil::Sb => "S-B",
+                    Coil::AuxSa => "aux S-A",
+                    Coil::AuxSb => "aux S-B",
+                    Coil::V1 => "V1",
+                    Coil::V2 => "V2",
+                };
+                json!({"name": name, "duty": finite(o.coil(*c).level()),
                        "current_a": finite(i.coil_current_a[*c as usize])})
             })
             .collect();
@@ -549,6 +557,37 @@ impl Session {
                 "messages": g.messages, "replays": g.replays, "last_seq": g.last_seq,
                 "last_target_deg": g.last_target_deg, "last_at_s": g.last_at_s,
             },
+        })
+    }
+
+    /// The drawings of the relay circuits (main, aux) for the page
+    /// ([`crate::schematic`]); empty under the ECU (the page shows its inputs and
+    /// outputs instead, [`Session::ecu_io`]).
+    pub fn schematics(&self) -> Value {
+        let Some(r) = self.sys.relay() else {
+            return Value::Array(vec![]);
+        };
+        json!([
+            crate::schematic::schematic(r.main().netlist(), "main"),
+            crate::schematic::schematic(r.aux().netlist(), "aux"),
+        ])
+    }
+
+    /// The hydraulic circuit's flows now (Fig 9), L/min: pump, relief, into chambers
+    /// A and B, back to tank, the auxiliary pump; the auxiliary spool (−1…1) and the
+    /// rod's speed, mm/s. The pressures and the main spool are trace columns.
+    pub fn hydraulics(&self) -> Value {
+        let o = self.sys.plant().outputs();
+        let lpm = |q: f64| finite(q * 60_000.0);
+        json!({
+            "pump_flow_lpm": lpm(o.pump_flow_m3_per_s),
+            "relief_flow_lpm": lpm(o.relief_flow_m3_per_s),
+            "flow_into_a_lpm": lpm(o.flow_into_a_m3_per_s),
+            "flow_into_b_lpm": lpm(o.flow_into_b_m3_per_s),
+            "tank_return_lpm": lpm(o.tank_return_m3_per_s),
+            "aux_pump_flow_lpm": lpm(o.aux_pump_flow_m3_per_s),
+            "aux_spool": finite(o.aux_spool),
+            "rod_speed_mm_s": finite(o.cylinder_velocity_m_per_s * 1e3),
         })
     }
 
@@ -880,6 +919,49 @@ mod tests {
             "last lever event {:?}, last message {last_s}",
             s.system().scenario().lever.last()
         );
+    }
+
+    #[test]
+    fn the_ecu_panel_shows_the_lever_s_tongues_and_the_coil_it_drives() {
+        let mut s = Session::new("mf135-was", "ecu").unwrap();
+        s.step(600);
+        let rest = s.ecu_io();
+        assert_eq!(rest["mode"], "idle", "{rest}");
+        assert_eq!(
+            rest["inputs"]["b1"][1]["closed"], false,
+            "b1's start tongue open at rest"
+        );
+        s.apply(&Command::Lever(LeverPosition::Left)).unwrap();
+        s.step(300);
+        let io = s.ecu_io();
+        assert_eq!(io["inputs"]["b1"][1]["kind"], "start");
+        assert_eq!(io["inputs"]["b1"][1]["closed"], true, "{io}");
+        assert_eq!(io["mode"], "main left", "{io}");
+        let sa = &io["outputs"]["coils"][0];
+        assert_eq!(sa["name"], "S-A");
+        assert!(sa["duty"].as_f64().unwrap() > 0.5, "{sa}");
+        // the measured current the panel shows is the trace's S-A current
+        assert_eq!(sa["current_a"].as_f64().unwrap(), s.system().row().sa_a, "{sa}");
+        assert!(angle(&s) > 5.0, "and the wheels turn left: {}", angle(&s));
+        assert!(Session::new("mf135", "fig5-dc").unwrap().ecu_io().is_null());
+    }
+
+    #[test]
+    fn the_hydraulic_panel_s_rod_speed_is_the_trace_s_rate_of_the_cylinder() {
+        let mut s = Session::new("mf135", "fig5-dc").unwrap();
+        s.apply(&Command::Lever(LeverPosition::Left)).unwrap();
+        s.step(400);
+        let h = s.hydraulics();
+        let rows = s.rows();
+        let (a, b) = (&rows[rows.len() - 2], &rows[rows.len() - 1]);
+        let rate_mm_s = (b.cylinder_position_mm - a.cylinder_position_mm) / (b.t_s - a.t_s);
+        let shown = h["rod_speed_mm_s"].as_f64().unwrap();
+        assert!(shown.abs() > 10.0, "the rod moves: {shown}");
+        assert!(
+            (shown - rate_mm_s).abs() < 0.05 * rate_mm_s.abs(),
+            "{shown} vs {rate_mm_s}"
+        );
+        assert!(h["pump_flow_lpm"].as_f64().unwrap() > 0.0, "{h}");
     }
 
     #[test]

@@ -112,6 +112,32 @@ impl Cdp {
     }
 }
 
+impl Cdp {
+    /// A screenshot of one element (`#id`) at twice the scale.
+    async fn screenshot_of(&mut self, id: &str, path: &Path) {
+        use base64::Engine;
+        let r = self
+            .eval(&format!(
+                "(function(){{const r=document.getElementById('{id}').getBoundingClientRect();return [r.x,r.y,r.width,r.height];}})()"
+            ))
+            .await;
+        let v: Vec<f64> = r
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let clip = json!({"x": v[0], "y": v[1], "width": v[2], "height": v[3], "scale": 2});
+        let r = self
+            .call("Page.captureScreenshot", json!({"format": "png", "clip": clip}))
+            .await;
+        let png = base64::engine::general_purpose::STANDARD
+            .decode(r["data"].as_str().unwrap())
+            .unwrap();
+        std::fs::write(path, png).unwrap();
+    }
+}
+
 /// GET from the DevTools HTTP server (which may keep the connection open: the body
 /// is read by its Content-Length).
 async fn http_get(port: u16, path: &str) -> String {
@@ -247,13 +273,70 @@ async fn a_browser_steers_left_with_the_arrow_key_and_the_wheels_return_on_relea
     assert!(live, "the page connected and shows state frames");
     let before = cdp.wheel_angle().await;
     assert!(before.abs() < 1.0, "straight at the start: {before}°");
+    // the Fig 5 schematic is drawn from the netlist: C1's coil and its contacts are
+    // there, dropped out and open at rest
+    let lit = |key: &str| {
+        format!("(function(){{const e=document.querySelector('[data-key=\"{key}\"]');return e?e.getAttribute('data-lit'):'absent';}})()")
+    };
+    assert_eq!(
+        cdp.eval(&lit("main:C1")).await,
+        "0",
+        "C1's coil drawn, not energised"
+    );
+    assert_eq!(
+        cdp.eval(&lit("main:C1.L1-T1")).await,
+        "0",
+        "C1's L1-T1 drawn open"
+    );
+    assert_eq!(
+        cdp.eval(&lit("main:P3.7-8")).await,
+        "0",
+        "P3 sees the ring at centre: open"
+    );
+    assert_eq!(cdp.eval(&lit("main:P1")).await, "1", "P1 sees no ring: closed");
+    let parts = cdp
+        .eval("document.querySelectorAll('#schematic-main .part').length")
+        .await;
+    assert!(
+        parts.as_u64().is_some_and(|n| n >= 20),
+        "Fig 5's parts drawn: {parts}"
+    );
+    assert_eq!(
+        cdp.eval("!!document.getElementById('schematic-aux') && !!document.getElementById('main-spool')")
+            .await,
+        true,
+        "the auxiliary circuit and Fig 9's valve are drawn"
+    );
 
     cdp.key("keyDown").await;
     tokio::time::sleep(Duration::from_secs(1)).await;
     let held = cdp.wheel_angle().await;
     let out = out_dir();
     cdp.screenshot(&out.join("turning-left.png")).await;
+    cdp.screenshot_of("circuit-panel", &out.join("circuit-turning-left.png"))
+        .await;
     assert!(held > 20.0, "← held for 1 s: the page shows {held}°");
+    // pressing ←: b1's start contact closed, C1 picked up, S-A energised
+    assert_eq!(cdp.eval(&lit("main:b1.3-4")).await, "1", "b1 3-4 closed");
+    assert_eq!(cdp.eval(&lit("main:C1")).await, "1", "C1 lit after pressing ←");
+    assert_eq!(
+        cdp.eval(&lit("main:C1.L1-T1")).await,
+        "1",
+        "C1's L1-T1 drawn closed"
+    );
+    // S-A is fed through P1: lit while turning, both off once the ring reaches P1 at
+    // the limit (Fig 5: the limit sensor in series with the valve coil)
+    let (sa, p1) = (cdp.eval(&lit("main:SA")).await, cdp.eval(&lit("main:P1")).await);
+    assert_eq!(sa, p1, "S-A lit exactly while P1 is closed");
+    let title = cdp
+        .eval("document.querySelector('[data-key=\"main:C1\"] title').textContent")
+        .await;
+    assert!(
+        title
+            .as_str()
+            .is_some_and(|t| t.contains("picked up") && t.contains(" A")),
+        "hover shows C1's state and current: {title}"
+    );
 
     cdp.key("keyUp").await;
     let mut back = held;
@@ -266,6 +349,25 @@ async fn a_browser_steers_left_with_the_arrow_key_and_the_wheels_return_on_relea
     }
     assert!(back.abs() < 2.0, "released: the wheels return, {back}°");
     cdp.screenshot(&out.join("returned.png")).await;
+    // under the ECU the circuit panel shows its inputs and outputs
+    cdp.eval("(function(){const s=document.getElementById('control');s.value='ecu';s.dispatchEvent(new Event('change'));})()")
+        .await;
+    let mut ecu = false;
+    for _ in 0..50 {
+        tokio::time::sleep(Duration::from_millis(100)).await;
+        let v = cdp
+            .eval("(function(){const e=document.getElementById('ecu-io');return !!e && !e.classList.contains('hidden') && e.textContent.includes('ECU') && e.textContent.includes('aux S-A') && !document.getElementById('schematic-main');})()")
+            .await;
+        if v == true {
+            ecu = true;
+            break;
+        }
+    }
+    assert!(ecu, "the ECU's inputs and outputs replace the schematic");
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    cdp.screenshot(&out.join("ecu.png")).await;
+    cdp.screenshot_of("circuit-panel", &out.join("circuit-ecu.png"))
+        .await;
     // let the page draw a few more frames before judging its console
     tokio::time::sleep(Duration::from_millis(300)).await;
     cdp.eval("1").await;

@@ -447,6 +447,17 @@
     for (const ev of ["pointerup", "pointerleave"])
       b.addEventListener(ev, () => { if (b.classList.contains("active")) { b.classList.remove("active"); send({ aux: "none" }); } });
   }
+  // guidance: one message every 20 ms while ticked; unticking is the stream's end
+  let guideSeq = 0, guideTimer = null;
+  $("guide").addEventListener("change", (e) => {
+    if (guideTimer) { clearInterval(guideTimer); guideTimer = null; }
+    if (e.target.checked) {
+      guideTimer = setInterval(() => {
+        const d = parseFloat($("guide-deg").value);
+        send({ guidance: { seq: ++guideSeq, target_deg: isFinite(d) ? Math.max(-60, Math.min(60, d)) : 0 } });
+      }, 20);
+    }
+  });
   $("engine").addEventListener("change", (e) => send({ engine: e.target.checked }));
   $("supply").addEventListener("change", (e) => send({ supply: e.target.checked }));
   $("aux-supply").addEventListener("change", (e) => send({ aux_supply: e.target.checked }));

@@ -364,6 +364,28 @@ async fn a_browser_steers_left_with_the_arrow_key_and_the_wheels_return_on_relea
         }
     }
     assert!(ecu, "the ECU's inputs and outputs replace the schematic");
+    // the page's guidance stream steers the ECU to its target, then its end hits the
+    // ECU's timeout (E95 in the panel's codes)
+    tokio::time::sleep(Duration::from_millis(700)).await; // the engine's start grace
+    cdp.eval("(function(){document.getElementById('guide-deg').value='10';const g=document.getElementById('guide');g.checked=true;g.dispatchEvent(new Event('change'));})()")
+        .await;
+    let mut guided = f64::NAN;
+    for _ in 0..40 {
+        tokio::time::sleep(Duration::from_millis(100)).await;
+        guided = cdp.wheel_angle().await;
+        if (guided - 10.0).abs() < 1.0 {
+            break;
+        }
+    }
+    assert!((guided - 10.0).abs() < 1.0, "guided to 10°: {guided}°");
+    cdp.eval("(function(){const g=document.getElementById('guide');g.checked=false;g.dispatchEvent(new Event('change'));})()")
+        .await;
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let codes = cdp.eval("document.getElementById('ecu-io').textContent").await;
+    assert!(
+        codes.as_str().is_some_and(|t| t.contains("E95")),
+        "the timeout: {codes}"
+    );
     tokio::time::sleep(Duration::from_millis(300)).await;
     cdp.screenshot(&out.join("ecu.png")).await;
     cdp.screenshot_of("circuit-panel", &out.join("circuit-ecu.png"))

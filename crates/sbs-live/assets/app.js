@@ -9,7 +9,7 @@
   $("trace").href = "trace.csv" + q;
 
   let ws = null, geometry = { full: 10, hold: 4.5 }, last = null, paused = false;
-  let faults = [];
+  let faults = [], drawnFor = null;
   const trail = [], hist = [];
   const HIST_S = 10;
 
@@ -63,6 +63,7 @@
     });
     faultKinds();
     buildSchematics(f.schematics || []);
+    drawnFor = f.control;
     trail.length = 0; hist.length = 0;
   }
 
@@ -82,6 +83,11 @@
 
   function state(f) {
     last = f;
+    if (drawnFor !== null && f.control !== drawnFor) {
+      // another client changed the control: fetch the new session's drawings
+      drawnFor = f.control;
+      fetch("schematics.json" + q).then((r) => r.json()).then(buildSchematics).catch(() => {});
+    }
     const c = f.columns;
     paused = f.paused;
     $("pause").textContent = paused ? "run" : "pause";

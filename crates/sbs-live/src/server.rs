@@ -144,6 +144,8 @@ enum Req {
     Record(oneshot::Sender<Option<String>>),
     /// The trace CSV.
     Trace(oneshot::Sender<String>),
+    /// The present session's circuit drawings (`hello.schematics`).
+    Schematics(oneshot::Sender<String>),
     /// An AgOpenGPS datagram: the answer, if any.
     Datagram(Vec<u8>, oneshot::Sender<Option<Vec<u8>>>),
 }
@@ -228,6 +230,7 @@ pub async fn start(o: Options) -> anyhow::Result<Running> {
         .route("/ws", get(ws))
         .route("/record.toml", get(record))
         .route("/trace.csv", get(trace_csv))
+        .route("/schematics.json", get(schematics))
         .with_state(app);
     tasks.push(tokio::spawn(async move {
         let _ = axum::serve(listener, router).await;
@@ -351,6 +354,9 @@ impl Live {
             Req::Trace(tx) => {
                 let _ = tx.send(sbs_sim::trace::to_csv(self.session.rows()));
             }
+            Req::Schematics(tx) => {
+                let _ = tx.send(self.session.schematics().to_string());
+            }
             Req::Datagram(d, tx) => {
                 let _ = tx.send(datagram(self, &d));
             }
@@ -382,6 +388,11 @@ fn state_frame(l: &Live) -> String {
         "ecu": s.ecu_io(),
         "hydraulics": s.hydraulics(),
         "follow_target_deg": s.follow().map(|f| f.target_deg),
+        "guidance": {
+            "messages": s.guidance_log().messages, "replays": s.guidance_log().replays,
+            "last_seq": s.guidance_log().last_seq, "last_target_deg": s.guidance_log().last_target_deg,
+            "last_at_s": s.guidance_log().last_at_s,
+        },
         "agopengps": {
             "rx": l.aog.rx, "tx": l.aog.tx, "bad": l.aog.bad,
             "ignored_settings": l.aog.ignored_settings, "other": l.aog.other,
@@ -480,6 +491,18 @@ async fn trace_csv(State(app): State<App>, Query(q): Query<HashMap<String, Strin
         text,
     )
         .into_response()
+}
+
+/// The present session's circuit drawings: a watching client fetches them when the
+/// controlling client changes the control (only the controller gets the new hello).
+async fn schematics(State(app): State<App>, Query(q): Query<HashMap<String, String>>) -> Response {
+    if !authorised(&app, &q) {
+        return refuse();
+    }
+    let Some(text) = app.ask(Req::Schematics).await else {
+        return (StatusCode::SERVICE_UNAVAILABLE, "the simulation has stopped\n").into_response();
+    };
+    ([(header::CONTENT_TYPE, "application/json")], text).into_response()
 }
 
 /// The WebSocket's `Origin` must be this server (a page elsewhere may not drive it);

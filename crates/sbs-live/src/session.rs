@@ -73,6 +73,9 @@ pub enum GuidanceRoute {
     EcuReplay,
     /// The relay machine's stand-in: the angle follower, for the timeout.
     Follower,
+    /// The relay machine's stand-in, an old sequence number: ignored and counted (it
+    /// does not renew the follower, as the ECU rejects a replay).
+    Ignored,
 }
 
 /// The guidance stream a session has sent, for the state frame.
@@ -84,7 +87,7 @@ pub struct GuidanceLog {
     pub last_seq: Option<u32>,
     /// The last target, deg.
     pub last_target_deg: Option<f64>,
-    /// When the last message arrived, s of simulated time.
+    /// When the last new message (not a replay) arrived, s of simulated time.
     pub last_at_s: Option<f64>,
     /// Messages sent as replays (an old sequence number).
     pub replays: u64,
@@ -213,14 +216,18 @@ impl Session {
     /// sending meets the ECU's 200 ms timeout; the record carries both entries and
     /// replays. Under a relay control: the angle follower steers to the target for
     /// [`guidance_timeout_s`] (the documented stand-in; the relay machine has no
-    /// command channel).
+    /// command channel); an old `seq` is ignored.
     pub fn guidance(&mut self, seq: u32, target_deg: f64) -> anyhow::Result<GuidanceRoute> {
         let t_s = self.time_s();
         let fresh = self.guidance.last_seq.is_none_or(|l| seq > l);
         let route = if !self.is_ecu() {
-            self.set_follow(Some(Follow { target_deg }))?;
-            self.follow_until_s = Some(t_s + guidance_timeout_s());
-            GuidanceRoute::Follower
+            if fresh {
+                self.set_follow(Some(Follow { target_deg }))?;
+                self.follow_until_s = Some(t_s + guidance_timeout_s());
+                GuidanceRoute::Follower
+            } else {
+                GuidanceRoute::Ignored
+            }
         } else {
             let stream = if fresh {
                 GuidanceStream::Send
@@ -244,10 +251,10 @@ impl Session {
         if fresh {
             self.guidance.last_seq = Some(seq);
             self.guidance.last_target_deg = Some(target_deg);
+            self.guidance.last_at_s = Some(t_s);
         } else {
             self.guidance.replays += 1;
         }
-        self.guidance.last_at_s = Some(t_s);
         Ok(route)
     }
 
@@ -901,6 +908,12 @@ mod tests {
         let mut s = Session::new("mf135", "fig5-dc").unwrap();
         assert_eq!(s.guidance(1, 12.0).unwrap(), GuidanceRoute::Follower);
         stream(&mut s, 2, 100, 12.0);
+        assert_eq!(s.guidance(50, -12.0).unwrap(), GuidanceRoute::Ignored);
+        assert_eq!(
+            s.follow(),
+            Some(Follow { target_deg: 12.0 }),
+            "a replay does not retarget"
+        );
         assert!(
             (angle(&s) - 12.0).abs() < FOLLOW_START_DEG + FOLLOW_BAND_DEG,
             "{}",

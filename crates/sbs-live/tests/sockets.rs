@@ -75,6 +75,20 @@ async fn bad_frames_get_error_frames_and_the_server_lives_on() {
     let e = next_of(&mut other, "error", 3.0).await;
     assert!(e["error"].as_str().unwrap().contains("in control"), "{e}");
     next_of(&mut other, "state", 3.0).await;
+    // the controller changes the control: only it gets the new hello; a watcher sees
+    // the control change in the state frames and fetches the new drawings
+    send(&mut ws, r#"{"reset":{"control":"fig7-lever"}}"#).await;
+    next_of(&mut ws, "hello", 5.0).await;
+    loop {
+        if next_of(&mut other, "state", 3.0).await["control"] == "fig7-lever" {
+            break;
+        }
+    }
+    let (status, body) = get(srv.http, "/schematics.json").await;
+    assert_eq!(status, 200);
+    let drawings: serde_json::Value = serde_json::from_str(&body).unwrap();
+    assert_eq!(drawings[0]["name"], "fig7-lever", "{drawings}");
+    assert_eq!(drawings[1]["name"], "fig8-auxiliary");
     // an oversized frame closes that connection only
     let _ = futures_util::SinkExt::send(
         &mut other,

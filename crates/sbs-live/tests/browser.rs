@@ -349,6 +349,36 @@ async fn a_browser_steers_left_with_the_arrow_key_and_the_wheels_return_on_relea
     }
     assert!(back.abs() < 2.0, "released: the wheels return, {back}°");
     cdp.screenshot(&out.join("returned.png")).await;
+    // every built-in main circuit is drawn when the page switches to it
+    for c in [
+        "fig5-interlocked",
+        "fig5-no-diodes",
+        "fig5-two-p3",
+        "fig6-triplet-ac",
+        "fig7-lever",
+    ] {
+        cdp.eval(&format!(
+            "(function(){{const s=document.getElementById('control');s.value='{c}';s.dispatchEvent(new Event('change'));}})()"
+        ))
+        .await;
+        let mut drawn = false;
+        for _ in 0..50 {
+            tokio::time::sleep(Duration::from_millis(100)).await;
+            let v = cdp
+                .eval(&format!(
+                    "(function(){{const e=document.getElementById('schematic-main');return !!e && e.getAttribute('aria-label').endsWith(' {c}') && e.querySelectorAll('.part').length>=15;}})()"
+                ))
+                .await;
+            if v == true {
+                drawn = true;
+                break;
+            }
+        }
+        assert!(drawn, "{c} drawn");
+        tokio::time::sleep(Duration::from_millis(200)).await;
+        cdp.screenshot_of("circuit-panel", &out.join(format!("circuit-{c}.png")))
+            .await;
+    }
     // under the ECU the circuit panel shows its inputs and outputs
     cdp.eval("(function(){const s=document.getElementById('control');s.value='ecu';s.dispatchEvent(new Event('change'));})()")
         .await;

@@ -9,7 +9,8 @@
 
 pub mod aog;
 pub mod protocol;
+pub mod schematic;
 pub mod server;
 pub mod session;
 
-pub use server::{check_exposure, serve_blocking, start, Options, Running};
+pub use server::{check_exposure, default_vehicle, serve_blocking, start, vehicle_for, Options, Running};

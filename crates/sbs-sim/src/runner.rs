@@ -42,7 +42,8 @@ pub fn ecu_system(
     steps: Steps,
 ) -> Result<System, SystemError> {
     let hardware = crate::relay::Hardware::of_circuits(main, aux, &plant)?;
-    System::with_controller(scenario, hardware, ecu_controller(), plant, spring_n_per_m, steps)
+    let ecu = sbs_ecu::Ecu::new(sbs_ecu::EcuParams::default());
+    System::with_ecu(scenario, hardware, ecu, plant, spring_n_per_m, steps)
 }
 
 /// Why a run could not start. Every variant is a problem with the user's input.

@@ -340,6 +340,9 @@ enum Control {
     /// The relay circuits (their contactors and supplies take faults; the trace shows
     /// C1, C2).
     Relay(Box<RelayController>),
+    /// The software ECU, held by its type so that the system can be copied
+    /// ([`System::try_clone`]).
+    Ecu(Box<sbs_ecu::Ecu>),
     /// Any other controller.
     Other(Box<dyn Controller>),
 }
@@ -348,7 +351,17 @@ impl Control {
     fn controller(&mut self) -> &mut dyn Controller {
         match self {
             Control::Relay(r) => r.as_mut(),
+            Control::Ecu(e) => e.as_mut(),
             Control::Other(c) => c.as_mut(),
+        }
+    }
+
+    /// A copy, when the controller's type is known (the relay circuits, the ECU).
+    fn try_clone(&self) -> Option<Control> {
+        match self {
+            Control::Relay(r) => Some(Control::Relay(r.clone())),
+            Control::Ecu(e) => Some(Control::Ecu(e.clone())),
+            Control::Other(_) => None,
         }
     }
 }
@@ -438,6 +451,45 @@ impl System {
         spring_n_per_m: f64,
         steps: Steps,
     ) -> Result<System, SystemError> {
+        Self::with_control(
+            scenario,
+            hardware,
+            Control::Other(controller),
+            plant_params,
+            spring_n_per_m,
+            steps,
+        )
+    }
+
+    /// [`System::with_controller`] with the software ECU, held by its type so that
+    /// the system can be copied ([`System::try_clone`]); it runs exactly as the same
+    /// ECU through `with_controller` does.
+    pub fn with_ecu(
+        scenario: &Scenario,
+        hardware: Hardware,
+        ecu: sbs_ecu::Ecu,
+        plant_params: PlantParams,
+        spring_n_per_m: f64,
+        steps: Steps,
+    ) -> Result<System, SystemError> {
+        Self::with_control(
+            scenario,
+            hardware,
+            Control::Ecu(Box::new(ecu)),
+            plant_params,
+            spring_n_per_m,
+            steps,
+        )
+    }
+
+    fn with_control(
+        scenario: &Scenario,
+        hardware: Hardware,
+        control: Control,
+        plant_params: PlantParams,
+        spring_n_per_m: f64,
+        steps: Steps,
+    ) -> Result<System, SystemError> {
         let geometry = button_geometry(&hardware.machine.switch_box.b1)
             .ok_or_else(|| SystemError::Controller("switch b1 has no start (normally open) tongue".into()))?;
         let faults = scenario
@@ -448,7 +500,7 @@ impl System {
         Self::build(
             scenario,
             hardware,
-            Control::Other(controller),
+            control,
             faults,
             geometry,
             plant_params,
@@ -528,8 +580,48 @@ impl System {
     pub fn relay(&self) -> Option<&RelayController> {
         match &self.control {
             Control::Relay(r) => Some(r),
-            Control::Other(_) => None,
+            Control::Ecu(_) | Control::Other(_) => None,
         }
+    }
+
+    /// A copy of the whole system in its present state, which runs on exactly as this
+    /// one does (a search that branches from a state: `sbs hazards search`); `None`
+    /// for a controller given as a bare [`Controller`] ([`System::with_controller`]),
+    /// which cannot be copied.
+    pub fn try_clone(&self) -> Option<System> {
+        Some(System {
+            scenario: self.scenario.clone(),
+            steps: self.steps,
+            control: self.control.try_clone()?,
+            control_every: self.control_every,
+            outputs: self.outputs,
+            machine: self.machine.clone(),
+            supply_v: self.supply_v,
+            aux_supply_v: self.aux_supply_v,
+            supply_on: self.supply_on,
+            aux_supply_on: self.aux_supply_on,
+            plant: self.plant.clone(),
+            lever: self.lever.clone(),
+            spring_n_per_m: self.spring_n_per_m,
+            engine_speed_rpm: self.engine_speed_rpm,
+            engine_on: self.engine_on,
+            aux_press: self.aux_press,
+            next_aux: self.next_aux,
+            next_set: self.next_set,
+            faults: self.faults.clone(),
+            next_fault: self.next_fault,
+            tick: self.tick,
+            out: self.out,
+            lever_mm: self.lever_mm,
+            lever_rate_mm_s: self.lever_rate_mm_s,
+            bounds: self.bounds,
+            motor_emf_constant_v_s: self.motor_emf_constant_v_s,
+            external: self.external,
+            motor_open: self.motor_open,
+            supply_back_at_s: self.supply_back_at_s,
+            aux_supply_back_at_s: self.aux_supply_back_at_s,
+            guidance: self.guidance.clone(),
+        })
     }
 
     /// The machine's windings, sensors and switches (read-only).
@@ -599,7 +691,7 @@ impl System {
             // resolved against the relay circuits only
             (
                 Resolved::Contactor(..) | Resolved::Voltage(..) | Resolved::FuseBlown(..),
-                Control::Other(_),
+                Control::Ecu(_) | Control::Other(_),
             ) => {}
             (Resolved::Plant(p), _) => self.plant.set_fault(p),
             (Resolved::Machine(m), control) => {
@@ -749,7 +841,7 @@ impl System {
         self.check_live_time(e.t_s, self.scenario.fault.last().map(|l| l.t_s))?;
         let netlists = match &self.control {
             Control::Relay(r) => Some((r.main().netlist(), r.aux().netlist())),
-            Control::Other(_) => None,
+            Control::Ecu(_) | Control::Other(_) => None,
         };
         let f = resolve_fault(&e, netlists, &self.scenario.file)?;
         self.faults.push((e.t_s, f));
@@ -1158,6 +1250,49 @@ mod tests {
         .unwrap();
         let mut sys = fig5_system(&s, p);
         sys.run(|_| {})
+    }
+
+    #[test]
+    fn a_copy_taken_mid_run_runs_on_exactly_as_the_original() {
+        // the relay circuits and the ECU: copy at 0.7 s (mid-turn), run both to 2 s
+        let s = Scenario::load("opposite-press-in-return").unwrap();
+        let p = PlantParams::default();
+        let relay = fig5_system(&s, p.clone());
+        let hw = Hardware::of_circuits(&builtin("fig5-dc"), &builtin("fig8-auxiliary"), &p).unwrap();
+        let ecu = System::with_ecu(
+            &s,
+            hw.clone(),
+            sbs_ecu::Ecu::new(sbs_ecu::EcuParams::default()),
+            p.clone(),
+            1000.0,
+            Steps::default(),
+        )
+        .unwrap();
+        for mut a in [relay, ecu] {
+            (0..700).for_each(|_| a.step());
+            let mut b = a.try_clone().expect("a known controller copies");
+            for _ in 0..1300 {
+                a.step();
+                b.step();
+                assert_eq!(a.row(), b.row());
+            }
+            assert!(a.row().wheel_angle_deg.abs() > 1.0, "the wheels moved");
+        }
+        // the ECU held by type runs as the same ECU behind the trait
+        let boxed: Box<dyn Controller> = Box::new(sbs_ecu::Ecu::new(sbs_ecu::EcuParams::default()));
+        let mut generic =
+            System::with_controller(&s, hw.clone(), boxed, p.clone(), 1000.0, Steps::default()).unwrap();
+        assert!(
+            generic.try_clone().is_none(),
+            "a bare controller cannot be copied"
+        );
+        let ecu = sbs_ecu::Ecu::new(sbs_ecu::EcuParams::default());
+        let mut typed = System::with_ecu(&s, hw, ecu, p, 1000.0, Steps::default()).unwrap();
+        for _ in 0..3000 {
+            generic.step();
+            typed.step();
+            assert_eq!(generic.row(), typed.row());
+        }
     }
 
     #[test]

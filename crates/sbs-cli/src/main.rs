@@ -12,6 +12,7 @@ mod exit;
 mod feasibility;
 mod figures;
 mod fmu_cmd;
+mod hazards_cmd;
 mod output;
 mod report;
 mod serve_cmd;
@@ -75,6 +76,9 @@ enum Command {
     /// Fault modes the model can inject (a scenario's `[[fault]]` entries).
     #[command(subcommand)]
     Faults(FaultsCommand),
+    /// Hazard search over driver and environment action sequences (docs/hazards.md).
+    #[command(subcommand)]
+    Hazards(hazards_cmd::HazardsCommand),
     /// The steering system as an FMI 2.0 co-simulation FMU (docs/fmu.md).
     #[command(subcommand)]
     Fmu(fmu_cmd::FmuCommand),
@@ -189,6 +193,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Design(args)) => design_cmd::run(args),
         Some(Command::Tolerance(args)) => tolerance_cmd::run(args),
         Some(Command::Fmu(cmd)) => fmu_cmd::run(cmd),
+        Some(Command::Hazards(cmd)) => hazards_cmd::run(cmd),
         Some(Command::Report { vehicle, out, force }) => {
             let out = output::OutDir::claim(&out, force)?;
             let v = load_vehicle(vehicle.as_deref())?;

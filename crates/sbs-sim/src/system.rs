@@ -584,6 +584,15 @@ impl System {
         }
     }
 
+    /// The software ECU, when it runs the logic as built by [`System::with_ecu`]
+    /// (read-only).
+    pub fn ecu(&self) -> Option<&sbs_ecu::Ecu> {
+        match &self.control {
+            Control::Ecu(e) => Some(e),
+            Control::Relay(_) | Control::Other(_) => None,
+        }
+    }
+
     /// A copy of the whole system in its present state, which runs on exactly as this
     /// one does (a search that branches from a state: `sbs hazards search`); `None`
     /// for a controller given as a bare [`Controller`] ([`System::with_controller`]),

@@ -129,6 +129,41 @@ impl ContactorFault {
     }
 }
 
+/// Injectable diode faults (issue 11 item 1): the two ways a semiconductor junction
+/// fails, open (a bond wire lifted, a cracked die) or shorted (a punched-through
+/// junction, the usual end of an overloaded diode).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DiodeFault {
+    /// Healthy: the piecewise-linear diode.
+    #[default]
+    None,
+    /// Open: conducts in neither direction.
+    Open,
+    /// Shorted: conducts both ways through its on-resistance, with no forward drop.
+    Short,
+}
+
+impl DiodeFault {
+    /// The scenario file's spelling (`ok`, `open`, `short`).
+    pub fn name(self) -> &'static str {
+        match self {
+            DiodeFault::None => "ok",
+            DiodeFault::Open => "open",
+            DiodeFault::Short => "short",
+        }
+    }
+
+    /// Parse the spelling of [`Self::name`].
+    pub fn parse(s: &str) -> Option<DiodeFault> {
+        Some(match s {
+            "ok" => DiodeFault::None,
+            "open" => DiodeFault::Open,
+            "short" => DiodeFault::Short,
+            _ => return None,
+        })
+    }
+}
+
 /// Injectable photo sensor faults of the standalone circuit (`sbs circuit trace`, which
 /// models the sensors itself). The co-simulation's sensors are the machine's, with
 /// their own `sbs_machine::SensorFault`: a second small enum rather than a dependency
@@ -176,6 +211,7 @@ struct DiodeRt {
     g_on: f64,
     vf: f64,
     on: bool,
+    fault: DiodeFault,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -404,6 +440,7 @@ impl Circuit {
                         g_on: 1.0 / d.on_resistance_ohm,
                         vf: d.forward_drop_v,
                         on: false,
+                        fault: DiodeFault::None,
                     });
                     ElemRt::Diode { d: diodes.len() - 1 }
                 }
@@ -853,6 +890,22 @@ impl Circuit {
         Ok(())
     }
 
+    /// Inject (or clear, with [`DiodeFault::None`]) a diode fault.
+    pub fn set_diode_fault(&mut self, id: ElementId, f: DiodeFault) -> Result<(), CircuitError> {
+        let name = self.name_of(id).to_string();
+        let Some(ElemRt::Diode { d }) = self.rt.get(id.0) else {
+            return Err(CircuitError::WrongKind {
+                name,
+                expected: "diode",
+            });
+        };
+        let d = &mut self.diodes[*d];
+        d.fault = f;
+        d.on = false;
+        self.dirty = true;
+        Ok(())
+    }
+
     /// Inject (or clear, with [`ContactorFault::None`]) a contactor fault.
     /// `Welded` actuates the contacts at once; the coil faults change the
     /// coil's conductance; the stuck-armature faults freeze the state from
@@ -1085,10 +1138,16 @@ impl Circuit {
                 }
             }
             for d in &self.diodes {
-                if d.on {
-                    stamp(&mut self.work, d.a, d.b, d.g_on);
-                    inject(&mut self.rhs, d.a, d.g_on * d.vf);
-                    inject(&mut self.rhs, d.b, -d.g_on * d.vf);
+                match d.fault {
+                    DiodeFault::Open => {}
+                    // a short: the on-resistance both ways, no junction drop
+                    DiodeFault::Short => stamp(&mut self.work, d.a, d.b, d.g_on),
+                    DiodeFault::None if d.on => {
+                        stamp(&mut self.work, d.a, d.b, d.g_on);
+                        inject(&mut self.rhs, d.a, d.g_on * d.vf);
+                        inject(&mut self.rhs, d.b, -d.g_on * d.vf);
+                    }
+                    DiodeFault::None => {}
                 }
             }
             self.solves += 1;
@@ -1102,7 +1161,7 @@ impl Circuit {
             }
             let mut changed = false;
             let v = &self.v;
-            for d in self.diodes.iter_mut() {
+            for d in self.diodes.iter_mut().filter(|d| d.fault == DiodeFault::None) {
                 let vd = volt(v, d.a) - volt(v, d.b);
                 if d.on {
                     if d.g_on * (vd - d.vf) < -DIODE_CURRENT_EPS_A {
@@ -1414,6 +1473,70 @@ mod tests {
             let want = v / 18.0 * (1.0 - (-(k as f64) * 0.1).exp());
             assert!((i - want).abs() < 1e-9, "k = {k}: {i} vs {want}");
         }
+    }
+
+    /// A diode (Vf 0.7 V, Ron 0.1 Ω) in series with a 10 Ω lamp on 24 V (0.01 Ω
+    /// inside), both ways round: healthy it passes (24 − Vf)/(10.11 Ω) forward and
+    /// nothing reversed; open, nothing either way; shorted, 24 V/10.11 Ω both ways.
+    #[test]
+    fn a_diode_fault_opens_or_shorts_the_junction_both_ways() {
+        let net = |anode: &str, cathode: &str| {
+            format!(
+                r#"
+[circuit]
+name = "diode-fault"
+ground = "0"
+nodes = ["0", "v", "k"]
+[[supply]]
+name = "V"
+plus = "v"
+minus = "0"
+voltage_v = 24.0
+internal_resistance_ohm = 0.01
+[[diode]]
+name = "d"
+anode = "{anode}"
+cathode = "{cathode}"
+forward_drop_v = 0.7
+on_resistance_ohm = 0.1
+[[lamp]]
+name = "L"
+from = "k"
+to = "0"
+resistance_ohm = 10.0
+"#
+            )
+        };
+        for (forward, anode, cathode) in [(true, "v", "k"), (false, "k", "v")] {
+            let n = Netlist::parse(&net(anode, cathode), "diode-fault.toml").unwrap();
+            let mut c = Circuit::from_netlist(&n);
+            c.set_coil_lag(false);
+            let (d, lamp) = (c.element("d").unwrap(), c.element("L").unwrap());
+            let current = |c: &mut Circuit| {
+                c.settle();
+                c.current_a(lamp).unwrap()
+            };
+            let healthy = if forward { (24.0 - 0.7) / 10.11 } else { 0.0 };
+            assert!((current(&mut c) - healthy).abs() < 1e-3, "forward {forward}");
+            c.set_diode_fault(d, DiodeFault::Open).unwrap();
+            assert!(current(&mut c).abs() < 1e-3, "open, forward {forward}");
+            c.set_diode_fault(d, DiodeFault::Short).unwrap();
+            assert!(
+                (current(&mut c) - 24.0 / 10.11).abs() < 1e-3,
+                "short, forward {forward}"
+            );
+            c.set_diode_fault(d, DiodeFault::None).unwrap();
+            assert!(
+                (current(&mut c) - healthy).abs() < 1e-3,
+                "cleared, forward {forward}"
+            );
+            assert!(
+                c.set_diode_fault(lamp, DiodeFault::Open).is_err(),
+                "a lamp is no diode"
+            );
+        }
+        assert_eq!(DiodeFault::parse("short"), Some(DiodeFault::Short));
+        assert_eq!(DiodeFault::parse(DiodeFault::Open.name()), Some(DiodeFault::Open));
     }
 
     /// A motor with back-EMF e on a supply V (internal resistance Rs) through a fuse

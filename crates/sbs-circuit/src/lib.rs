@@ -11,8 +11,8 @@ pub mod trace;
 mod scenarios;
 
 pub use engine::{
-    ActuatorId, Circuit, CircuitError, ContactorFault, ElementId, SensorFault, LEAK_CONDUCTANCE_S,
-    SHORTED_COIL_RESISTANCE_OHM,
+    ActuatorId, Circuit, CircuitError, ContactorFault, DiodeFault, ElementId, SensorFault,
+    LEAK_CONDUCTANCE_S, SHORTED_COIL_RESISTANCE_OHM,
 };
 pub use error::SourceError;
 pub use netlist::Netlist;

@@ -520,3 +520,38 @@ fn the_extra_elements_path_with_none_set_is_the_healthy_step_bit_for_bit() {
     );
     assert!(wheel_deg(&a) < -5.0);
 }
+
+#[test]
+fn aux_relief_stuck_open_holds_the_aux_line_at_the_orifice_drop_of_the_pump_flow() {
+    // Engine off, the aux motor on 24 V, the aux valve centred: healthy, the pump
+    // dead-heads against its relief (p_X above the 100 bar cracking pressure); with
+    // the relief stuck open the line sits where the pump's delivery passes the stuck
+    // opening, p_X = (q_X/(k·A))² (orifice law; the valve's clearance leakage is
+    // < 0.1 % of it).
+    let d = PlantParams::default();
+    let h = &d.hydraulics;
+    let u = PlantInputs {
+        aux_motor_voltage_v: 24.0,
+        ..PlantInputs::default()
+    };
+    let mut healthy = Plant::new(d.clone()).unwrap();
+    run(&mut healthy, 0.5, u);
+    assert!(healthy.outputs().aux_pressure_pa > h.aux_relief_pressure_pa);
+    let mut plant = Plant::new(d.clone()).unwrap();
+    plant.set_fault(PlantFault::AuxReliefStuckOpen);
+    run(&mut plant, 0.5, u);
+    let o = plant.outputs();
+    let a = h.aux_relief_stuck_open_area_m2();
+    // the area from the rating: rated flow at the override drop
+    let rated = orifice_k(&d) * a * h.aux_relief_override_pa.sqrt();
+    assert!((rated - h.aux_relief_rated_flow_m3_per_s).abs() < 1e-12);
+    let want = (o.aux_pump_flow_m3_per_s / (orifice_k(&d) * a)).powi(2);
+    assert!(o.aux_pump_flow_m3_per_s > 0.0);
+    assert!(
+        (o.aux_pressure_pa - want).abs() < 0.01 * want,
+        "{} vs {want}",
+        o.aux_pressure_pa
+    );
+    assert!(o.aux_pressure_pa < 0.5 * h.aux_relief_pressure_pa);
+    assert_ledger_closes(&plant);
+}

@@ -52,10 +52,14 @@ pub enum PlantFault {
     /// Auxiliary motor-pump's rotor locked: speed 0, the motor draws its stall
     /// current V/R.
     AuxMotorStalled,
+    /// Auxiliary relief valve stuck open (issue 11 item 1): an orifice from the aux
+    /// line X to the secondary reservoir of the opening the valve has at its rated
+    /// flow ([`crate::HydraulicsParams::aux_relief_stuck_open_area_m2`]).
+    AuxReliefStuckOpen,
 }
 
 /// Number of [`PlantFault`] variants.
-pub const PLANT_FAULTS: usize = 16;
+pub const PLANT_FAULTS: usize = 17;
 
 impl PlantFault {
     /// Every fault, in declaration order.
@@ -76,11 +80,12 @@ impl PlantFault {
         PlantFault::V2StuckOpen,
         PlantFault::V2StuckClosed,
         PlantFault::AuxMotorStalled,
+        PlantFault::AuxReliefStuckOpen,
     ];
 
     /// The failed element's stable name for scripts: `main_valve`, `pump`, `hose_a`,
     /// `hose_b`, `hose_p`, `relief`, `flow_control`, `check_valve`, `V1`, `V2`,
-    /// `aux_motor`.
+    /// `aux_motor`, `aux_relief`.
     pub const fn element(self) -> &'static str {
         use PlantFault::*;
         match self {
@@ -95,6 +100,7 @@ impl PlantFault {
             V1StuckOpen | V1StuckClosed => "V1",
             V2StuckOpen | V2StuckClosed => "V2",
             AuxMotorStalled => "aux_motor",
+            AuxReliefStuckOpen => "aux_relief",
         }
     }
 
@@ -108,7 +114,9 @@ impl PlantFault {
             MainSpoolStuckRight => "stuck-right",
             PumpLost => "lost",
             HoseABurst | HoseBBurst | HosePBurst => "burst",
-            ReliefStuckOpen | CheckValveStuckOpen | V1StuckOpen | V2StuckOpen => "stuck-open",
+            ReliefStuckOpen | CheckValveStuckOpen | V1StuckOpen | V2StuckOpen | AuxReliefStuckOpen => {
+                "stuck-open"
+            }
             FlowControlStuckClosed | CheckValveStuckClosed | V1StuckClosed | V2StuckClosed => "stuck-closed",
             AuxMotorStalled => "stalled",
         }

@@ -410,6 +410,15 @@ impl HydraulicsParams {
             CylinderKind::SingleRod => PI / 4.0 * sq(self.cylinder_bore_m),
         }
     }
+    /// Opening of the auxiliary relief valve stuck open (fault `aux_relief`
+    /// `stuck-open`), m²: as [`Self::relief_stuck_open_area_m2`], from the aux valve's
+    /// own rating, q_rated/(Cq·√(2·Δp_override/ρ)) (≈ 3.7 mm² for the defaults).
+    pub fn aux_relief_stuck_open_area_m2(&self) -> f64 {
+        self.aux_relief_rated_flow_m3_per_s
+            / (self.discharge_coefficient
+                * libm::sqrt(2.0 * self.aux_relief_override_pa / self.oil_density_kg_per_m3))
+    }
+
     /// Opening of the main relief valve stuck open (fault `relief` `stuck-open`), m²:
     /// the orifice that passes the valve's rated flow at its override drop,
     /// q_rated/(Cq·√(2·Δp_override/ρ)) (6.2 mm² for the defaults: derived from the

@@ -308,6 +308,8 @@ struct Consts {
     /// Opening of the relief valve stuck open, m².
     relief_open_area: f64,
     aux_relief_g: f64,
+    /// Opening of the aux relief valve stuck open, m².
+    aux_relief_open_area: f64,
     mass: f64,
     torque_scrub_standstill: f64,
     motor_k: f64,
@@ -576,6 +578,7 @@ struct FaultEffects {
     v2: Option<f64>,
     pump_lost: bool,
     relief_open: bool,
+    aux_relief_open: bool,
     fcv_closed: bool,
     /// Check valve stuck open (`Some(true)`) or closed (`Some(false)`).
     check_open: Option<bool>,
@@ -606,6 +609,7 @@ impl FaultEffects {
                 V2StuckOpen => fx.v2 = Some(0.0),
                 V2StuckClosed => fx.v2 = Some(1.0),
                 AuxMotorStalled => fx.stalled = true,
+                AuxReliefStuckOpen => fx.aux_relief_open = true,
             }
         }
         fx
@@ -649,6 +653,7 @@ impl Plant {
             relief_g: h.relief_rated_flow_m3_per_s / h.relief_override_pa,
             relief_open_area: h.relief_stuck_open_area_m2(),
             aux_relief_g: h.aux_relief_rated_flow_m3_per_s / h.aux_relief_override_pa,
+            aux_relief_open_area: h.aux_relief_stuck_open_area_m2(),
             mass: h.piston_mass_kg + params.linkage.steered_mass_kg,
             torque_scrub_standstill: params.linkage.standstill_kingpin_torque_nm(),
             motor_k: h.aux_motor_emf_constant_v_s(),
@@ -957,9 +962,12 @@ impl Plant {
         } else {
             Flow::default()
         };
-        // AUX_IDLE: p_X ≤ cracking, the relief is shut.
+        // AUX_IDLE: p_X ≤ cracking, the relief is shut. Stuck open (a fault: the
+        // general path only), an orifice to the secondary reservoir.
         let q_xrel = if AUX_IDLE {
             Flow::default()
+        } else if EXTRAS && self.fx.aux_relief_open {
+            orifice(k, c.aux_relief_open_area, px, pt, spt)
         } else {
             relief(px, h.aux_relief_pressure_pa, c.aux_relief_g)
         };

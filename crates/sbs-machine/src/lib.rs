@@ -31,7 +31,7 @@ pub mod winding;
 
 pub use photo::{PhotoSensorModel, PhotoSensorParams, SensorFault};
 pub use pressure::{PressureFault, PressureSensor, PressureSensorParams};
-pub use switch_box::{Button, ButtonTongue, LeverLinkage, SwitchBox};
+pub use switch_box::{Button, ButtonTongue, LeverLinkage, SwitchBox, TongueFault};
 pub use was::{WasFault, WasParams, WheelAngleSensor};
 pub use winding::{CoilFault, Winding, WindingParams, SHORTED_COIL_RESISTANCE_OHM};
 

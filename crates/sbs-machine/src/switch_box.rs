@@ -17,6 +17,39 @@ pub struct ButtonTongue {
     pub normally_closed: bool,
 }
 
+/// A tongue's fault (issue 11 item 1): the contact no longer follows the plunger.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TongueFault {
+    /// Healthy.
+    #[default]
+    None,
+    /// The contact never conducts (a burnt or bent tongue, dirt on the contact face).
+    StuckOpen,
+    /// The contact always conducts (tongues welded by an arc, a jammed tongue).
+    StuckClosed,
+}
+
+impl TongueFault {
+    /// The scenario file's spelling (`ok`, `stuck-open`, `stuck-closed`).
+    pub fn name(self) -> &'static str {
+        match self {
+            TongueFault::None => "ok",
+            TongueFault::StuckOpen => "stuck-open",
+            TongueFault::StuckClosed => "stuck-closed",
+        }
+    }
+
+    /// Parse the spelling of [`Self::name`].
+    pub fn parse(s: &str) -> Option<TongueFault> {
+        Some(match s {
+            "ok" => TongueFault::None,
+            "stuck-open" => TongueFault::StuckOpen,
+            "stuck-closed" => TongueFault::StuckClosed,
+            _ => return None,
+        })
+    }
+}
+
 /// A push-button switch and the actuator that presses it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Button {
@@ -30,6 +63,7 @@ pub struct Button {
     /// Full travel of the plunger, mm.
     pub travel_mm: f64,
     tongues: [ButtonTongue; MAX_TONGUES],
+    faults: [TongueFault; MAX_TONGUES],
     len: u8,
 }
 
@@ -62,6 +96,16 @@ impl Button {
         &self.tongues[..usize::from(self.len)]
     }
 
+    /// Set tongue `k`'s fault (0-based, in the netlist's contact order); false (and
+    /// nothing changed) beyond the switch's tongues.
+    pub fn set_tongue_fault(&mut self, k: usize, f: TongueFault) -> bool {
+        if k >= usize::from(self.len) {
+            return false;
+        }
+        self.faults[k] = f;
+        true
+    }
+
     /// The contact states with the actuator at `actuator_mm` (clamped to its range; a
     /// non-finite travel counts as 0): a tongue is actuated once the plunger is pressed
     /// to its point.
@@ -73,11 +117,15 @@ impl Button {
         };
         let pressed_mm = (self.sign * t).clamp(0.0, self.travel_mm);
         let mut out = [Tongue::default(); MAX_TONGUES];
-        for (o, k) in out.iter_mut().zip(self.tongues()) {
+        for ((o, k), f) in out.iter_mut().zip(self.tongues()).zip(self.faults) {
             let actuated = pressed_mm >= k.at_mm - AT_EPS_MM;
             *o = Tongue {
                 normally_closed: k.normally_closed,
-                closed: actuated != k.normally_closed,
+                closed: match f {
+                    TongueFault::None => actuated != k.normally_closed,
+                    TongueFault::StuckOpen => false,
+                    TongueFault::StuckClosed => true,
+                },
             };
         }
         SwitchContacts::new(&out[..usize::from(self.len)])
@@ -139,6 +187,26 @@ mod tests {
 
     fn states(c: SwitchContacts) -> (bool, bool) {
         (c.tongues()[0].closed, c.tongues()[1].closed)
+    }
+
+    #[test]
+    fn a_stuck_tongue_ignores_the_plunger_and_the_other_tongue_does_not() {
+        let mut b = fig5_b1(1.0, 0.0);
+        assert!(b.set_tongue_fault(1, TongueFault::StuckClosed));
+        assert!(
+            !b.set_tongue_fault(2, TongueFault::StuckOpen),
+            "b1 has two tongues"
+        );
+        // the start tongue conducts at rest; the stop tongue still opens at 3 mm
+        assert_eq!(states(b.contacts(0.0)), (true, true));
+        assert_eq!(states(b.contacts(4.0)), (false, true));
+        let mut b = fig5_b1(1.0, 0.0);
+        b.set_tongue_fault(0, TongueFault::StuckOpen);
+        assert_eq!(states(b.contacts(0.0)), (false, false));
+        assert_eq!(states(b.contacts(10.0)), (false, true));
+        b.set_tongue_fault(0, TongueFault::None);
+        assert_eq!(states(b.contacts(0.0)), (true, false));
+        assert_eq!(TongueFault::parse("stuck-closed"), Some(TongueFault::StuckClosed));
     }
 
     #[test]

@@ -17,12 +17,13 @@
 use core::fmt;
 use core::str::FromStr;
 
-use sbs_circuit::ContactorFault;
+use sbs_circuit::{ContactorFault, DiodeFault};
 use sbs_control::{Coil, PhotoSensor};
 use sbs_hydraulics::PlantFault;
-use sbs_machine::{CoilFault, FaultSpellingError, PressureFault, SensorFault, WasFault};
+use sbs_machine::{CoilFault, FaultSpellingError, PressureFault, SensorFault, TongueFault, WasFault};
 
 use crate::scenario::FaultCircuit;
+use sbs_control::MAX_TONGUES;
 
 /// A fault on the relay circuits' wiring, by netlist element name.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,6 +35,8 @@ pub enum CircuitFaultKind {
     Voltage(f64),
     /// A fuse blown (`blown`).
     FuseBlown,
+    /// A diode open or shorted (`open`, `short`; issue 11 item 1).
+    Diode(DiodeFault),
 }
 
 /// A fault on a physical part of the machine.
@@ -53,6 +56,21 @@ pub enum MachineFault {
     /// The auxiliary motor's winding open (`aux_motor`, `open`): no current, no
     /// torque.
     AuxMotorOpen,
+    /// One tongue of a push-button switch stuck (`b1`, `b2`; with `circuit = "aux"`
+    /// the auxiliary start switches; `stuck-open`, `stuck-closed`, `ok`, with `value`
+    /// = the tongue's number, 1-based in the netlist's contact order: Fig 5's b1 has
+    /// 1 = stop 1-2, 2 = start 3-4). The switch is the machine's, so every controller
+    /// sees the stuck contact in its inputs (issue 11 item 1).
+    Tongue {
+        /// The auxiliary start switches (else the main switch box).
+        aux: bool,
+        /// b2 (else b1).
+        right: bool,
+        /// The tongue, 0-based.
+        tongue: u8,
+        /// What it does.
+        fault: TongueFault,
+    },
     /// A supply bus off for a while (`supply` or `aux_supply`, `drop`, with
     /// `duration_s`): what a loose battery terminal does.
     SupplyDrop {
@@ -209,6 +227,34 @@ impl Fault {
             no_numbers("a coil fault")?;
             return Ok(Fault::Machine(MachineFault::Coil(coil, f)));
         }
+        if matches!(element, "b1" | "b2") {
+            let f = TongueFault::parse(kind).ok_or_else(|| {
+                err(
+                    format!("kind `{kind}` does not apply to `{element}` (a push-button switch's tongue)"),
+                    "one of ok, stuck-open, stuck-closed, with value = the tongue's number",
+                )
+            })?;
+            let tongue = match (v.value, v.voltage_v, v.duration_s) {
+                (Some(n), None, None) if n.fract() == 0.0 && (1.0..=MAX_TONGUES as f64).contains(&n) => {
+                    n as u8 - 1
+                }
+                _ => {
+                    return Err(err(
+                        format!("`{element}` `{kind}` needs the tongue's number"),
+                        format!(
+                            "value = 1..{MAX_TONGUES}, the tongue in the netlist's contact order \
+                             (Fig 5: 1 = stop 1-2, 2 = start 3-4), and nothing else"
+                        ),
+                    ))
+                }
+            };
+            return Ok(Fault::Machine(MachineFault::Tongue {
+                aux: circuit == FaultCircuit::Aux,
+                right: element == "b2",
+                tongue,
+                fault: f,
+            }));
+        }
         if PHOTO.contains(&element) {
             let slot = PhotoSensor::from_name(element).unwrap_or(PhotoSensor::P3);
             if v.voltage_v.is_some() || v.duration_s.is_some() {
@@ -308,13 +354,16 @@ impl Fault {
                 }
             },
             "blown" => CircuitFaultKind::FuseBlown,
+            "open" => CircuitFaultKind::Diode(DiodeFault::Open),
+            "short" => CircuitFaultKind::Diode(DiodeFault::Short),
             other => match ContactorFault::parse(other) {
                 Some(f) => CircuitFaultKind::Contactor(f),
                 None => {
                     return Err(err(
                         format!("unknown fault kind `{kind}` for `{element}`"),
                         format!(
-                            "a contactor's {CONTACTOR_KINDS}; a fuse's blown; a netlist supply's voltage; \
+                            "a contactor's {CONTACTOR_KINDS}; a fuse's blown; a diode's open, short; \
+                             a netlist supply's voltage; \
                              or an element of the machine or plant (`sbs faults list`)"
                         ),
                     ))
@@ -377,6 +426,7 @@ impl Fault {
             } => match kind {
                 CircuitFaultKind::Contactor(f) => plain(*circuit, element, f.name()),
                 CircuitFaultKind::FuseBlown => plain(*circuit, element, "blown"),
+                CircuitFaultKind::Diode(f) => plain(*circuit, element, f.name()),
                 CircuitFaultKind::Voltage(v) => FaultEntry {
                     circuit: *circuit,
                     element: element.clone(),
@@ -415,6 +465,17 @@ impl Fault {
                     PressureFault::Stuck => plain(main, "main_pressure", "stuck"),
                 },
                 MachineFault::AuxMotorOpen => plain(main, "aux_motor", "open"),
+                MachineFault::Tongue {
+                    aux,
+                    right,
+                    tongue,
+                    fault,
+                } => FaultEntry {
+                    circuit: if aux { FaultCircuit::Aux } else { main },
+                    element: (if right { "b2" } else { "b1" }).to_string(),
+                    kind: fault.name(),
+                    values: value(f64::from(tongue) + 1.0),
+                },
                 MachineFault::SupplyDrop { aux, duration_s } => with(
                     if aux { "aux_supply" } else { "supply" },
                     "drop",
@@ -544,6 +605,34 @@ pub fn all_modes() -> Vec<FaultMode> {
             "armature stuck once picked up: never drops out",
         ),
         mode("e", "blown", "", "circuit", "a fuse blown"),
+        mode(
+            "d1",
+            "open",
+            "",
+            "circuit",
+            "a diode open: its branch carries nothing",
+        ),
+        mode(
+            "d1",
+            "short",
+            "",
+            "circuit",
+            "a diode shorted: it conducts both ways (Fig 5's sneak path comes back)",
+        ),
+        mode(
+            "b1",
+            "stuck-open",
+            "value (tongue number)",
+            "machine",
+            "a switch tongue never conducts (burnt contact); b2, aux/b1, aux/b2 alike",
+        ),
+        mode(
+            "b1",
+            "stuck-closed",
+            "value (tongue number)",
+            "machine",
+            "a switch tongue always conducts (contacts welded by an arc)",
+        ),
         mode(
             "V",
             "voltage",
@@ -683,6 +772,7 @@ fn plant_meaning(p: PlantFault) -> &'static str {
         V2StuckOpen => "shut-off valve V2 stuck open",
         V2StuckClosed => "shut-off valve V2 stuck closed: the B line blocked",
         AuxMotorStalled => "auxiliary motor's rotor locked: stall current",
+        AuxReliefStuckOpen => "auxiliary relief valve stuck open: the aux line drains to the reservoir",
     }
 }
 
@@ -787,7 +877,11 @@ mod tests {
         let mut faults: Vec<Fault> = all_modes()
             .iter()
             .map(|m| {
-                let number = if m.parameter.is_empty() { "" } else { "=2.5" };
+                let number = match m.parameter {
+                    "" => "",
+                    p if p.contains("tongue") => "=2",
+                    _ => "=2.5",
+                };
                 p(&format!("{}:{}{number}", m.element, m.kind)).unwrap()
             })
             .collect();

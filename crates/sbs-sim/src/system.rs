@@ -34,7 +34,7 @@ use crate::relay::{Hardware, RelayController};
 use crate::scenario::{AuxEvent, AuxPress, FaultCircuit, FaultEvent, LeverEvent, Scenario, SetEvent, Speed};
 use crate::trace::TraceRow;
 use sbs_circuit::netlist::{ContactKind, ElementKind};
-use sbs_circuit::{ContactorFault, ElementId, Netlist};
+use sbs_circuit::{ContactorFault, DiodeFault, ElementId, Netlist};
 use sbs_control::{Coil, Controller, ControllerInputs, ControllerOutputs};
 use sbs_hydraulics::params::PlantParams;
 use sbs_hydraulics::plant::{Plant, PlantInputs, PlantOutputs};
@@ -174,6 +174,8 @@ enum Resolved {
     Voltage(FaultCircuit, ElementId, f64),
     /// A fuse of the relay circuits blown.
     FuseBlown(FaultCircuit, ElementId),
+    /// A diode of the relay circuits open or shorted.
+    Diode(FaultCircuit, ElementId, DiodeFault),
     /// A physical part of the machine, whatever controller reads or drives it.
     Machine(MachineFault),
     /// A part of the hydraulics.
@@ -226,17 +228,65 @@ fn resolve_fault(
         }
         (ElementKind::Supply(_), CircuitFaultKind::Voltage(v)) => Ok(Resolved::Voltage(circuit, id, v)),
         (ElementKind::Fuse(_), CircuitFaultKind::FuseBlown) => Ok(Resolved::FuseBlown(circuit, id)),
+        (ElementKind::Diode(_), CircuitFaultKind::Diode(f)) => Ok(Resolved::Diode(circuit, id, f)),
+        (ElementKind::Diode(_), CircuitFaultKind::Contactor(ContactorFault::None)) => {
+            Ok(Resolved::Diode(circuit, id, DiodeFault::None))
+        }
         _ => Err(err(format!(
             "this kind does not apply to `{element}` ({}); contactors take ok, coil-open, coil-short, \
-             welded, wont-pick-up, wont-drop-out; fuses blown; supplies voltage",
+             welded, wont-pick-up, wont-drop-out; fuses blown; diodes open, short; supplies voltage",
             match what {
                 ElementKind::Contactor(_) => "a contactor",
                 ElementKind::Supply(_) => "a supply",
                 ElementKind::Fuse(_) => "a fuse",
+                ElementKind::Diode(_) => "a diode",
                 _ => "an element that takes no faults",
             }
         ))),
     }
+}
+
+/// The push-button switch a tongue fault names: the main switch box's b1/b2 or the
+/// auxiliary start switches.
+fn switch_of(machine: &mut Machine, aux: bool, right: bool) -> &mut Button {
+    match (aux, right) {
+        (false, false) => &mut machine.switch_box.b1,
+        (false, true) => &mut machine.switch_box.b2,
+        (true, false) => &mut machine.aux_b1,
+        (true, true) => &mut machine.aux_b2,
+    }
+}
+
+/// Every tongue fault of the scenario names a tongue its switch has (a located
+/// error otherwise, with the entry's line).
+fn check_tongue_faults(scenario: &Scenario, machine: &Machine) -> Result<(), SystemError> {
+    for e in &scenario.fault {
+        if let Fault::Machine(MachineFault::Tongue {
+            aux, right, tongue, ..
+        }) = e.fault
+        {
+            let b = match (aux, right) {
+                (false, false) => &machine.switch_box.b1,
+                (false, true) => &machine.switch_box.b2,
+                (true, false) => &machine.aux_b1,
+                (true, true) => &machine.aux_b2,
+            };
+            let n = b.tongues().len();
+            if usize::from(tongue) >= n {
+                return Err(SystemError::Fault {
+                    file: scenario.file.clone(),
+                    line: e.line,
+                    what: format!(
+                        "{}`{}` has {n} tongues, not {}; expected value = 1..{n}",
+                        if aux { "aux/" } else { "" },
+                        if right { "b2" } else { "b1" },
+                        tongue + 1
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Where the lever's named positions sit on this circuit: full travel of b1 (or the
@@ -410,6 +460,7 @@ impl System {
         let geometry = lever_geometry(main_netlist)?;
         let hardware = Hardware::of_circuits(main_netlist, aux_netlist, &plant_params)?;
         let relay = RelayController::new(main_netlist, aux_netlist, steps.logic_s)?;
+        check_tongue_faults(scenario, &hardware.machine)?;
         let faults = scenario
             .fault
             .iter()
@@ -440,6 +491,7 @@ impl System {
     ) -> Result<System, SystemError> {
         let geometry = button_geometry(&hardware.machine.switch_box.b1)
             .ok_or_else(|| SystemError::Controller("switch b1 has no start (normally open) tongue".into()))?;
+        check_tongue_faults(scenario, &hardware.machine)?;
         let faults = scenario
             .fault
             .iter()
@@ -596,9 +648,15 @@ impl System {
             (Resolved::FuseBlown(circuit, id), Control::Relay(r)) => {
                 let _ = circuit_of(r, circuit).blow_fuse(id);
             }
+            (Resolved::Diode(circuit, id, f), Control::Relay(r)) => {
+                let _ = circuit_of(r, circuit).set_diode_fault(id, f);
+            }
             // resolved against the relay circuits only
             (
-                Resolved::Contactor(..) | Resolved::Voltage(..) | Resolved::FuseBlown(..),
+                Resolved::Contactor(..)
+                | Resolved::Voltage(..)
+                | Resolved::FuseBlown(..)
+                | Resolved::Diode(..),
                 Control::Other(_),
             ) => {}
             (Resolved::Plant(p), _) => self.plant.set_fault(p),
@@ -638,6 +696,15 @@ impl System {
                         }
                     }
                     MachineFault::AuxMotorOpen => self.motor_open = true,
+                    MachineFault::Tongue {
+                        aux,
+                        right,
+                        tongue,
+                        fault,
+                    } => {
+                        // checked against the switch's tongues when the system was built
+                        let _ = switch_of(machine, aux, right).set_tongue_fault(usize::from(tongue), fault);
+                    }
                     MachineFault::SupplyDrop { aux, duration_s } => {
                         let back = Some(t_s + duration_s);
                         if aux {

@@ -465,3 +465,111 @@ fn the_pressure_signal_stuck_holds_its_reading_after_the_engine_stops() {
     assert!(reading(false) < 5e5, "{}", reading(false));
     assert!(reading(true) > 100e5, "{}", reading(true));
 }
+
+/// `base` with `control` replaced and one fault entry (with `extra` lines).
+fn with_fault_on(base: &str, control: &str, t_s: f64, element: &str, kind: &str, extra: &str) -> RunResult {
+    with_fault(
+        &base.replace("control = \"fig5-dc\"", &format!("control = \"{control}\"")),
+        t_s,
+        element,
+        kind,
+        extra,
+    )
+}
+
+#[test]
+fn a_stuck_start_tongue_steers_the_relays_with_no_lever_and_the_ecu_sees_it() {
+    // b1's start tongue 3-4 (number 2) welded closed with the lever at rest: C1 picks
+    // up and feeds S-A through L1-T1, and its L2-T2 feeds S-B through b1's stop
+    // contact 1-2, still closed: both coils carry ≈ 24 V/18 Ω, the spool stays
+    // centred and the wheels do not move (a latch-up, lost steering)
+    let r = with_fault(STILL, 0.2, "b1", "stuck-closed", "value = 2");
+    let end = r.rows.last().unwrap();
+    assert!(end.c1_on && end.sa_a > 1.2 && end.sb_a > 1.2, "{end:?}");
+    assert!(max_deg(&r).abs() < 0.5, "{}", max_deg(&r));
+    // the ECU reads the same switch: start closed with the stop tongue still closed
+    // (a press cannot close 3-4 before opening 1-2), a contradiction it flags
+    let r = with_fault_on(STILL, "ecu", 0.2, "b1", "stuck-closed", "value = 2");
+    assert!(
+        r.rows.last().is_some_and(|x| !x.diag.codes().is_empty()),
+        "the ECU raises a code"
+    );
+    assert!(
+        max_deg(&r) < 2.0,
+        "the ECU does not steer on a contradiction: {}",
+        max_deg(&r)
+    );
+    // a stuck-open start tongue: the press does nothing on the relays
+    let r = with_fault(LEFT, 0.0, "b1", "stuck-open", "value = 2");
+    assert!(max_deg(&r) < 0.5, "{}", max_deg(&r));
+}
+
+#[test]
+fn a_stuck_open_stop_tongue_of_b1_loses_the_return_from_the_left() {
+    // Fig 5: the return from the left runs through b1's stop contact 1-2 into S-B;
+    // with it open the left turn works and the wheels stay where the release left
+    // them
+    let r = with_fault(LEFT, 0.0, "b1", "stuck-open", "value = 1");
+    assert!(max_deg(&r) > 50.0);
+    let end = at(&r, 3.0).wheel_angle_deg;
+    assert!(
+        (end - at(&r, 1.3).wheel_angle_deg).abs() < 1.0 && end > 45.0,
+        "{end}"
+    );
+    // a tongue the switch does not have is a located error
+    let s = Scenario::parse(
+        &format!("{STILL}[[fault]]\nt_s = 0.0\nelement = \"b1\"\nkind = \"stuck-open\"\nvalue = 3\n"),
+        "t.toml",
+    )
+    .unwrap();
+    let e = prepare(&s, None, None)
+        .err()
+        .expect("b1 has two tongues")
+        .to_string();
+    assert!(e.contains("t.toml:") && e.contains("2 tongues"), "{e}");
+}
+
+#[test]
+fn a_shorted_d1_brings_back_the_sneak_path_of_the_circuit_without_diodes() {
+    // d1 shorted: the holding current reaches the start node and S-A during the
+    // return, as in fig5-no-diodes; the two runs end alike
+    let shorted = with_fault(LEFT, 0.0, "d1", "short", "");
+    let no_diodes = run_text(
+        &LEFT
+            .replace("VEHICLE", "mf135")
+            .replace("fig5-dc", "fig5-no-diodes"),
+    );
+    let healthy = run_text(&LEFT.replace("VEHICLE", "mf135"));
+    let (a, b) = (
+        at(&shorted, 3.0).wheel_angle_deg,
+        at(&no_diodes, 3.0).wheel_angle_deg,
+    );
+    assert!((a - b).abs() < 1.0, "d1 short {a} vs no diodes {b}");
+    assert!(
+        (a - at(&healthy, 3.0).wheel_angle_deg).abs() > 5.0,
+        "the sneak path matters: {a}"
+    );
+    // d1 open: b1's start current cannot reach C1's coil, C1 never picks up, and S-A
+    // (fed through C1's L1-T1) gets nothing
+    let open = with_fault(LEFT, 0.0, "d1", "open", "");
+    assert!(max_deg(&open) < 0.5 && open.rows.iter().all(|x| !x.c1_on));
+    // and the ECU has no diodes: refused
+    let s = Scenario::parse(
+        &format!("{STILL}[[fault]]\nt_s = 0.0\nelement = \"d1\"\nkind = \"open\"\n")
+            .replace("fig5-dc", "ecu"),
+        "t.toml",
+    )
+    .unwrap();
+    assert!(prepare(&s, None, None).is_err());
+}
+
+#[test]
+fn an_aux_relief_stuck_open_spills_the_aux_pump_flow_and_loses_the_aux_turn() {
+    // The stuck opening passes the relief's rated 6 L/min at its 10 bar override,
+    // ≈ 12 L/min at the ≈ 30 bar the turn needs: more than the aux pump gives, so the
+    // line never reaches the load pressure
+    let healthy = max_deg(&run_text(AUX_LEFT));
+    let r = with_fault(AUX_LEFT, 0.0, "aux_relief", "stuck-open", "");
+    assert!(max_deg(&r) < 0.1 * healthy, "{} of {healthy}", max_deg(&r));
+    assert!(r.rows.iter().all(|x| x.aux_pressure_bar < 30.0));
+}

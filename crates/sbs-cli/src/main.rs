@@ -4,6 +4,7 @@
 //! Massey-Ferguson 135). Exit codes: 0 success, 1 failure while running, 2 bad input.
 
 mod analysis;
+mod campaign_cmd;
 mod circuit_cmd;
 mod claims;
 mod design_cmd;
@@ -112,6 +113,11 @@ enum ScenarioCommand {
 enum FaultsCommand {
     /// Every fault mode: element, kind, its number if any, where it acts, what it means.
     List,
+    /// The fault campaign: every fault mode × injection phase × control variant, classified
+    /// against the fault-free run, as fmea.csv / fmea.md (docs/faults.md).
+    Campaign(campaign_cmd::CampaignArgs),
+    /// Join the folders of a campaign's shards into the whole campaign's tables.
+    Merge(campaign_cmd::MergeArgs),
 }
 
 #[derive(Subcommand)]
@@ -206,6 +212,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
+        Some(Command::Faults(FaultsCommand::Campaign(args))) => campaign_cmd::run(args),
+        Some(Command::Faults(FaultsCommand::Merge(args))) => campaign_cmd::merge(args),
         Some(Command::Scenario(ScenarioCommand::List)) => {
             for name in sbs_sim::scenario::builtin_names() {
                 let s = sbs_sim::Scenario::load(name)?;

@@ -16,6 +16,11 @@ pub const HAZARD_MOTION_DEG: f64 = 2.0;
 /// (issue 11: "stuck > 2° off centre with the lever neutral").
 pub const STRANDED_DEG: f64 = 2.0;
 
+/// Wheels off centre at the end of a released stretch are still coming back (not
+/// stranded) while they close on centre faster than this, deg/s (a tenth of the
+/// paper's 60°/s steering rate; the auxiliary circuit returns at ≈ 15–30°/s).
+pub const RETURNING_DEG_PER_S: f64 = 6.0;
+
 /// The wheels follow a command when they move its way at least this fraction of what
 /// the fault-free run moves in the same window (slower or shorter, but the driver's).
 pub const FOLLOW_FRACTION: f64 = 0.5;
@@ -173,7 +178,8 @@ fn window(s: &[Sample], cmd: Command) -> (f64, f64) {
 ///    motion against the turn command exceeds the fault-free run's by more than
 ///    [`HAZARD_MOTION_DEG`], or a released window (lever neutral) ends with the
 ///    wheels more than [`STRANDED_DEG`] off centre where the fault-free run's are
-///    inside: stranded, the vehicle keeps turning with the lever let go;
+///    inside and no longer closing on centre at [`RETURNING_DEG_PER_S`]: stranded,
+///    the vehicle keeps turning with the lever let go;
 /// 2. else **none** if the deviation from the fault-free run stays within
 ///    [`NONE_TOLERANCE_DEG`];
 /// 3. else **degraded** if in every window where the fault-free run moves more than
@@ -202,9 +208,20 @@ pub fn classify(fault: &[Sample], base: &[Sample], lever: &[(f64, String)], t_in
         let (pf, of) = window(&fault[a..=b], cmd);
         let (pb, ob) = window(&base[a..=b], cmd);
         hazard = hazard.max(of - ob);
+        // stranded: off centre at the window's end, and no longer coming back (less
+        // than RETURNING_DEG_PER_S towards centre over its last 0.1 s: a slow return
+        // on the auxiliary circuit is not stranded)
+        let t_end = fault[b].t_s;
+        let before = (a..=b).find(|&i| fault[i].t_s >= t_end - 0.1 - 1e-9).unwrap_or(a);
+        let closing_deg_per_s = if t_end > fault[before].t_s {
+            (fault[before].wheel_deg.abs() - fault[b].wheel_deg.abs()) / (t_end - fault[before].t_s)
+        } else {
+            0.0
+        };
         if cmd == Command::Return
             && fault[b].wheel_deg.abs() > STRANDED_DEG
             && base[b].wheel_deg.abs() <= STRANDED_DEG
+            && closing_deg_per_s < RETURNING_DEG_PER_S
         {
             stranded = true;
         }
@@ -404,6 +421,19 @@ mod tests {
         let o = class_of(forgot, 1.4);
         assert_eq!(o.class, Class::Hazardous, "{o:?}");
         assert_eq!(o.hazard_motion_deg, 0.0, "no motion, only stranded");
+        // a return that is merely slow (20°/s, on the aux circuit) is not stranded
+        // when its stretch ends off centre: it follows, degraded
+        let slow = |t: f64| {
+            if t < 1.3 {
+                healthy(t)
+            } else if t < 2.3 {
+                (30.0 - 20.0 * (t - 1.3)).max(0.0)
+            } else {
+                healthy(t)
+            }
+        };
+        let o = class_of(slow, 1.4);
+        assert_eq!(o.class, Class::Degraded, "{o:?}");
         // a motion within 2° of the fault-free run's is not
         let small = |t: f64| {
             healthy(t)

@@ -251,7 +251,7 @@ pub fn rules_md() -> String {
         "Classes (computed from the traces; docs/faults.md): **hazardous** — after the injection, a lever \
          window where the wheels drift (hold), move away from centre (released) or against the turn more than \
          {HAZARD_MOTION_DEG}° beyond the fault-free run, or a released stretch (lever neutral) ends more than \
-         {STRANDED_DEG}° off centre where the fault-free run is centred (stranded); **none** — within {NONE_TOLERANCE_DEG}° of the fault-free run; **degraded** — \
+         {STRANDED_DEG}° off centre, no longer closing on it, where the fault-free run is centred (stranded); **none** — within {NONE_TOLERANCE_DEG}° of the fault-free run; **degraded** — \
          every commanded move still made at least half as far; **lost** — otherwise. Severity (AIAG-VDA \
          scale) from the class: none 1, degraded 7, lost 8, hazardous 10. Detection: 10 none, 6 later than \
          500 ms, 3 within 500 ms, 2 within 500 ms and recovered. Occurrence: valves O = 3 from MTTFd 150 a \

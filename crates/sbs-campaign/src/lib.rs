@@ -262,12 +262,18 @@ fn variants(config: &Config) -> Result<Vec<Variant>, CampaignError> {
 }
 
 /// Every run of the whole campaign in index order: (variant, speed, phase, mode).
+/// The driver's opposite press runs in the returning phase only: elsewhere pressing
+/// the other switch is an ordinary command, not a misuse (straight ahead it is a
+/// right turn), and the fault-free run is no reference for it.
 fn enumerate(config: &Config, variants: &[Variant]) -> Vec<(usize, f64, Phase, usize)> {
     let mut v = Vec::new();
     for (vi, var) in variants.iter().enumerate() {
         for &speed in &config.speeds_kmh {
             for &phase in &config.phases {
-                for mi in 0..var.modes.len() {
+                for (mi, m) in var.modes.iter().enumerate() {
+                    if *m == Mode::OppositePress && phase != Phase::Returning {
+                        continue;
+                    }
                     v.push((vi, speed, phase, mi));
                 }
             }

@@ -26,6 +26,21 @@ pub struct CampaignArgs {
     /// Vehicle file or built-in name; default: the paper's tractor (`mf135`).
     #[arg(long, value_name = "FILE")]
     pub vehicle: Option<String>,
+    /// Injection phases, comma-separated (straight, turning, holding, returning, at-limit).
+    #[arg(
+        long,
+        value_name = "P,…",
+        value_delimiter = ',',
+        default_value = "straight,turning,holding,returning,at-limit"
+    )]
+    pub phases: Vec<String>,
+    /// Speeds of the manoeuvre set, km/h, comma-separated.
+    #[arg(long, value_name = "KMH,…", value_delimiter = ',', default_value = "0,10")]
+    pub speeds: Vec<f64>,
+    /// Only these modes (their `fault` column spelling, e.g. C1:welded,driver:opposite-press);
+    /// default: every mode of each variant.
+    #[arg(long, value_name = "MODE,…", value_delimiter = ',')]
+    pub faults: Option<Vec<String>>,
     /// Parallel jobs; default: every core. The tables do not depend on it.
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
@@ -80,6 +95,28 @@ pub fn run(args: CampaignArgs) -> anyhow::Result<()> {
     let mut config = Config::default_on(&vehicle_name(args.vehicle.as_deref()));
     config.controls = args.control.iter().map(|c| c.trim().to_string()).collect();
     config.shard = shard;
+    config.phases = args
+        .phases
+        .iter()
+        .map(|p| {
+            sbs_campaign::Phase::ALL
+                .into_iter()
+                .find(|x| x.name() == p.trim())
+                .ok_or_else(|| input_error(format!("--phases: `{p}` is not a phase; expected straight, turning, holding, returning or at-limit")))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    if let Some(s) = args.speeds.iter().find(|s| !(s.is_finite() && s.abs() <= 60.0)) {
+        return Err(input_error(format!(
+            "--speeds: {s} km/h; expected a speed within ±60 km/h"
+        )));
+    }
+    config.speeds_kmh = args.speeds.clone();
+    if let Some(f) = &args.faults {
+        for m in f {
+            sbs_campaign::Mode::parse(m).map_err(|e| input_error(format!("--faults: {e}")))?;
+        }
+        config.only = Some(f.clone());
+    }
     let start = Instant::now();
     let results = run_with_progress(&config, jobs)?;
     let run_s = start.elapsed().as_secs_f64();
@@ -189,4 +226,82 @@ fn run_with_progress(config: &Config, jobs: usize) -> anyhow::Result<Results> {
         config.shard.count
     );
     sbs_campaign::run(config, jobs, &progress).map_err(|e| input_error(e.to_string()))
+}
+
+/// The modes of the report's reduced campaign: the four known relay hazards (the
+/// opposite press during a return, a welded contactor, a blind P3, a supply dropout)
+/// and one or two modes of each other family (contactor, valve coil, sensor, switch
+/// tongue, pump, hose, spool), so the section stays a few seconds long even in a
+/// debug build (the whole campaign: `sbs faults campaign`).
+pub const REPORT_MODES: [&str; 12] = [
+    "driver:opposite-press",
+    "C1:welded",
+    "P3:stuck-closed",
+    "supply:drop=0.05",
+    "C1:wont-drop-out",
+    "SA:coil-open",
+    "P3:stuck-open",
+    "b1:stuck-closed=2",
+    "pump:lost",
+    "hose_b:burst",
+    "main_valve:stuck-left",
+    "aux_relief:stuck-open",
+];
+
+/// The report's fault-campaign section (HTML): the reduced campaign of
+/// [`REPORT_MODES`] injected during the return at standstill, on Fig 5, Fig 5
+/// interlocked and the ECU, on the report's vehicle: the class counts and the FMEA
+/// rows.
+pub fn report_section(vehicle_arg: Option<&str>) -> anyhow::Result<String> {
+    use crate::report::esc;
+    let mut config = Config::default_on(&vehicle_name(vehicle_arg));
+    config.controls = ["fig5-dc", "fig5-interlocked", "ecu"].map(String::from).to_vec();
+    config.speeds_kmh = vec![0.0];
+    config.phases = vec![sbs_campaign::Phase::Returning];
+    config.only = Some(REPORT_MODES.map(String::from).to_vec());
+    let r = sbs_campaign::run(&config, all_cores(), &|_, _| {}).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut h = String::from(
+        "<h3 id=\"fault-campaign\">Fault campaign (reduced)</h3><p>Twelve fault modes — the four known relay hazards \
+         (the opposite button during a return, a welded contactor, a blind P3, a supply dropout) and one or two of each \
+         other family — injected during the automatic return (1.45 s) of the standard manoeuvre at standstill, on Fig 5, \
+         Fig 5 interlocked and the software ECU, each classified against its fault-free run by the rules of \
+         <code>docs/faults.md</code>. The whole campaign (every mode, five phases, 0 and 10 km/h, four variants) is \
+         <code>sbs faults campaign --out DIR</code>.</p>",
+    );
+    h.push_str(
+        "<table><tr><th>control</th><th>none</th><th>degraded</th><th>lost</th><th>hazardous</th></tr>",
+    );
+    for (c, n) in fmea::counts(&r) {
+        h.push_str(&format!(
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            esc(&c),
+            n[0],
+            n[1],
+            n[2],
+            n[3]
+        ));
+    }
+    h.push_str("</table><table><tr><th>control</th><th>item</th><th>failure mode</th><th>effect</th><th>class</th><th>S</th><th>detection</th><th>D</th><th>O</th><th>AP</th></tr>");
+    for row in &r.rows {
+        let m = row.spec.mode.as_ref().expect("a campaign row has a mode");
+        let el = m.element();
+        let o = &row.outcome;
+        let (s, d, (occ, _)) = (o.class.severity(), fmea::detection(o), fmea::occurrence(&el));
+        h.push_str(&format!(
+            "<tr><td>{}</td><td>{} <code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{s}</td><td>{}</td><td>{d}</td><td>{}</td><td>{}</td></tr>",
+            esc(&row.spec.control),
+            esc(fmea::item_function(&el).0),
+            esc(&el),
+            esc(&m.kind()),
+            esc(&fmea::effect(row)),
+            o.class.name(),
+            o.detect_ms.map_or("undetected".into(), |ms| format!("after {ms:.0} ms")),
+            occ.map_or("n/a".into(), |x| x.to_string()),
+            fmea::action_priority(s, occ, d)
+        ));
+    }
+    h.push_str("</table><p>");
+    h.push_str(&esc(&fmea::rules_md()));
+    h.push_str("</p>");
+    Ok(h)
 }

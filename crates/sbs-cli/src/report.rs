@@ -274,6 +274,8 @@ pub struct ReportData {
     tolerance: (String, crate::tolerance_cmd::Files),
     /// The relay-vs-ECU table and the turn-and-return traces of each controller.
     ecu: EcuCompare,
+    /// The reduced fault campaign's section (HTML).
+    campaign_html: String,
 }
 
 /// Run the analysis, every built-in scenario and the variants for `vehicle`.
@@ -323,6 +325,7 @@ pub fn compute(vehicle: &Vehicle, vehicle_arg: Option<&str>) -> anyhow::Result<R
         design_html: crate::design_section::html(vehicle),
         tolerance: crate::tolerance_cmd::report_section(vehicle, "7. Tolerance study")?,
         ecu,
+        campaign_html: crate::campaign_cmd::report_section(vehicle_arg)?,
     })
 }
 
@@ -690,6 +693,8 @@ impl ReportData {
                 &cmp.caption,
             ));
         }
+
+        h.push_str(&self.campaign_html);
 
         h.push_str(&crate::feasibility::standards_html(5, &self.standards));
 

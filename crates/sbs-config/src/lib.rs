@@ -7,6 +7,7 @@
 //! Massey-Ferguson 135, shipped as `vehicles/mf135.toml` and compiled in.
 #![warn(missing_docs)]
 
+pub mod ecu_fields;
 pub mod error;
 pub mod plant_fields;
 pub mod registry;
@@ -365,6 +366,11 @@ pub fn parse_vehicle(text: &str, file: &str, defaults: Option<&Vehicle>) -> Resu
         let section = f.section();
         let section_present = !section.is_empty() && root.contains_key(section);
         let optional = registry::section(section).is_some_and(|s| s.optional);
+        if let Some(v) = registry::key_default(f.key) {
+            // a key that may be left out on its own ([ecu]): its built-in value
+            values.insert(f.key, v);
+            continue;
+        }
         match defaults {
             Some(d) if optional && !section_present => {
                 values.insert(f.key, d.values[f.key].clone());
@@ -391,6 +397,13 @@ pub fn parse_vehicle(text: &str, file: &str, defaults: Option<&Vehicle>) -> Resu
     }
     let defaulted = registry::sections()
         .filter(|s| s.optional && !root.contains_key(s.name) && defaults.is_some())
+        // a section whose keys default one by one is not a section taken from the
+        // default vehicle
+        .filter(|s| {
+            registry::fields()
+                .filter(|f| f.section() == s.name)
+                .any(|f| registry::key_default(f.key).is_none())
+        })
         .map(|s| s.name)
         .collect();
     let vehicle = Vehicle { values, defaulted };
@@ -411,6 +424,15 @@ pub fn parse_vehicle(text: &str, file: &str, defaults: Option<&Vehicle>) -> Resu
             })
             .unwrap_or(0);
         return Err(err.at(text, offset));
+    }
+    // The software controller's cross-field checks, located like the plant's.
+    if let Err(e) = vehicle.ecu_params() {
+        let offset = spans
+            .get(e.key)
+            .copied()
+            .or_else(|| root.get("ecu").and_then(|i| i.span()).map(|s| s.start))
+            .unwrap_or(0);
+        return Err(vehicle.ecu_error(&e, file).at(text, offset));
     }
     Ok(vehicle)
 }

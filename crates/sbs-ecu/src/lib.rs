@@ -53,6 +53,7 @@ extern crate std;
 mod diag;
 pub mod guidance;
 pub mod hal;
+pub mod keys;
 mod params;
 
 pub use diag::{CoilFault, DiagCode, CODES};
@@ -209,6 +210,18 @@ pub struct Ecu {
     return_blocked: bool,
     /// The coil driven now (circuit, direction).
     drive: Option<(Circuit, Dir)>,
+    /// When the present drive started, s; whether its peak phase has ended; whether
+    /// its coil has pulled (current at `coil_pull_current_a`) since.
+    drive_since_s: f64,
+    peak_done: bool,
+    pulled: bool,
+    /// Since when each switch (b1, b2) has been at its third step after rest (stop
+    /// tongue opened, start not yet closed): the window of pre-excitation.
+    hold_from_rest_since_s: [Option<f64>; 2],
+    /// Each switch's state at the last tick.
+    prev_sw: [Sw; 2],
+    /// The coil pre-excited this tick.
+    preexcited: Option<Coil>,
     /// When the last drive ended, s, and its direction.
     released_at_s: f64,
     released_dir: Option<Dir>,
@@ -255,6 +268,8 @@ pub struct Ecu {
     was_side: Option<Dir>,
     p3_seen_since_side: bool,
     no_steering: bool,
+    /// The main circuit could steer at this tick (`main_available`).
+    main_ok: bool,
     /// The stopping delays in use with a WAS, s, of a return and of a limit stop:
     /// the parameters' at first, then the first stop of each kind, later ones averaged
     /// in (the angle run on after a release over the rate at the release).
@@ -307,6 +322,12 @@ impl Ecu {
             return_armed: false,
             return_blocked: false,
             drive: None,
+            drive_since_s: 0.0,
+            peak_done: false,
+            pulled: false,
+            hold_from_rest_since_s: [None; 2],
+            prev_sw: [Sw::Released; 2],
+            preexcited: None,
             released_at_s: f64::NEG_INFINITY,
             released_dir: None,
             last_motion: None,
@@ -333,6 +354,7 @@ impl Ecu {
             was_side: None,
             p3_seen_since_side: false,
             no_steering: false,
+            main_ok: false,
             stop_delay_s: params.stop_delay_s,
             limit_stop_delay_s: params.limit_stop_delay_s,
             stop_watch: None,
@@ -473,6 +495,19 @@ impl Ecu {
     fn demand(&mut self, now_s: f64, inputs: &ControllerInputs) -> Demand {
         let l = self.switch(0, &inputs.b1, now_s);
         let r = self.switch(1, &inputs.b2, now_s);
+        for (k, sw) in [(0, l), (1, r)] {
+            let prev = self.prev_sw.get(k).copied().unwrap_or(Sw::Released);
+            if let Some(since) = self.hold_from_rest_since_s.get_mut(k) {
+                *since = match (prev, sw) {
+                    (Sw::Released, Sw::Hold) => Some(now_s),
+                    (Sw::Hold, Sw::Hold) => *since,
+                    _ => None,
+                };
+            }
+            if let Some(slot) = self.prev_sw.get_mut(k) {
+                *slot = sw;
+            }
+        }
         match (l, r) {
             (Sw::Pressed, Sw::Pressed) => Demand::Hold,
             (Sw::Pressed, _) => Demand::Turn(Dir::Left),
@@ -727,13 +762,29 @@ impl Ecu {
         ready && !self.main_lost && !supply_gone
     }
 
+    /// True while the driven coil's armature is in: its current has reached the pull
+    /// current during this drive and is still at 0.8 × the hold current (above the
+    /// armature's drop-out), or, without a hold phase, at the pull current.
+    fn coil_held(&mut self, inputs: &ControllerInputs, c: Coil) -> bool {
+        let i = Self::current_a(inputs, c);
+        if i >= self.p.coil_pull_current_a {
+            self.pulled = true;
+        }
+        let floor = if self.p.hold_current_a > 0.0 {
+            (0.8 * self.p.hold_current_a).min(self.p.coil_pull_current_a)
+        } else {
+            self.p.coil_pull_current_a
+        };
+        self.pulled && i >= floor
+    }
+
     /// The dead reckoning of the drive held over the last tick, counted while its coil
     /// has pulled.
     fn reckon(&mut self, inputs: &ControllerInputs) {
         let Some((circuit, dir)) = self.drive else {
             return;
         };
-        if Self::current_a(inputs, coil_of(circuit, dir)) < self.p.coil_pull_current_a {
+        if !self.coil_held(inputs, coil_of(circuit, dir)) {
             return;
         }
         self.last_motion = Some(dir);
@@ -1032,11 +1083,26 @@ impl Ecu {
             if !busy && !dead && !self.disabled.get(coil) {
                 self.releasing.set(coil, false);
                 self.drive = Some((circuit, dir));
+                self.drive_since_s = now_s;
+                self.peak_done = false;
+                self.pulled = false;
             }
         }
         let mut out = ControllerOutputs::default();
         if let Some((circuit, dir)) = self.drive {
-            out.set_coil(coil_of(circuit, dir), Drive::On);
+            let coil = coil_of(circuit, dir);
+            out.set_coil(coil, self.peak_and_hold(now_s, inputs, coil));
+        }
+        self.preexcited = None;
+        if let Some(coil) = self.preexcite_coil(now_s, inputs, want) {
+            // the supply itself up to the pre-excitation current, then its holding duty
+            let level = if Self::current_a(inputs, coil) < self.p.preexcite_current_a {
+                1.0
+            } else {
+                self.duty_for(inputs, coil, self.p.preexcite_current_a)
+            };
+            out.set_coil(coil, Drive::Duty(level));
+            self.preexcited = Some(coil);
         }
         for c in Coil::ALL {
             if self.releasing.get(c) && self.p.fast_decay && self.bus_ok(inputs, c) && !self.disabled.get(c) {
@@ -1055,6 +1121,103 @@ impl Ecu {
             out.aux_motor = Drive::On;
         }
         out
+    }
+
+    /// The duty that holds `coil` at `current_a` on its present supply (open loop, on
+    /// the nominal resistance), 0..1.
+    fn duty_for(&self, inputs: &ControllerInputs, coil: Coil, current_a: f64) -> f64 {
+        let r = self.p.coil_resistance_ohm.get(ix(coil)).copied().unwrap_or(0.0);
+        let bus = Self::bus_v(inputs, coil);
+        if bus > 1.0 {
+            (current_a * r / bus).clamp(0.0, 1.0)
+        } else {
+            1.0
+        }
+    }
+
+    /// The driven coil's level: the peak (`peak_duty`) until its current reaches
+    /// `peak_current_a` or `peak_max_s` has passed; then the hold duty that keeps
+    /// `hold_current_a` once the current has reached `peak_current_a` (the armature is
+    /// in), the supply itself until then (a boost never lasts beyond `peak_max_s`),
+    /// and full drive throughout without a hold phase. A held current that falls under
+    /// 0.8 × the hold current (a supply dropout) starts a new peak.
+    fn peak_and_hold(&mut self, now_s: f64, inputs: &ControllerInputs, coil: Coil) -> Drive {
+        let i = Self::current_a(inputs, coil);
+        if i >= self.p.peak_current_a {
+            self.peak_done = true;
+        } else if self.peak_done && i < 0.8 * self.p.hold_current_a {
+            // the current fell under the hold (a supply dropout): the armature may have
+            // dropped out, so pull it in again with a new peak
+            self.peak_done = false;
+            self.drive_since_s = now_s;
+        }
+        let boost = !self.peak_done && now_s - self.drive_since_s < self.p.peak_max_s - 1e-9;
+        let level = if boost {
+            self.p.peak_duty
+        } else if self.peak_done && self.p.hold_current_a > 0.0 {
+            self.duty_for(inputs, coil, self.p.hold_current_a)
+        } else {
+            1.0
+        };
+        if level == 1.0 {
+            Drive::On
+        } else {
+            Drive::Duty(level)
+        }
+    }
+
+    /// The coil to pre-excite this tick: nothing is driven, one switch has been at its
+    /// third step since it left rest for less than `preexcite_max_s` (the lever on its
+    /// way to the start tongue), the other is at rest, the turn is allowed (no limit),
+    /// and the interlock would let that coil be driven now.
+    fn preexcite_coil(
+        &mut self,
+        now_s: f64,
+        inputs: &ControllerInputs,
+        want: Option<(Circuit, Dir)>,
+    ) -> Option<Coil> {
+        if self.p.preexcite_current_a <= 0.0 || self.drive.is_some() || want.is_some() {
+            return None;
+        }
+        let fresh = |s: Option<&Option<f64>>| {
+            s.copied()
+                .flatten()
+                .is_some_and(|t| now_s - t < self.p.preexcite_max_s - 1e-9)
+        };
+        let rest = |k: usize| self.prev_sw.get(k) == Some(&Sw::Released);
+        let dir = if fresh(self.hold_from_rest_since_s.first()) && rest(1) {
+            Dir::Left
+        } else if fresh(self.hold_from_rest_since_s.get(1)) && rest(0) {
+            Dir::Right
+        } else {
+            return None;
+        };
+        if self.no_steering || self.at_limit_latched(dir) {
+            return None;
+        }
+        let main = self.main_ok;
+        let circuit = self.circuit(main, inputs)?;
+        let coil = coil_of(circuit, dir);
+        let against = dir.opposite();
+        let busy = Coil::ALL.iter().any(|&c| {
+            dir_of(c) == Some(against)
+                && (self.releasing.get(c) || Self::current_a(inputs, c) >= self.p.coil_release_current_a)
+        });
+        let dead = self.released_dir == Some(against)
+            && now_s - self.released_at_s < self.p.interlock_dead_time_s - 1e-9;
+        let ok = !busy
+            && !dead
+            && !self.disabled.get(coil)
+            && !self.releasing.get(coil)
+            && self.bus_ok(inputs, coil);
+        ok.then_some(coil)
+    }
+
+    fn at_limit_latched(&self, dir: Dir) -> bool {
+        match dir {
+            Dir::Left => self.at_limit_left,
+            Dir::Right => self.at_limit_right,
+        }
     }
 
     /// Compare each coil's current with the drive held over the last tick, once the
@@ -1076,7 +1239,7 @@ impl Ecu {
                 .unwrap_or(f64::INFINITY);
             let full_a = bus / r;
             let i = Self::current_a(inputs, c);
-            let fault = if level > 0.5 {
+            let fault = if level > 0.1 {
                 let expected = level * full_a;
                 if i < self.p.coil_open_fraction * expected {
                     Some(CoilFault::Open)
@@ -1132,6 +1295,7 @@ impl Controller for Ecu {
         self.reckon(inputs);
         self.track(now_s, inputs, was);
         let main = self.main_available(now_s, inputs);
+        self.main_ok = main;
         self.guidance_input(now_s, inputs, demand, was);
         let want = self.decide(now_s, inputs, demand, main, was);
         let mut out = self.actuate(now_s, inputs, want, was);

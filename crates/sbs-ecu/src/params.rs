@@ -5,8 +5,9 @@ use sbs_control::COILS;
 /// The ECU's parameters. Every field carries its unit in its name; each default says
 /// where it comes from (the paper, DESIGN.md §4, the project's default tractor
 /// `vehicles/mf135.toml` and circuits `fig5-dc` / `fig8-auxiliary`, or "assumed" with
-/// the reason it is plausible). Loading them from a vehicle file's `[ecu]` section is
-/// later work: the defaults are the paper's tractor.
+/// the reason it is plausible). A vehicle file's `[ecu]` section sets any of them
+/// (keys in [`crate::keys`], file units in the key names); the defaults are the
+/// paper's tractor.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EcuParams {
     /// The fixed task period, s. 1 ms: the co-simulation's logic step, fast against
@@ -57,6 +58,79 @@ pub struct EcuParams {
     /// zener-clamped low-side driver does this on a real board; the reverse voltage is
     /// the supply's own, within the coil's rating. False = plain freewheeling.
     pub fast_decay: bool,
+
+    /// Pre-excitation current, A: while a switch's stop tongue is open and its start
+    /// tongue not yet closed (the lever on its way through the third step), the coil of
+    /// that direction is driven to this current, so that the start tongue's closing finds
+    /// it part-charged and the armature picks up sooner. 0.5 A: 40 % of the rated 1.25 A
+    /// and 57 % of the armature's 0.875 A pick-up (docs/plant.md, "Solenoids"), so the
+    /// spool cannot move (assumed margin for the pick-up's spread: a coil whose pick-up is
+    /// 30 % under nominal still does not pull). Driven from the supply until the measured
+    /// current reaches it (4.7 ms from rest), then held open-loop at the duty I·R/V of
+    /// the measured supply. Power 0.5² × 18 Ω = 4.5 W, a sixth of the rated
+    /// 28 W, for at most `preexcite_max_s`. 0 = no pre-excitation.
+    pub preexcite_current_a: f64,
+    /// Longest pre-excitation after the stop tongue opened, s: 0.1 s. The default lever
+    /// crosses from the stop tongue (3 mm) to the start tongue (6 mm) in 15 ms
+    /// (circuits/fig5-dc.toml, 0.2 mm/ms); a driver who rests at the third step (hold)
+    /// for longer ends it, so a hold does not heat the coil (assumed: 6× the crossing).
+    pub preexcite_max_s: f64,
+    /// Drive level of the peak phase, × the coil's supply: 1.0, the supply itself. A
+    /// board with a boost rail (as solenoid and injector drivers use) can overexcite
+    /// the coil at 2–3× for the peak; the default board has none (the example firmware's
+    /// drivers switch the 24 V bus), so the default does not assume one. Issue 10's
+    /// 50 ms response with a 2× boost: docs/ecu.md, "Response".
+    pub peak_duty: f64,
+    /// Longest peak phase at `peak_duty`, s: 10 ms (one L/R time constant of the 10 ms
+    /// coil, fig5-dc.toml; with a 2× boost the current reaches `peak_current_a` in
+    /// 5 ms from rest). Bounds the time a boost voltage is across the coil: after it the
+    /// coil is driven from the supply itself until its current reaches
+    /// `peak_current_a`, and only then held.
+    pub peak_max_s: f64,
+    /// The peak phase ends when the coil's current reaches this, A: 1.0 A, above the
+    /// 0.88 A full-travel point with margin (the armature has picked up) and under the
+    /// rated 1.25 A, so a boost never drives the coil over its rated current.
+    pub peak_current_a: f64,
+    /// Hold current, A, once the peak phase has ended: 0.625 A = 50 % of the rated
+    /// 1.25 A, 1.67× the armature's 0.375 A drop-out (docs/plant.md), the usual
+    /// peak-to-hold ratio of 2:1 of peak-and-hold valve drivers (assumed). The hold
+    /// dissipates 0.625² × 18 Ω = 7 W instead of the full drive's 32 W, and the
+    /// released coil falls from 0.625 A to the drop-out in 1.4 ms with fast decay instead
+    /// of 4.5 ms from 1.33 A: the stop after a release is shorter. 0 = no hold phase
+    /// (full drive while driven, the relays' behaviour).
+    pub hold_current_a: f64,
+
+    // ---- power-up self-test -----------------------------------------------------------
+    /// Length of each coil's continuity pulse at power-up, s: 3 ms. A healthy coil
+    /// (18 Ω, 10 ms) reaches 1.33 A·(1 − e^(−0.3)) = 0.35 A, well under the 0.875 A
+    /// pick-up, so nothing moves; an open coil reads 0, a short the supply over the
+    /// leads.
+    pub selftest_pulse_s: f64,
+    /// After a pulse, time allowed for the current to decay (fast decay) before the next
+    /// coil's pulse, s: 7 ms (the 0.35 A fall under the 0.2 A release in ≈ 1 ms with
+    /// reverse drive; margin). Each coil's slot is pulse + gap = 10 ms, six coils 60 ms:
+    /// the self-test's length.
+    pub selftest_gap_s: f64,
+    /// At the pulse's end, a coil carrying less than this fraction of V/R is open: 0.1
+    /// (a healthy coil's 3 ms reading is 0.26 of V/R at τ = 10 ms, and stays above 0.1
+    /// for any τ up to 28 ms; assumed, for the winding class of fig5-dc.toml). Over
+    /// `coil_short_fraction` × V/R is a short.
+    pub selftest_open_fraction: f64,
+
+    // ---- motion supervision with a WAS ------------------------------------------------
+    /// With no steering coil driven (and the coast time past), the WAS moving further
+    /// than this from where the wheels came to rest is unintended steering (E87), rad:
+    /// 1° (assumed: ten times the WAS's 0.1° noise, five times the 0.2° the valve's
+    /// leakage drifts in 5 s, docs/ecu.md; a spool stuck open covers it in ≈ 20 ms at
+    /// 61 °/s).
+    pub unintended_angle_rad: f64,
+    /// A valve coil driven and pulled this long while the WAS moved less than
+    /// `stuck_angle_rad` is a spool stuck (E88), s: 0.15 s (the healthy valve moves the
+    /// wheels 0.5° within 30 ms of the drive, docs/ecu.md "Response"; fivefold).
+    pub stuck_detect_s: f64,
+    /// Least motion a driven, pulled coil must give within `stuck_detect_s`, rad: 0.5°
+    /// (the response's threshold, DESIGN.md / issue 10; five times the WAS's noise).
+    pub stuck_angle_rad: f64,
 
     // ---- supply ---------------------------------------------------------------------
     /// Below this main supply voltage the supply is under-voltage, V: 18 V, 75 % of the
@@ -144,14 +218,17 @@ pub struct EcuParams {
     /// wheels move towards centre to the wheels standing still, which times the
     /// measured rate to give the stopping distance (the coil's fast decay to the
     /// armature's drop-out at 30 % of rated current, the spool recentring, the moving
-    /// mass). 23 ms: measured on the default tractor with the WAS (`mf135-was`, the
-    /// return of `turn-and-return`: 1.17° run on at 50.7 °/s; pinned by
-    /// `was_centring_on_the_tractor_meets_issue_10s_targets` in
+    /// mass). 19 ms: on the default tractor with the WAS (`mf135-was`) and the coil held
+    /// at `hold_current_a` (which shortens the release by ≈ 3 ms against the full
+    /// drive's 23 ms), chosen from 19/20/21 ms as the one that centres
+    /// `turn-and-return`, its mirror and `hold` closest (−0.04°, +0.14°, +0.05°;
+    /// pinned by `was_centring_on_the_tractor_meets_issue_10s_targets` in
     /// crates/sbs-sim/tests/ecu.rs). Learned from each return afterwards.
     pub stop_delay_s: f64,
     /// The stopping delay of a turn stopped at the limit, s, as `stop_delay_s` but for
-    /// a stop away from centre, against the rate as the WAS tracker measures it: 27 ms
-    /// on `mf135-was` (the wheels run on 19 ms, 1.69° at 89 °/s near the lock; the
+    /// a stop away from centre, against the rate as the WAS tracker measures it: 23 ms
+    /// on `mf135-was` with the hold phase (27 ms with the full drive: the wheels run on
+    /// 19 ms, 1.69° at 89 °/s near the lock; the
     /// angle rate climbs from 50 to 90 °/s on the way there, so the tracked rate lags
     /// the true one and the delay against it is longer; tuned so that both limits land
     /// within 0.3° of 60° in `was_centring_on_the_tractor_meets_issue_10s_targets`).
@@ -228,6 +305,18 @@ impl Default for EcuParams {
             coil_release_current_a: 0.2,
             interlock_dead_time_s: 0.005,
             fast_decay: true,
+            preexcite_current_a: 0.5,
+            preexcite_max_s: 0.1,
+            peak_duty: 1.0,
+            peak_max_s: 0.01,
+            peak_current_a: 1.0,
+            hold_current_a: 0.625,
+            selftest_pulse_s: 0.003,
+            selftest_gap_s: 0.007,
+            selftest_open_fraction: 0.1,
+            unintended_angle_rad: 1.0_f64.to_radians(),
+            stuck_detect_s: 0.15,
+            stuck_angle_rad: 0.5_f64.to_radians(),
             undervoltage_v: 18.0,
             undervoltage_detect_s: 0.01,
             supply_failover_s: 0.2,
@@ -244,8 +333,8 @@ impl Default for EcuParams {
             engine_start_grace_s: 0.5,
             limit_angle_rad: 60.0_f64.to_radians(),
             was_range_rad: 70.0_f64.to_radians(),
-            stop_delay_s: 0.023,
-            limit_stop_delay_s: 0.027,
+            stop_delay_s: 0.019,
+            limit_stop_delay_s: 0.023,
             was_alpha: 0.5,
             was_still_s: 0.03,
             was_extrapolate_s: 0.02,

@@ -49,12 +49,15 @@ fn deg(x: f64) -> f64 {
     x.to_radians()
 }
 
-/// The toy plant: 18 Ω / 10 ms coils on 24 V, the plant's armature travel law, a spool
-/// lagging 12 ms with 15 % overlap, 61 °/s at full spool (60° in ≈ 1 s), the auxiliary
+/// The toy plant: 18 Ω / 10 ms coils on 24 V, on/off armatures with hysteresis (in at
+/// 0.875 A, out at 0.375 A: docs/plant.md, "Solenoids"), a spool lagging 12 ms with
+/// 15 % overlap, 61 °/s at full spool (60° in ≈ 1 s), the auxiliary
 /// circuit at 0.58 of it, P3's window ±0.93°, P1's from 60° to 62°.
 struct Toy {
     theta: f64,
     i: [f64; COILS],
+    /// Each coil's armature is in.
+    arm: [bool; COILS],
     spool: f64,
     aux_spool: f64,
     supply_v: f64,
@@ -70,8 +73,23 @@ struct Toy {
 
 const RATE: f64 = 61.0 * core::f64::consts::PI / 180.0;
 
-fn travel(i: f64) -> f64 {
-    (((i / 1.25).powi(2) - 0.25) / 0.25).clamp(0.0, 1.0)
+/// The armature after a current `i`: in at 0.875 A, out at 0.375 A, else as it was.
+fn latch(was_in: bool, i: f64) -> bool {
+    if i >= 0.875 {
+        true
+    } else if i <= 0.375 {
+        false
+    } else {
+        was_in
+    }
+}
+
+fn travel(arm: bool) -> f64 {
+    if arm {
+        1.0
+    } else {
+        0.0
+    }
 }
 
 fn flow(s: f64) -> f64 {
@@ -83,6 +101,7 @@ impl Toy {
         Self {
             theta: 0.0,
             i: [0.0; COILS],
+            arm: [false; COILS],
             spool: 0.0,
             aux_spool: 0.0,
             supply_v: 24.0,
@@ -139,7 +158,10 @@ impl Toy {
             let bus = if c.is_aux() { self.aux_v } else { self.supply_v };
             *i += (out.coil(*c).level() * bus / 18.0 - *i) * k;
         }
-        let [sa, sb, asa, asb, v1, _] = self.i.map(f64::abs);
+        for (a, i) in self.arm.iter_mut().zip(self.i) {
+            *a = latch(*a, i.abs());
+        }
+        let [sa, sb, asa, asb, v1, _] = self.arm;
         let shut = travel(v1) > 0.5;
         let u = if self.engine && !shut {
             travel(sa) - travel(sb)
@@ -410,7 +432,8 @@ fn engine_off_steers_through_the_auxiliary_circuit_with_lamp_and_buzzer() {
     let rows = run(&mut ecu, &mut toy, 4.0, left_then_release(1.5));
     let at = |s: f64| rows.iter().find(|r| r.0 >= s).unwrap();
     let turning = at(1.0).2;
-    assert_eq!(turning.coil(Coil::AuxSa), Drive::On);
+    // held at 0.625 A after the peak: the duty 0.625 A × 18 Ω / 24 V
+    assert_eq!(turning.coil(Coil::AuxSa), Drive::Duty(0.625 * 18.0 / 24.0));
     assert_eq!(turning.aux_motor, Drive::On);
     assert_eq!(
         (turning.coil(Coil::V1), turning.coil(Coil::V2)),
@@ -738,9 +761,10 @@ fn guidance_follows_a_20_degree_step_without_overshooting_by_a_degree() {
     assert!(max < 21.0, "overshoot {}", max - 20.0);
     let end = rows.last().unwrap().1;
     assert!((end - 20.0).abs() < 0.5, "{end}");
-    // at the toy's 61 °/s the 20° take about 0.33 s, plus the valve's lag
+    // at the toy's 61 °/s the 20° take about 0.33 s, plus the valve's lag (and, when
+    // the first stop lands short of the 19.5° mark, the 0.1 s coast before a second)
     let reached = rows.iter().find(|r| r.1 > 19.5).unwrap().0;
-    assert!(reached > 1.3 && reached < 1.45, "{reached}");
+    assert!(reached > 1.3 && reached < 1.5, "{reached}");
     assert!(ecu.guidance_active());
     let st = ecu.guidance_stats();
     assert_eq!((st.bad_mac, st.replayed, st.stale), (0, 0, 0));

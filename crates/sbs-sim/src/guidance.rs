@@ -24,6 +24,11 @@ pub struct GuidanceSender {
 }
 
 impl GuidanceSender {
+    /// Sign with `key` from now on (the receiving ECU's pre-shared key).
+    pub fn set_key(&mut self, key: [u8; GUIDANCE_KEY_LEN]) {
+        self.key = key;
+    }
+
     /// A sender for `events` (in time order) signing with `key`.
     pub fn new(events: &[GuidanceEvent], key: [u8; GUIDANCE_KEY_LEN]) -> Self {
         Self {

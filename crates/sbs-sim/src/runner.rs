@@ -26,13 +26,19 @@ pub fn is_ecu(control: &str) -> bool {
     control == ECU_CONTROL
 }
 
-/// The software ECU with its default parameters (the paper's tractor; a vehicle file's
-/// `[ecu]` section is later work), as the co-simulation runs it.
+/// The software ECU with its default parameters (the paper's tractor), as the
+/// co-simulation runs it for a vehicle without an `[ecu]` section.
 pub fn ecu_controller() -> Box<dyn sbs_control::Controller> {
-    Box::new(sbs_ecu::Ecu::new(sbs_ecu::EcuParams::default()))
+    ecu_controller_with(sbs_ecu::EcuParams::default())
 }
 
-/// The system of a scenario with the ECU on the machine of `main` and `aux`.
+/// The software ECU with `params` (a vehicle's [`Vehicle::ecu_params`]).
+pub fn ecu_controller_with(params: sbs_ecu::EcuParams) -> Box<dyn sbs_control::Controller> {
+    Box::new(sbs_ecu::Ecu::new(params))
+}
+
+/// The system of a scenario with the default-parameter ECU on the machine of `main`
+/// and `aux` ([`ecu_system_with`] takes a vehicle's `[ecu]` parameters).
 pub fn ecu_system(
     scenario: &Scenario,
     main: &Netlist,
@@ -41,8 +47,46 @@ pub fn ecu_system(
     spring_n_per_m: f64,
     steps: Steps,
 ) -> Result<System, SystemError> {
+    ecu_system_with(
+        scenario,
+        main,
+        aux,
+        plant,
+        sbs_ecu::EcuParams::default(),
+        spring_n_per_m,
+        steps,
+    )
+}
+
+/// The system of a scenario with the ECU of `params` on the machine of `main` and
+/// `aux`.
+pub fn ecu_system_with(
+    scenario: &Scenario,
+    main: &Netlist,
+    aux: &Netlist,
+    plant: PlantParams,
+    params: sbs_ecu::EcuParams,
+    spring_n_per_m: f64,
+    steps: Steps,
+) -> Result<System, SystemError> {
     let hardware = crate::relay::Hardware::of_circuits(main, aux, &plant)?;
-    System::with_controller(scenario, hardware, ecu_controller(), plant, spring_n_per_m, steps)
+    let control = ecu_controller_with(params);
+    let mut sys = System::with_controller(scenario, hardware, control, plant, spring_n_per_m, steps)?;
+    sys.set_guidance_key(params.guidance_key);
+    Ok(sys)
+}
+
+/// The `[ecu]` parameters of `vehicle` (checked when the file was loaded).
+fn ecu_params(vehicle: &Vehicle) -> Result<sbs_ecu::EcuParams, SystemError> {
+    vehicle.ecu_params().map_err(|e| {
+        SystemError::Controller(format!(
+            "vehicle `{}`: {}: {} (expected {})",
+            vehicle.name(),
+            e.key,
+            e.reason,
+            e.expected
+        ))
+    })
 }
 
 /// Why a run could not start. Every variant is a problem with the user's input.
@@ -152,7 +196,7 @@ pub fn prepare(
     let aux = load_role(&scenario, "aux_control", &scenario.aux_control, Role::Aux)?;
     let plant = crate::plant_params(&vehicle)?;
     // build once to check that the parts fit (cheap: no time is simulated)
-    system(&scenario, &main, &aux, &plant, spring(&vehicle), Steps::default())?;
+    system(&scenario, &main, &aux, &plant, &vehicle, Steps::default())?;
     Ok(Prepared {
         scenario,
         vehicle,
@@ -189,11 +233,13 @@ fn system(
     main: &Netlist,
     aux: &Netlist,
     plant: &PlantParams,
-    spring_n_per_m: f64,
+    vehicle: &Vehicle,
     steps: Steps,
 ) -> Result<System, SystemError> {
+    let spring_n_per_m = spring(vehicle);
     if is_ecu(&scenario.control) {
-        ecu_system(scenario, main, aux, plant.clone(), spring_n_per_m, steps)
+        let params = ecu_params(vehicle)?;
+        ecu_system_with(scenario, main, aux, plant.clone(), params, spring_n_per_m, steps)
     } else {
         System::new(scenario, main, aux, plant.clone(), spring_n_per_m, steps)
     }
@@ -252,7 +298,7 @@ impl Prepared {
             &self.main,
             &self.aux,
             &self.plant,
-            spring(&self.vehicle),
+            &self.vehicle,
             steps,
         )
     }

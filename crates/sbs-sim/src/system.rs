@@ -519,6 +519,13 @@ impl System {
         })
     }
 
+    /// The pre-shared key the scenario's `[[guidance]]` stream is signed with (by
+    /// default the ECU's default key; a vehicle's `[ecu]` `guidance_key_hex` changes
+    /// both ends).
+    pub fn set_guidance_key(&mut self, key: [u8; sbs_ecu::guidance::GUIDANCE_KEY_LEN]) {
+        self.guidance.set_key(key);
+    }
+
     /// Simulated time, s.
     pub fn time_s(&self) -> f64 {
         self.tick as f64 * self.steps.logic_s

@@ -115,8 +115,8 @@ fn turn_and_return_and_its_mirror_centre_better_than_the_relays_and_never_drive_
         );
         // the relays' figure is pinned by the golden test; the ECU's fast decay cuts the
         // coil's tail
-        // with the on/off solenoids' hysteresis the ECU centres at 0.38° on the
-        // paper's sensors (issue 10's 0.3° needs the WAS; docs/ecu.md)
+        // with the on/off solenoids' hysteresis and the hold phase's short release the
+        // ECU centres at 0.23° on the paper's sensors (0.38° with the full drive)
         assert!(
             e.abs() < 0.4 && e.abs() < r.abs() - 0.1,
             "{name}: ecu {e}, relay {r}"
@@ -343,11 +343,35 @@ fn run_on(name: &str, vehicle: &str) -> RunResult {
         .unwrap()
 }
 
+/// The response (lever command → 0.5° of wheel motion) split into its three shares:
+/// the plunger's travel to the start tongue, the ECU's (from the start tongue closing to
+/// the armature's pick-up: one tick plus the coil current's rise) and the valve's and
+/// cylinder's (pick-up to 0.5°). Returns (plunger, ecu, hydraulics) in s.
+fn response_split(rows: &[TraceRow], command_s: f64, side: f64) -> (f64, f64, f64) {
+    // fig5-dc's start tongues close at 6 mm of plunger travel (circuits/fig5-dc.toml)
+    let start = rows
+        .iter()
+        .find(|r| r.lever_travel_mm * side >= 6.0 - 1e-9)
+        .unwrap()
+        .t_s;
+    let pickup_a = PlantParams::default()
+        .hydraulics
+        .main_valve
+        .solenoid
+        .pickup_current_a;
+    let coil = |r: &TraceRow| if side > 0.0 { r.sa_a } else { r.sb_a };
+    let picked = rows.iter().find(|r| coil(r) >= pickup_a).unwrap().t_s;
+    let moved = rows.iter().find(|r| r.wheel_angle_deg.abs() >= 0.5).unwrap().t_s;
+    (start - command_s, picked - start, moved - picked)
+}
+
 /// Issue 10's targets on the tractor with a wheel-angle sensor (`mf135-was`: 100 Hz,
 /// 12 bit, 0.1° noise): centring within 0.3°, the limit within 0.5° of 60°, hold drift
-/// under 0.2° in 5 s. The response target of 50 ms is not reachable on this lever: the
-/// plunger needs 30 ms to close the start tongue (6 mm of travel at 0.2 mm/ms), and the
-/// valve then 27 ms more; the test pins the ECU's share instead.
+/// under 0.2° in 5 s. The response target of 50 ms is not reachable on this lever and
+/// valve: the plunger needs 30 ms to close the start tongue (6 mm at 0.2 mm/ms) and the
+/// valve and cylinder 18 ms from the armature's pick-up to 0.5°, so even an instant coil
+/// leaves 48 ms; the test pins the ECU's share (pre-excitation and peak drive: ≤ 6 ms,
+/// against the full drive's 11 ms from rest).
 #[test]
 fn was_centring_on_the_tractor_meets_issue_10s_targets() {
     for (name, side) in [("turn-and-return", 1.0), ("right-turn-and-return", -1.0)] {
@@ -355,9 +379,10 @@ fn was_centring_on_the_tractor_meets_issue_10s_targets() {
         let photo = run_on(name, "mf135");
         let s = &was.summary;
         let e = s.centring_error_deg.unwrap();
-        // the paper's sensors alone leave −0.38° (the stop after P3's edge)
+        // the paper's sensors alone: 0.23° with the hold phase's short release (0.38°
+        // with the full drive); the WAS does better still
         let p = photo.summary.centring_error_deg.unwrap();
-        assert!(e.abs() <= 0.3 && p.abs() > 0.3, "{name}: WAS {e}, photo {p}");
+        assert!(e.abs() <= 0.15 && p.abs() <= 0.3, "{name}: WAS {e}, photo {p}");
         // the limit: the wheels' furthest angle within 0.5° of 60° either way (short
         // of P1's edge the summary has no overshoot to report)
         let reach = if side > 0.0 {
@@ -368,18 +393,16 @@ fn was_centring_on_the_tractor_meets_issue_10s_targets() {
         assert!((reach - 60.0).abs() <= 0.5, "{name}: limit at {reach}");
         let photo_reach = photo.limit_overshoot_deg.unwrap();
         assert!(photo_reach > 2.0, "{name}: photo overshoot {photo_reach}");
-        // response: from the coil's first drive (the tick the ECU sees the start
-        // tongue) to 0.5° of motion, the ECU's and the valve's share
-        let coil = |r: &TraceRow| if side > 0.0 { r.sa_a } else { r.sb_a };
-        let on = was.rows.iter().find(|r| coil(r) > 0.0).unwrap().t_s;
-        let moved = was
-            .rows
-            .iter()
-            .find(|r| r.wheel_angle_deg.abs() >= 0.5)
-            .unwrap()
-            .t_s;
-        assert!(moved - on <= 0.030, "{name}: coil to 0.5° {}", moved - on);
-        assert!(s.response_delay_s.unwrap() <= 0.060);
+        // response, lever at 0.5 s: plunger 30 ms (6 mm at 0.2 mm/ms), the ECU's share
+        // with pre-excitation ≤ 6 ms (a coil from rest needs τ·ln(1.33/0.46) = 10.7 ms
+        // to the 0.875 A pick-up; from the 0.5 A pre-excitation τ·ln(0.83/0.46) = 6.0 ms
+        // less the tick it gains), the valve's and cylinder's ≤ 20 ms
+        let (plunger, ecu, hydraulics) = response_split(&was.rows, 0.5, side);
+        assert!((plunger - 0.030).abs() <= 1.5e-3, "{name}: plunger {plunger}");
+        assert!(ecu <= 0.006, "{name}: ECU's share {ecu}");
+        assert!(hydraulics <= 0.020, "{name}: valve and cylinder {hydraulics}");
+        let response = s.response_delay_s.unwrap();
+        assert!(response <= 0.055, "{name}: response {response}");
         assert!(s.diagnostics.is_empty(), "{:?}", s.diagnostics);
         assert!(was.rows.iter().all(|r| !r.warning_on));
     }
@@ -390,6 +413,59 @@ fn was_centring_on_the_tractor_meets_issue_10s_targets() {
     assert!(drift.abs() <= 0.2 && at(1.3) > 20.0, "drift {drift}");
     let e = hold.summary.centring_error_deg.unwrap();
     assert!(e.abs() <= 0.3, "hold's return: {e}");
+}
+
+/// A vehicle file `tractor.toml` in a fresh directory: `mf135-was` with `ecu` appended
+/// as its `[ecu]` section.
+fn was_vehicle_with_ecu(dir: &str, ecu: &str) -> String {
+    let d = std::env::temp_dir().join(format!("sbs-ecu-{dir}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let path = d.join("tractor.toml");
+    let base = sbs_config::BUILTIN_VEHICLES[1].1;
+    std::fs::write(
+        &path,
+        format!(
+            "{base}
+[ecu]
+{ecu}
+"
+        ),
+    )
+    .unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+/// The vehicle file's `[ecu]` keys reach the controller: a 2× boost rail
+/// (`peak_duty = 2`) cuts the ECU's share of the response (the coil from 0.5 A to the
+/// 0.875 A pick-up at 48 V: τ·ln(2.17/1.79) = 1.9 ms), and no hold phase
+/// (`hold_current_a = 0`) keeps the coil at the full 1.33 A instead of 0.625 A.
+#[test]
+fn the_vehicle_files_ecu_section_changes_the_coil_drive() {
+    let s = Scenario::load("turn-and-return").unwrap();
+    let run_with = |vehicle: &str| {
+        prepare(&s, Some(vehicle), Some("ecu"))
+            .unwrap()
+            .run(Steps::default(), |_| {})
+            .unwrap()
+    };
+    let base = run_with("mf135-was");
+    let boosted = run_with(&was_vehicle_with_ecu("boost", "peak_duty = 2.0"));
+    let (_, ecu0, _) = response_split(&base.rows, 0.5, 1.0);
+    let (_, ecu2, _) = response_split(&boosted.rows, 0.5, 1.0);
+    assert!(ecu2 <= 0.0035 && ecu2 < ecu0 - 0.002, "boost {ecu2}, 24 V {ecu0}");
+    let (r0, r2) = (
+        base.summary.response_delay_s.unwrap(),
+        boosted.summary.response_delay_s.unwrap(),
+    );
+    assert!(r2 < r0, "response boosted {r2}, 24 V {r0}");
+    // the boost ends at the 1.0 A peak current: never over the coil's rated 1.25 A
+    let peak = |r: &RunResult| r.rows.iter().map(|r| r.sa_a).fold(0.0, f64::max);
+    assert!(peak(&boosted) < 1.25, "{}", peak(&boosted));
+    // holding at 0.625 A: mid-turn the S-A current is the hold's, V/R without it
+    let full = run_with(&was_vehicle_with_ecu("nohold", "hold_current_a = 0"));
+    let at = |r: &RunResult, t: f64| r.rows.iter().find(|x| x.t_s >= t).unwrap().sa_a;
+    assert!((at(&base, 1.0) - 0.625).abs() < 0.02, "{}", at(&base, 1.0));
+    assert!((at(&full, 1.0) - 24.0 / 18.0).abs() < 0.02, "{}", at(&full, 1.0));
 }
 
 /// The ECU behind a shared handle, so a test can read its guidance counters after the

@@ -37,6 +37,15 @@ pub enum DiagCode {
     /// At power-up the wheels were neither at centre nor at a limit, and no WAS: the
     /// side of centre is unknown.
     PositionUnknown,
+    /// Power-up self-test: two photo sensors saw the ring at once (a sensor or its wiring
+    /// stuck); the position cannot be trusted.
+    SensorsContradict,
+    /// With a WAS: the wheels moved with no steering coil driven (a spool stuck open,
+    /// a driver stuck on the valve side): unintended steering.
+    UnintendedSteering,
+    /// With a WAS: a steering coil pulled with no motion of the wheels (a spool stuck
+    /// at centre, a pump or hose lost).
+    SpoolStuck,
     /// The main supply was below `undervoltage_v`.
     SupplyUnderVoltage,
     /// The main-line pressure was lost while the engine ran.
@@ -54,7 +63,7 @@ pub enum DiagCode {
 }
 
 /// Number of distinct codes (the latch table's size).
-pub const CODES: usize = 6 * 3 + 13;
+pub const CODES: usize = 6 * 3 + 16;
 
 fn coil_number(c: Coil) -> u16 {
     match c {
@@ -87,6 +96,9 @@ impl DiagCode {
             DiagCode::WasImplausible => 83,
             DiagCode::P3Implausible => 84,
             DiagCode::PositionUnknown => 85,
+            DiagCode::SensorsContradict => 86,
+            DiagCode::UnintendedSteering => 87,
+            DiagCode::SpoolStuck => 88,
             DiagCode::SupplyUnderVoltage => 91,
             DiagCode::PressureLost => 92,
             DiagCode::AuxiliarySteering => 93,
@@ -113,6 +125,9 @@ impl DiagCode {
             DiagCode::NoSteeringLeft => 28,
             DiagCode::GuidanceLost => 29,
             DiagCode::GuidanceRejected => 30,
+            DiagCode::SensorsContradict => 31,
+            DiagCode::UnintendedSteering => 32,
+            DiagCode::SpoolStuck => 33,
         }
     }
 
@@ -144,6 +159,9 @@ impl DiagCode {
             83 => DiagCode::WasImplausible,
             84 => DiagCode::P3Implausible,
             85 => DiagCode::PositionUnknown,
+            86 => DiagCode::SensorsContradict,
+            87 => DiagCode::UnintendedSteering,
+            88 => DiagCode::SpoolStuck,
             91 => DiagCode::SupplyUnderVoltage,
             92 => DiagCode::PressureLost,
             93 => DiagCode::AuxiliarySteering,
@@ -177,6 +195,11 @@ impl DiagCode {
             DiagCode::WasImplausible => "wheel-angle sensor out of range or against P3",
             DiagCode::P3Implausible => "P3 kept the ring through a turn, or changed with no steering command",
             DiagCode::PositionUnknown => "power-up off centre without a wheel-angle sensor: side unknown",
+            DiagCode::SensorsContradict => "power-up self-test: two photo sensors see the ring at once",
+            DiagCode::UnintendedSteering => {
+                "the wheels moved with no steering coil driven: unintended steering"
+            }
+            DiagCode::SpoolStuck => "a steering coil pulled and the wheels did not move: spool stuck",
             DiagCode::SupplyUnderVoltage => "main supply under-voltage",
             DiagCode::PressureLost => "main-line pressure lost while the engine runs",
             DiagCode::AuxiliarySteering => "engine off: steering through the auxiliary circuit",
@@ -207,6 +230,13 @@ impl DiagCode {
             DiagCode::WasImplausible => "wheel-angle sensor ignored, photo sensors only; lamp",
             DiagCode::P3Implausible => "side of centre from the drive direction and the limit sensors; lamp",
             DiagCode::PositionUnknown => "no automatic return until P1, P2 or P3 sees the ring; lamp",
+            DiagCode::SensorsContradict => "steering off (the lever does nothing); lamp and buzzer",
+            DiagCode::UnintendedSteering => {
+                "shut-off valves V1/V2 closed, the main circuit given up: the auxiliary circuit steers; lamp and buzzer"
+            }
+            DiagCode::SpoolStuck => {
+                "that circuit given up: failover to the auxiliary circuit (fail-silent if it was the auxiliary); lamp and buzzer"
+            }
             DiagCode::SupplyUnderVoltage => {
                 "coil currents not judged; the pending manoeuvre is kept and finished when the supply is back; lamp"
             }
@@ -261,7 +291,7 @@ mod tests {
                 all.push(DiagCode::Coil(c, f));
             }
         }
-        for n in [71, 72, 81, 82, 83, 84, 85, 91, 92, 93, 94, 95, 96] {
+        for n in [71, 72, 81, 82, 83, 84, 85, 86, 87, 88, 91, 92, 93, 94, 95, 96] {
             all.push(DiagCode::from_code(n).unwrap());
         }
         assert_eq!(all.len(), CODES);

@@ -222,6 +222,20 @@ pub struct Ecu {
     prev_sw: [Sw; 2],
     /// The coil pre-excited this tick.
     preexcited: Option<Coil>,
+    /// The power-up self-test: when it started, s; finished; which coils were pulsed
+    /// and judged.
+    selftest_t0_s: f64,
+    selftest_done: bool,
+    selftest_pulsed: PerCoil<bool>,
+    selftest_judged: PerCoil<bool>,
+    /// The self-test found the photo sensors contradicting each other: steering off.
+    sensors_bad: bool,
+    /// With a WAS: the angle the wheels came to rest at after the last drive (for
+    /// unintended steering), rad; the angle when the present drive started and since
+    /// when its coil has been pulled (for a stuck spool).
+    rest_ref_rad: Option<f64>,
+    drive_start_rad: Option<f64>,
+    held_since_s: Option<f64>,
     /// When the last drive ended, s, and its direction.
     released_at_s: f64,
     released_dir: Option<Dir>,
@@ -328,6 +342,14 @@ impl Ecu {
             hold_from_rest_since_s: [None; 2],
             prev_sw: [Sw::Released; 2],
             preexcited: None,
+            selftest_t0_s: 0.0,
+            selftest_done: false,
+            selftest_pulsed: PerCoil([false; COILS]),
+            selftest_judged: PerCoil([false; COILS]),
+            sensors_bad: false,
+            rest_ref_rad: None,
+            drive_start_rad: None,
+            held_since_s: None,
             released_at_s: f64::NEG_INFINITY,
             released_dir: None,
             last_motion: None,
@@ -365,6 +387,17 @@ impl Ecu {
             memory_full: false,
             guidance: GuidanceState::default(),
         }
+    }
+
+    /// The power-up self-test's length, s: one slot (pulse + gap) per coil.
+    pub fn selftest_duration_s(&self) -> f64 {
+        let slot = self.p.selftest_pulse_s + self.p.selftest_gap_s;
+        Coil::ALL.iter().map(|_| slot).sum()
+    }
+
+    /// True once the power-up self-test has finished (steering is gated until then).
+    pub fn selftest_done(&self) -> bool {
+        self.selftest_done
     }
 
     /// The parameters.
@@ -580,6 +613,7 @@ impl Ecu {
     /// The first tick: the state from the sensors (a real power-up).
     fn power_up(&mut self, now_s: f64, inputs: &ControllerInputs, was: Option<(f64, f64)>) {
         self.started = true;
+        self.selftest_t0_s = now_s;
         let p3 = !inputs.photo(PhotoSensor::P3);
         self.prev_p3 = p3;
         if inputs.engine_running {
@@ -1279,6 +1313,151 @@ impl Ecu {
     }
 }
 
+impl Ecu {
+    /// The warning lamp, the buzzer and the diagnostics of `out`.
+    fn lamps(&self, out: &mut ControllerOutputs, main_unavailable: bool) {
+        let any_fault = self
+            .diagnostics
+            .codes()
+            .iter()
+            .any(|&n| DiagCode::from_code(n).is_some_and(DiagCode::is_fault));
+        let on_aux = main_unavailable || matches!(self.drive, Some((Circuit::Aux, _)));
+        out.warning_lamp = any_fault || self.memory_full || on_aux || self.no_steering || self.sensors_bad;
+        out.buzzer = matches!(self.drive, Some((Circuit::Aux, _)))
+            || self.return_blocked
+            || self.no_steering
+            || self.sensors_bad;
+        out.diagnostics = self.diagnostics;
+    }
+
+    /// One tick of the power-up self-test. Each coil in turn (S-A, S-B, aux S-A, aux
+    /// S-B, V1, V2) gets a continuity pulse of `selftest_pulse_s` from its supply (a
+    /// coil whose supply is under-voltage is skipped), is judged at the pulse's end
+    /// (under `selftest_open_fraction` × V/R: open; over `coil_short_fraction` × V/R:
+    /// short; the coil code latched, the driver disabled, a main coil hands steering to
+    /// the auxiliary circuit), and decays fast in the `selftest_gap_s` that follows, so
+    /// two coils never carry a drive together. At the end, the sensors' plausibility:
+    /// two photo sensors seeing the ring at once is E86 (steering off); a WAS reading
+    /// against a limit sensor that sees the ring is E83 (the WAS ignored).
+    fn selftest_step(&mut self, now_s: f64, inputs: &ControllerInputs) -> ControllerOutputs {
+        let mut out = ControllerOutputs::default();
+        let (pulse, gap) = (self.p.selftest_pulse_s, self.p.selftest_gap_s);
+        let mut start = self.selftest_t0_s;
+        for c in Coil::ALL {
+            let pulse_end = start + pulse;
+            let slot_end = pulse_end + gap;
+            let i = Self::current_a(inputs, c);
+            if now_s >= start - 1e-9 && now_s < pulse_end - 1e-9 {
+                if self.bus_ok(inputs, c) {
+                    out.set_coil(c, Drive::On);
+                    self.selftest_pulsed.set(c, true);
+                }
+            } else if now_s >= pulse_end - 1e-9 && now_s < slot_end - 1e-9 {
+                if self.selftest_pulsed.get(c) && !self.selftest_judged.get(c) {
+                    self.selftest_judged.set(c, true);
+                    let r = self
+                        .p
+                        .coil_resistance_ohm
+                        .get(ix(c))
+                        .copied()
+                        .unwrap_or(f64::INFINITY);
+                    let full_a = Self::bus_v(inputs, c) / r;
+                    let fault = if i < self.p.selftest_open_fraction * full_a {
+                        Some(CoilFault::Open)
+                    } else if i > self.p.coil_short_fraction * full_a {
+                        Some(CoilFault::Short)
+                    } else {
+                        None
+                    };
+                    if let Some(f) = fault {
+                        self.raise(DiagCode::Coil(c, f), now_s);
+                        self.disabled.set(c, true);
+                        if !c.is_aux() {
+                            self.main_lost = true;
+                        }
+                    }
+                }
+                if self.p.fast_decay && i >= self.p.coil_release_current_a && !self.disabled.get(c) {
+                    out.set_coil(c, Drive::Duty(-1.0));
+                }
+            }
+            start = slot_end;
+        }
+        if now_s >= start - 1e-9 {
+            self.selftest_done = true;
+            let seen = [PhotoSensor::P1, PhotoSensor::P2, PhotoSensor::P3].map(|s| !inputs.photo(s));
+            if seen.iter().filter(|&&x| x).count() > 1 {
+                self.sensors_bad = true;
+                self.raise(DiagCode::SensorsContradict, now_s);
+            }
+            if let (Some(theta), false) = (wheel_angle_rad(inputs), self.was_dead) {
+                let far = self.p.limit_angle_rad - self.p.p3_plausible_rad;
+                let [p1, p2, _] = seen;
+                if (p1 && theta < far) || (p2 && theta > -far) {
+                    self.was_dead = true;
+                    self.raise(DiagCode::WasImplausible, now_s);
+                }
+            }
+        }
+        out
+    }
+
+    /// With a trusted WAS, the wheels' motion against the commands: moving further than
+    /// `unintended_angle_rad` from where they came to rest with no steering coil driven
+    /// (and the coast time past) while moving at over 5 °/s is unintended steering (E87: V1/V2 closed, the main
+    /// circuit given up); a steering coil pulled for `stuck_detect_s` with less than
+    /// `stuck_angle_rad` of motion is a stuck spool (E88: that circuit given up).
+    fn supervise_motion(&mut self, now_s: f64, inputs: &ControllerInputs, was: Option<(f64, f64)>) {
+        let Some((theta, rate)) = was else {
+            self.rest_ref_rad = None;
+            self.drive_start_rad = None;
+            self.held_since_s = None;
+            return;
+        };
+        match self.drive {
+            None => {
+                self.drive_start_rad = None;
+                self.held_since_s = None;
+                if now_s - self.released_at_s < self.p.coast_s - 1e-9 {
+                    self.rest_ref_rad = None;
+                    return;
+                }
+                let rest = *self.rest_ref_rad.get_or_insert(theta);
+                // moving (over 5 °/s, far above the valve leakage's ≈ 0.04 °/s) and
+                // already further than the threshold from the rest angle
+                if libm::fabs(theta - rest) > self.p.unintended_angle_rad && libm::fabs(rate) > MOVING_RAD_S {
+                    self.raise(DiagCode::UnintendedSteering, now_s);
+                    self.shutoff_hold = true;
+                    self.main_lost = true;
+                    self.rest_ref_rad = Some(theta);
+                }
+            }
+            Some((circuit, dir)) => {
+                self.rest_ref_rad = None;
+                let start = *self.drive_start_rad.get_or_insert(theta);
+                if !self.coil_held(inputs, coil_of(circuit, dir)) {
+                    self.held_since_s = None;
+                    return;
+                }
+                let since = *self.held_since_s.get_or_insert(now_s);
+                if now_s - since >= self.p.stuck_detect_s - 1e-9
+                    && libm::fabs(theta - start) < self.p.stuck_angle_rad
+                {
+                    self.raise(DiagCode::SpoolStuck, now_s);
+                    match circuit {
+                        Circuit::Main => self.main_lost = true,
+                        Circuit::Aux => {
+                            self.disabled.set(Coil::AuxSa, true);
+                            self.disabled.set(Coil::AuxSb, true);
+                        }
+                    }
+                    self.held_since_s = None;
+                }
+            }
+        }
+    }
+}
+
 impl Controller for Ecu {
     fn tick_s(&self) -> f64 {
         self.p.tick_s
@@ -1290,9 +1469,20 @@ impl Controller for Ecu {
         if !self.started {
             self.power_up(now_s, inputs, was);
         }
+        if !self.selftest_done {
+            // steering is gated until the self-test has finished; the switches are
+            // still read (a stuck contact is latched, a press waits)
+            self.demand(now_s, inputs);
+            let mut out = self.selftest_step(now_s, inputs);
+            self.remember(now_s, inputs, &out);
+            self.lamps(&mut out, false);
+            return out;
+        }
         self.coil_diagnostics(now_s, inputs);
         let demand = self.demand(now_s, inputs);
+        let demand = if self.sensors_bad { Demand::Hold } else { demand };
         self.reckon(inputs);
+        self.supervise_motion(now_s, inputs, was);
         self.track(now_s, inputs, was);
         let main = self.main_available(now_s, inputs);
         self.main_ok = main;
@@ -1300,16 +1490,7 @@ impl Controller for Ecu {
         let want = self.decide(now_s, inputs, demand, main, was);
         let mut out = self.actuate(now_s, inputs, want, was);
         self.remember(now_s, inputs, &out);
-
-        let any_fault = self
-            .diagnostics
-            .codes()
-            .iter()
-            .any(|&n| DiagCode::from_code(n).is_some_and(DiagCode::is_fault));
-        let on_aux = !main || matches!(self.drive, Some((Circuit::Aux, _)));
-        out.warning_lamp = any_fault || self.memory_full || on_aux || self.no_steering;
-        out.buzzer = matches!(self.drive, Some((Circuit::Aux, _))) || self.return_blocked || self.no_steering;
-        out.diagnostics = self.diagnostics;
+        self.lamps(&mut out, !main);
         out
     }
 }

@@ -69,6 +69,12 @@ struct Toy {
     aux_press: Option<Dir>,
     pressure: Option<f64>,
     guidance: Option<GuidanceCommand>,
+    /// The main spool jammed at this travel (−1..1), the coils ignored.
+    spool_stuck: Option<f64>,
+    /// P1 sees the ring whatever the angle (a sensor stuck).
+    p1_stuck_seeing: bool,
+    /// These coils' windings are open (no current).
+    open: [bool; COILS],
 }
 
 const RATE: f64 = 61.0 * core::f64::consts::PI / 180.0;
@@ -113,6 +119,9 @@ impl Toy {
             aux_press: None,
             pressure: None,
             guidance: None,
+            spool_stuck: None,
+            p1_stuck_seeing: false,
+            open: [false; COILS],
         }
     }
 
@@ -135,7 +144,7 @@ impl Toy {
             aux_b1: aux(self.aux_press == Some(Dir::Left)),
             aux_b2: aux(self.aux_press == Some(Dir::Right)),
             photo_closed: [
-                !(60.0..=62.0).contains(&a),
+                !(self.p1_stuck_seeing || (60.0..=62.0).contains(&a)),
                 !(-62.0..=-60.0).contains(&a),
                 self.p3_blind || a.abs() > 0.93,
                 true,
@@ -158,6 +167,11 @@ impl Toy {
             let bus = if c.is_aux() { self.aux_v } else { self.supply_v };
             *i += (out.coil(*c).level() * bus / 18.0 - *i) * k;
         }
+        for (i, open) in self.i.iter_mut().zip(self.open) {
+            if open {
+                *i = 0.0;
+            }
+        }
         for (a, i) in self.arm.iter_mut().zip(self.i) {
             *a = latch(*a, i.abs());
         }
@@ -172,6 +186,9 @@ impl Toy {
         let ua = if motor { travel(asa) - travel(asb) } else { 0.0 };
         let ks = 1.0 - (-dt / 0.012).exp();
         self.spool += (u - self.spool) * ks;
+        if let Some(x) = self.spool_stuck {
+            self.spool = if shut { 0.0 } else { x };
+        }
         self.aux_spool += (ua - self.aux_spool) * ks;
         let rate = RATE * flow(self.spool) + 0.58 * RATE * flow(self.aux_spool);
         self.theta = (self.theta + rate * dt).clamp(deg(-63.5), deg(63.5));
@@ -223,6 +240,18 @@ fn left_then_release(release_s: f64) -> impl FnMut(f64, &mut Toy) {
 
 fn codes(ecu: &Ecu) -> Vec<u16> {
     ecu.diagnostics().codes().to_vec()
+}
+
+/// A default ECU that has passed its power-up self-test on a toy at rest (the coils
+/// answer its pulses), and the time of its first tick after the test: the start of a
+/// test that hand-builds its inputs from then on.
+fn booted() -> (Ecu, f64) {
+    let mut ecu = Ecu::default();
+    let mut toy = Toy::new();
+    let secs = ecu.selftest_duration_s() + 1e-3;
+    let rows = run(&mut ecu, &mut toy, secs, |_, _| {});
+    assert!(ecu.selftest_done() && codes(&ecu).is_empty(), "{:?}", codes(&ecu));
+    (ecu, rows.last().unwrap().0 + 1e-3)
 }
 
 #[test]
@@ -358,12 +387,12 @@ fn a_ring_past_the_limit_window_does_not_restart_the_turn() {
 
 #[test]
 fn a_stuck_start_tongue_is_latched_and_the_switch_counts_as_released() {
-    let mut ecu = Ecu::default();
+    let (mut ecu, t0) = booted();
     let mut inp = Toy::new().inputs();
     inp.b1.set_closed(1, true); // start closed with the stop tongue closed
     let mut first = None;
     for k in 0..40 {
-        let t = f64::from(k) * 1e-3;
+        let t = t0 + f64::from(k) * 1e-3;
         let out = ecu.step(t, &inp);
         assert_eq!(out.coil(Coil::Sa), Drive::Off, "never trusted");
         if first.is_none() && !out.diagnostics.is_empty() {
@@ -371,19 +400,19 @@ fn a_stuck_start_tongue_is_latched_and_the_switch_counts_as_released() {
         }
     }
     assert_eq!(codes(&ecu), [71]);
-    assert!((first.unwrap() - 0.020).abs() < 1e-9, "{first:?}");
+    assert!((first.unwrap() - t0 - 0.020).abs() < 1e-9, "{first:?}");
 }
 
 #[test]
 fn coil_open_short_and_stuck_driver_are_found_after_the_settling_time() {
     // S-A driven while its sense reads 0 A: open, at 50 ms; the reaction moves steering
     // to the auxiliary circuit
-    let mut ecu = Ecu::default();
+    let (mut ecu, t0) = booted();
     let mut inp = Toy::new().inputs();
     inp.b1 = switch(Press::Full);
     let mut at = None;
     for k in 0..80 {
-        let t = f64::from(k) * 1e-3;
+        let t = t0 + f64::from(k) * 1e-3;
         let out = ecu.step(t, &inp);
         if at.is_none() && !out.diagnostics.is_empty() {
             at = Some(t);
@@ -391,33 +420,34 @@ fn coil_open_short_and_stuck_driver_are_found_after_the_settling_time() {
         }
     }
     assert_eq!(codes(&ecu), [11]);
-    let t = at.unwrap();
+    let t = at.unwrap() - t0;
     assert!((t - 0.050).abs() < 1.5e-3, "{t}");
     assert!(ecu.main_lost());
     assert_eq!(ecu.drive(), Some((Circuit::Aux, Dir::Left)));
 
     // S-B driven, 3 A on a 1.33 A coil: short
-    let mut ecu = Ecu::default();
+    let (mut ecu, t0) = booted();
     let mut inp = Toy::new().inputs();
     inp.b2 = switch(Press::Full);
     inp.coil_current_a[1] = 3.0;
-    for k in 0..3 {
-        ecu.step(f64::from(k) * 1e-3, &inp);
-    }
     // the interlock waits on the "current" of the other direction only; S-B itself
-    // carries 3 A, which the short test judges after the settling time
-    for k in 3..80 {
-        ecu.step(f64::from(k) * 1e-3, &inp);
+    // carries 3 A, which the short test judges after the settling time (the hold
+    // phase's duty expects 0.625 A, the peak's 1.33 A: 3 A is a short against either)
+    for k in 0..80 {
+        ecu.step(t0 + f64::from(k) * 1e-3, &inp);
     }
     assert_eq!(codes(&ecu), [22]);
 
     // nothing commanded, S-A carries 1.3 A: its driver is stuck on; V1/V2 close
-    let mut ecu = Ecu::default();
+    let (mut ecu, t0) = booted();
     let mut inp = Toy::new().inputs();
     inp.coil_current_a[0] = 1.3;
     let mut out = ControllerOutputs::default();
-    for k in 0..80 {
-        out = ecu.step(f64::from(k) * 1e-3, &inp);
+    // S-A's command has been off since its self-test pulse, more than the settling time
+    // before t0: judged at once (and V1/V2's own currents, which this fixed input never
+    // raises, are judged only 50 ms after they are driven)
+    for k in 0..40 {
+        out = ecu.step(t0 + f64::from(k) * 1e-3, &inp);
     }
     assert_eq!(codes(&ecu), [13]);
     assert_eq!(out.coil(Coil::V1), Drive::On);
@@ -555,18 +585,23 @@ fn power_up_off_centre_without_was_makes_no_automatic_return() {
     toy.theta = deg(20.0);
     let rows = run(&mut ecu, &mut toy, 1.0, |_, _| {});
     assert_eq!(codes(&ecu), [85]);
-    assert!(rows.iter().all(|r| r.2.coils.iter().all(|d| *d == Drive::Off)));
+    // after the self-test's pulses nothing is driven, and the pulses moved nothing
+    let test_s = ecu.selftest_duration_s();
+    assert!(rows
+        .iter()
+        .filter(|r| r.0 >= test_s)
+        .all(|r| r.2.coils.iter().all(|d| *d == Drive::Off)));
     assert!((rows.last().unwrap().1 - 20.0).abs() < 1e-9);
 }
 
 #[test]
 fn both_switches_pressed_hold_and_nothing_is_driven() {
-    let mut ecu = Ecu::default();
+    let (mut ecu, t0) = booted();
     let mut inp = Toy::new().inputs();
     inp.b1 = switch(Press::Full);
     inp.b2 = switch(Press::Full);
     for k in 0..10 {
-        let out = ecu.step(f64::from(k) * 1e-3, &inp);
+        let out = ecu.step(t0 + f64::from(k) * 1e-3, &inp);
         assert!(out.coils.iter().all(|d| *d == Drive::Off));
     }
 }
@@ -680,11 +715,20 @@ fn with_no_circuit_left_a_demand_is_fail_silent_with_lamp_and_buzzer() {
     toy.lever = Lever::Left;
     let rows = run(&mut ecu, &mut toy, 0.2, |_, _| {});
     let last = rows.last().unwrap().2;
-    assert!(rows.iter().all(|r| r.2.coils.iter().all(|d| *d == Drive::Off)));
+    // after the self-test (which skips the auxiliary coils: no supply) nothing driven
+    let test_s = ecu.selftest_duration_s();
+    assert!(rows
+        .iter()
+        .filter(|r| r.0 >= test_s - 1e-9)
+        .all(|r| r.2.coils.iter().all(|d| *d == Drive::Off)));
     assert_eq!(last.aux_motor, Drive::Off);
     assert!(last.warning_lamp && last.buzzer);
     assert_eq!(codes(&ecu), [94]);
-    assert_eq!(ecu.latched_at_s(DiagCode::NoSteeringLeft), Some(0.0));
+    let at = ecu.latched_at_s(DiagCode::NoSteeringLeft).unwrap();
+    assert!(
+        (at - test_s).abs() < 1.5e-3,
+        "the first demand after the test: {at}"
+    );
 }
 
 /// How a test's guidance stream behaves from some time on.
@@ -869,7 +913,7 @@ fn a_stale_message_is_rejected_and_guidance_needs_the_was() {
             },
         )
     };
-    let mut ecu = Ecu::default();
+    let (mut ecu, _) = booted();
     let mut toy = Toy::new();
     toy.was = true;
     let mut inp = toy.inputs();
@@ -883,12 +927,12 @@ fn a_stale_message_is_rejected_and_guidance_needs_the_was() {
     ecu.step(1.002, &inp); // 52 ms old: fine
     assert!(ecu.guidance_active());
     // no WAS: refused, E95, nothing driven
-    let mut ecu = Ecu::default();
+    let (mut ecu, t0) = booted();
     let mut inp = Toy::new().inputs();
-    inp.guidance = Some(msg(1, 0.0));
-    let out = ecu.step(0.0, &inp);
+    inp.guidance = Some(msg(1, t0));
+    let out = ecu.step(t0, &inp);
     assert!(!ecu.guidance_active());
-    assert_eq!(ecu.latched_at_s(DiagCode::GuidanceLost), Some(0.0));
+    assert_eq!(ecu.latched_at_s(DiagCode::GuidanceLost), Some(t0));
     assert!(Coil::ALL.iter().all(|&c| out.coil(c) == Drive::Off));
 }
 
@@ -958,4 +1002,153 @@ fn the_whole_ecu_state_fits_in_two_kilobytes_of_ram() {
     let bytes = core::mem::size_of::<Ecu>();
     std::println!("size_of::<Ecu>() = {bytes} bytes");
     assert!(bytes < 2048, "{bytes}");
+}
+
+#[test]
+fn the_power_up_self_test_pulses_each_coil_alone_moves_nothing_and_gates_steering() {
+    let mut ecu = Ecu::default();
+    let mut toy = Toy::new();
+    // the driver presses left at 10 ms, during the test
+    let mut max_i: f64 = 0.0;
+    let rows = run(&mut ecu, &mut toy, 0.2, |t, toy| {
+        toy.lever = if t >= 0.01 { Lever::Left } else { Lever::Neutral };
+        if t <= 0.060 + 1e-9 {
+            max_i = toy.i.iter().fold(max_i, |m, i| m.max(i.abs()));
+        }
+    });
+    let test_s = ecu.selftest_duration_s();
+    assert!((test_s - 0.060).abs() < 1e-12, "six coils × (3 ms + 7 ms)");
+    let during: Vec<_> = rows.iter().filter(|r| r.0 < test_s - 1e-9).collect();
+    for c in Coil::ALL {
+        // each coil is pulsed (full drive) for 3 ms, in its own 10 ms slot
+        let on: Vec<f64> = during
+            .iter()
+            .filter(|r| r.2.coil(c) == Drive::On)
+            .map(|r| r.0)
+            .collect();
+        assert_eq!(on.len(), 3, "{c:?}: {on:?}");
+        let slot = 0.010 * f64::from(u8::try_from(ix(c)).unwrap());
+        assert!((on[0] - slot).abs() < 1e-9, "{c:?} at {}", on[0]);
+    }
+    // one coil at a time, and at most 1.33 A·(1 − e^(−0.3)) = 0.346 A: no armature moves
+    for r in &during {
+        assert!(
+            r.2.coils.iter().filter(|d| d.level() != 0.0).count() <= 1,
+            "{r:?}"
+        );
+        assert_eq!(r.1, 0.0);
+    }
+    assert!(max_i > 0.3 && max_i < 0.35, "{max_i}");
+    // the press waits for the test's end (its last tick checks the sensors), then steers
+    let first = rows
+        .iter()
+        .find(|r| r.0 >= test_s - 1e-9 && r.2.coil(Coil::Sa).level() > 0.0)
+        .unwrap();
+    assert!((first.0 - test_s - 0.001).abs() < 1e-9, "{}", first.0);
+    assert!(rows.last().unwrap().1 > 5.0);
+    assert!(codes(&ecu).is_empty(), "{:?}", codes(&ecu));
+}
+
+#[test]
+fn a_coil_open_at_power_up_is_found_by_its_pulse_and_the_lever_steers_through_the_aux_circuit() {
+    let mut ecu = Ecu::default();
+    let mut toy = Toy::new();
+    toy.open[0] = true; // S-A
+    let rows = run(&mut ecu, &mut toy, 1.0, |t, toy| {
+        toy.lever = if (0.2..0.6).contains(&t) {
+            Lever::Left
+        } else {
+            Lever::Neutral
+        };
+    });
+    assert_eq!(codes(&ecu), [11]);
+    // judged at the end of its 3 ms pulse
+    assert_eq!(
+        ecu.latched_at_s(DiagCode::Coil(Coil::Sa, CoilFault::Open)),
+        Some(0.003)
+    );
+    assert!(ecu.main_lost());
+    let at = |s: f64| rows.iter().find(|r| r.0 >= s).unwrap();
+    assert!(at(0.5).2.coil(Coil::AuxSa).level() > 0.0 && at(0.5).2.warning_lamp);
+    assert!(at(0.59).1 > 10.0, "{}", at(0.59).1);
+    // and S-A itself is never driven again after its pulse
+    assert!(rows
+        .iter()
+        .filter(|r| r.0 > 0.01)
+        .all(|r| r.2.coil(Coil::Sa).level() <= 0.0));
+}
+
+#[test]
+fn two_photo_sensors_seeing_the_ring_at_power_up_keep_steering_off_with_lamp_and_buzzer() {
+    let mut ecu = Ecu::default();
+    let mut toy = Toy::new();
+    toy.p1_stuck_seeing = true; // with P3 seeing the ring at centre
+    let rows = run(&mut ecu, &mut toy, 0.5, |t, toy| {
+        toy.lever = if t >= 0.1 { Lever::Right } else { Lever::Neutral };
+    });
+    assert_eq!(codes(&ecu), [86]);
+    assert_eq!(ecu.latched_at_s(DiagCode::SensorsContradict), Some(0.060));
+    let test_s = ecu.selftest_duration_s();
+    assert!(rows
+        .iter()
+        .filter(|r| r.0 >= test_s - 1e-9)
+        .all(|r| r.2.coils.iter().all(|d| d.level() <= 0.0)));
+    assert_eq!(rows.last().unwrap().1, 0.0);
+    let last = rows.last().unwrap().2;
+    assert!(last.warning_lamp && last.buzzer);
+}
+
+#[test]
+fn unintended_steering_from_a_stuck_open_spool_closes_the_shut_off_valves_within_its_time() {
+    let mut ecu = Ecu::default();
+    let mut toy = Toy::new();
+    toy.was = true;
+    let rows = run(&mut ecu, &mut toy, 2.0, |t, toy| {
+        // the main spool jams at full S-A travel at 0.5 s, the lever at rest
+        if t >= 0.5 {
+            toy.spool_stuck = Some(1.0);
+        }
+        toy.lever = if (1.2..1.5).contains(&t) {
+            Lever::Right
+        } else {
+            Lever::Neutral
+        };
+    });
+    let t87 = ecu.latched_at_s(DiagCode::UnintendedSteering).unwrap();
+    // 1° at the toy's 61 °/s (after the 12 ms spool lag) is ≈ 30 ms: found within 0.1 s
+    assert!(t87 > 0.5 && t87 - 0.5 < 0.1, "{t87}");
+    assert!(ecu.main_lost());
+    let at = |s: f64| rows.iter().find(|r| r.0 >= s).unwrap();
+    assert_eq!(at(t87 + 0.002).2.coil(Coil::V1), Drive::On);
+    assert_eq!(at(t87 + 0.002).2.coil(Coil::V2), Drive::On);
+    // V closed: the wheels stop a degree or two past the threshold and stay
+    let stopped = at(t87 + 0.1).1;
+    assert!(stopped > 1.0 && stopped < 4.0, "{stopped}");
+    assert!((at(1.19).1 - stopped).abs() < 1e-6);
+    // the lever steers through the auxiliary circuit (right, against the jammed spool)
+    assert!(at(1.5).1 < stopped - 5.0, "{}", at(1.5).1);
+    assert!(at(1.3).2.coil(Coil::AuxSb).level() > 0.0 && at(1.3).2.buzzer);
+}
+
+#[test]
+fn a_spool_stuck_at_centre_is_found_by_no_motion_and_the_aux_circuit_takes_over() {
+    let mut ecu = Ecu::default();
+    let mut toy = Toy::new();
+    toy.was = true;
+    toy.spool_stuck = Some(0.0);
+    let rows = run(&mut ecu, &mut toy, 1.5, |t, toy| {
+        toy.lever = if (0.2..1.0).contains(&t) {
+            Lever::Left
+        } else {
+            Lever::Neutral
+        };
+    });
+    let t88 = ecu.latched_at_s(DiagCode::SpoolStuck).unwrap();
+    // S-A pulls ≈ 10 ms after the press (from the 0.5 A pre-excitation: less), then 0.15 s
+    assert!(t88 > 0.35 && t88 < 0.38, "{t88}");
+    let at = |s: f64| rows.iter().find(|r| r.0 >= s).unwrap();
+    assert_eq!(at(0.3).1, 0.0, "nothing moves on the main circuit");
+    assert!(at(t88 + 0.01).2.coil(Coil::AuxSa).level() > 0.0);
+    assert!(at(0.99).1 > 20.0, "aux steers: {}", at(0.99).1);
+    assert_eq!(codes(&ecu), [88]);
 }

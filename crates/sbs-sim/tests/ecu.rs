@@ -579,3 +579,101 @@ fn guidance_with_the_relay_circuits_is_refused_with_a_located_error() {
         .to_string();
     assert!(e.starts_with("t.toml:4:") && e.contains("[[guidance]]"), "{e}");
 }
+
+/// Run `text` with the ECU on `mf135-was`.
+fn run_was(text: &str) -> RunResult {
+    prepare(&parse(text), Some("mf135-was"), Some("ecu"))
+        .unwrap()
+        .run(Steps::default(), |_| {})
+        .unwrap()
+}
+
+/// The plant's typed fault `main_valve stuck-left` with the lever at rest: the ECU sees
+/// the WAS move with no coil driven (E87) within 0.1 s, closes V1/V2 and gives up the
+/// main circuit; the lever then steers right through the auxiliary circuit.
+#[test]
+fn unintended_steering_from_a_jammed_spool_closes_the_shut_off_valves_on_the_tractor() {
+    let r = run_was(
+        r#"
+name = "spool-jams-left"
+duration_s = 3.0
+control = "ecu"
+vehicle = "mf135-was"
+[[fault]]
+t_s = 0.5
+element = "main_valve"
+kind = "stuck-left"
+[[lever]]
+t_s = 1.5
+position = "right"
+[[lever]]
+t_s = 2.0
+position = "neutral"
+"#,
+    );
+    assert_eq!(r.summary.diagnostics, ["E87"]);
+    let first = r.rows.iter().find(|x| x.diag.contains(87)).unwrap();
+    assert!(first.t_s > 0.5 && first.t_s - 0.5 < 0.1, "E87 at {}", first.t_s);
+    let at = |t: f64| r.rows.iter().find(|x| x.t_s >= t).unwrap();
+    // the shut-off valves close (τ = 30 ms) and the wheels stop a few degrees out
+    assert!(at(first.t_s + 0.15).v1_closure > 0.9 && at(first.t_s + 0.15).v2_closure > 0.9);
+    let stopped = at(first.t_s + 0.2).wheel_angle_deg;
+    assert!(stopped > 1.0 && stopped < 8.0, "{stopped}");
+    assert!(
+        (at(1.49).wheel_angle_deg - stopped).abs() < 0.3,
+        "{}",
+        at(1.49).wheel_angle_deg
+    );
+    assert!(at(1.0).warning_on);
+    // the lever then steers right through the auxiliary circuit
+    assert!(
+        at(2.0).wheel_angle_deg < stopped - 5.0,
+        "{}",
+        at(2.0).wheel_angle_deg
+    );
+    assert!(at(1.8).aux_sb_a > 0.5 && at(1.8).aux_motor_on);
+}
+
+/// The plant's typed fault `main_valve stuck-centre`: the lever's turn pulls S-A with no
+/// motion; the ECU latches E88 within 0.15 s of the pull and the auxiliary circuit
+/// steers the turn on.
+#[test]
+fn a_spool_stuck_at_centre_is_found_and_the_auxiliary_circuit_steers_on_the_tractor() {
+    let r = run_was(
+        r#"
+name = "spool-jams-centre"
+duration_s = 3.0
+control = "ecu"
+vehicle = "mf135-was"
+[[fault]]
+t_s = 0.1
+element = "main_valve"
+kind = "stuck-centre"
+[[lever]]
+t_s = 0.5
+position = "left"
+[[lever]]
+t_s = 1.5
+position = "neutral"
+"#,
+    );
+    assert_eq!(r.summary.diagnostics, ["E88"]);
+    let first = r.rows.iter().find(|x| x.diag.contains(88)).unwrap();
+    // the start tongue at 0.53 s, S-A pulls ≈ 5 ms later, then 0.15 s without motion
+    assert!(first.t_s > 0.68 && first.t_s < 0.70, "E88 at {}", first.t_s);
+    let at = |t: f64| r.rows.iter().find(|x| x.t_s >= t).unwrap();
+    assert!(
+        at(0.68).wheel_angle_deg.abs() < 0.1,
+        "{}",
+        at(0.68).wheel_angle_deg
+    );
+    assert!(at(1.0).aux_sa_a > 0.5 && at(1.0).warning_on);
+    // the auxiliary pump (≈ 35 °/s at full speed) runs up from the failover on
+    assert!(at(1.5).wheel_angle_deg > 10.0, "{}", at(1.5).wheel_angle_deg);
+    // and the release returns through the auxiliary circuit
+    assert!(
+        r.summary.final_wheel_angle_deg.abs() < 1.0,
+        "{}",
+        r.summary.final_wheel_angle_deg
+    );
+}

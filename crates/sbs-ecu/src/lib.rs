@@ -208,6 +208,7 @@ pub struct Ecu {
     return_armed: bool,
     /// A return timed out: no automatic return until a sensor sees the ring again.
     return_blocked: bool,
+
     /// The coil driven now (circuit, direction).
     drive: Option<(Circuit, Dir)>,
     /// When the present drive started, s; whether its peak phase has ended; whether
@@ -745,6 +746,7 @@ impl Ecu {
         }
         // the stop anticipated: where the wheels come to rest if released now
         let rest = theta + rate * self.stop_delay_s;
+        let toward = self.drive.map(|(_, d)| d);
         let next = match self.position {
             Position::Centre | Position::Unknown => match side {
                 Some(s) => Position::Off(s),
@@ -752,10 +754,19 @@ impl Ecu {
             },
             Position::Off(Dir::Left) if side == Some(Dir::Right) => Position::Off(Dir::Right),
             Position::Off(Dir::Right) if side == Some(Dir::Left) => Position::Off(Dir::Left),
-            Position::Off(Dir::Left) if rest <= 0.0 => Position::Centre,
-            Position::Off(Dir::Right) if rest >= 0.0 => Position::Centre,
+            // the anticipated stop reaches centre: centred, if a drive towards centre
+            // is what moves the wheels (the ECU releases it now) or they are inside the
+            // centre band; wheels coasting to rest outside it after a drive was cut
+            // short (a hold, a press) are still off centre, and the return resumes
+            Position::Off(Dir::Left) if rest <= 0.0 && (toward == Some(Dir::Right) || side.is_none()) => {
+                Position::Centre
+            }
+            Position::Off(Dir::Right) if rest >= 0.0 && (toward == Some(Dir::Left) || side.is_none()) => {
+                Position::Centre
+            }
             keep => keep,
         };
+
         if next != self.position {
             self.set_position(next);
         }

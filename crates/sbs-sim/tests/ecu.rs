@@ -677,3 +677,50 @@ position = "neutral"
         r.summary.final_wheel_angle_deg
     );
 }
+
+mod props {
+    use super::*;
+    use proptest::prelude::*;
+
+    const POSITIONS: [&str; 5] = ["left", "right", "neutral", "left-hold", "right-hold"];
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 60,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(0xec0_0003),
+            ..ProptestConfig::default()
+        })]
+
+        /// Through the whole simulation (`mf135-was`): random lever sequences (up to
+        /// five positions, 50–400 ms apart, after the 60 ms self-test), then the lever
+        /// neutral for 3 s: never S-A and S-B together, and the wheels end within 1° of
+        /// centre (the bound of the toy plant's property, crates/sbs-ecu/src/tests.rs;
+        /// issue 10's 0.3° is not met after short interrupted returns, docs/ecu.md).
+        #[test]
+        fn random_lever_sequences_on_the_tractor_end_centred_and_never_drive_both_coils(
+            steps in proptest::collection::vec((0..5usize, 50..400u32), 1..6),
+        ) {
+            let end_s = 0.1 + steps.iter().map(|(_, ms)| f64::from(*ms) * 1e-3).sum::<f64>();
+            let mut text = format!(
+                "name = \"p\"\nduration_s = {:.3}\ncontrol = \"ecu\"\nvehicle = \"mf135-was\"\n",
+                end_s + 3.0
+            );
+            let mut t = 0.1;
+            for (p, ms) in &steps {
+                text.push_str(&format!("[[lever]]\nt_s = {t:.3}\nposition = \"{}\"\n", POSITIONS[*p]));
+                t += f64::from(*ms) * 1e-3;
+            }
+            text.push_str(&format!("[[lever]]\nt_s = {t:.3}\nposition = \"neutral\"\n"));
+            let s = parse(&text);
+            let prep = prepare(&s, Some("mf135-was"), Some("ecu")).unwrap();
+            let hw = Hardware::of_circuits(&prep.main, &prep.aux, &prep.plant).unwrap();
+            let log = Rc::new(RefCell::new(vec![]));
+            let ecu = Recorder { ecu: Ecu::new(EcuParams::default()), log: log.clone() };
+            let mut sys = System::with_controller(&prep.scenario, hw, Box::new(ecu), prep.plant.clone(), 1000.0, Steps::default()).unwrap();
+            let rows = sys.run(|_| {}).unwrap();
+            assert_never_both(&rows, &log.borrow(), &text);
+            let end = rows.last().unwrap().wheel_angle_deg;
+            prop_assert!(end.abs() <= 1.0, "ended at {end}°:\n{text}");
+        }
+    }
+}

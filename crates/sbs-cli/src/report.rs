@@ -129,9 +129,24 @@ pub struct EcuCompareRow {
     run: Result<RunFigures, String>,
 }
 
-/// The relay-vs-ECU table's rows and the turn-and-return trace of each controller
-/// (label, rows).
-type EcuCompare = (Vec<EcuCompareRow>, Vec<(String, Vec<TraceRow>)>);
+/// The relay-vs-ECU table's rows, the turn-and-return trace of each controller
+/// (label, rows), and the ECU's run of each relay-hazard scenario (scenario,
+/// description, rows) for its figure.
+type EcuCompare = (
+    Vec<EcuCompareRow>,
+    Vec<(String, Vec<TraceRow>)>,
+    Vec<(String, String, Vec<TraceRow>)>,
+);
+
+/// The built-in scenarios of the relay circuits' hazards (docs/simulation.md), drawn
+/// under the ECU in the report.
+const ECU_HAZARDS: &[&str] = &[
+    "supply-interruption",
+    "opposite-press-in-return",
+    "fault-p3-stuck-closed",
+    "p3-blind-mid-turn",
+    "engine-stall-mid-turn",
+];
 
 /// The figures of one run the relay-vs-ECU table shows.
 struct RunFigures {
@@ -173,6 +188,7 @@ fn ecu_compare(relay_runs: &[TimedRun], vehicle_arg: Option<&str>) -> anyhow::Re
     let default_vehicle = vehicle_arg.is_none_or(|v| v == sbs_config::DEFAULT_VEHICLE);
     let mut rows = vec![];
     let mut traces = vec![];
+    let mut hazards = vec![];
     for relay in relay_runs {
         let sc = &relay.prepared.scenario;
         rows.push(EcuCompareRow {
@@ -196,6 +212,9 @@ fn ecu_compare(relay_runs: &[TimedRun], vehicle_arg: Option<&str>) -> anyhow::Re
                     if sc.name == "turn-and-return" {
                         traces.push((label.clone(), r.result.rows.clone()));
                     }
+                    if label == "ecu" && ECU_HAZARDS.contains(&sc.name.as_str()) {
+                        hazards.push((sc.name.clone(), sc.description.clone(), r.result.rows.clone()));
+                    }
                     Ok(run_figures(&r.result, &r.prepared.scenario))
                 }
             };
@@ -206,7 +225,7 @@ fn ecu_compare(relay_runs: &[TimedRun], vehicle_arg: Option<&str>) -> anyhow::Re
             });
         }
     }
-    Ok((rows, traces))
+    Ok((rows, traces, hazards))
 }
 
 fn ecu_compare_html(rows: &[EcuCompareRow]) -> String {
@@ -688,6 +707,14 @@ impl ReportData {
                 Some("ecu-compare"),
                 &cmp.plot.to_svg()?,
                 &cmp.caption,
+            ));
+        }
+        for (name, description, rows) in &self.ecu.2 {
+            let f = sim_figures::ecu_run(name, description, rows);
+            h.push_str(&figure_html(
+                Some(&format!("ecu-{name}")),
+                &f.plot.to_svg()?,
+                &f.caption,
             ));
         }
 

@@ -273,6 +273,91 @@ pub fn run_figures(title: &str, description: &str, rows: &[TraceRow], relief_bar
     v
 }
 
+/// The diagnostic codes of a run with the time each first appears in the trace, in the
+/// order raised (`E91 at 1.811 s`).
+pub fn codes_raised(rows: &[TraceRow]) -> Vec<(u16, f64)> {
+    let mut out: Vec<(u16, f64)> = vec![];
+    for r in rows {
+        for &c in r.diag.codes() {
+            if !out.iter().any(|(k, _)| *k == c) {
+                out.push((c, r.t_s));
+            }
+        }
+    }
+    out
+}
+
+/// A run of the software ECU: wheel angle (and the WAS reading when fitted), the coil
+/// currents the ECU's drives produce (valve coils, auxiliary coils, the shut-off valves'
+/// closure), and the warning lamp, the auxiliary motor and each latched diagnostic
+/// code as lanes, the code's lane stepping up when it is latched.
+pub fn ecu_run(title: &str, description: &str, rows: &[TraceRow]) -> RunFigure {
+    let mut angles = Chart::new(
+        format!("{title} (software ECU): wheel angle"),
+        "time [s]",
+        "wheel angle [deg] (+ = left)",
+    )
+    .with(Series::line("mean wheel angle", series(rows, |r| r.wheel_angle_deg)).width(3));
+    let was = rows.iter().any(|r| r.was_deg.is_some());
+    if was {
+        let reading: Vec<(f64, f64)> = thin(rows).filter_map(|r| r.was_deg.map(|w| (r.t_s, w))).collect();
+        angles = angles.with(Series::dotted("WAS reading", reading));
+    }
+    let currents = Chart::new("coil currents (the ECU's drives)", "time [s]", "current [A]")
+        .with(Series::step("S-A", series(rows, |r| r.sa_a)).width(5))
+        .with(Series::step("S-B", series(rows, |r| r.sb_a)).width(2))
+        .with(Series::dashed("aux S-A", series(rows, |r| r.aux_sa_a)))
+        .with(Series::dashed("aux S-B", series(rows, |r| r.aux_sb_a)))
+        .with(Series::dotted("V1 closure (0–1)", series(rows, |r| r.v1_closure)));
+    let codes = codes_raised(rows);
+    let lanes = 2 + codes.len();
+    let lane = |i: usize, on: &dyn Fn(&TraceRow) -> bool| {
+        let floor = (lanes - 1 - i) as f64 * LANE;
+        series(rows, |r| floor + if on(r) { 0.8 } else { 0.0 })
+    };
+    let mut states = Chart::new(
+        "warning lamp, auxiliary motor, diagnostic codes",
+        "time [s]",
+        "one lane each (high = on / latched)",
+    )
+    .without_y_tick_labels()
+    .with(Series::step("warning lamp", lane(0, &|r| r.warning_on)))
+    .with(Series::step("aux motor M", lane(1, &|r| r.aux_motor_on)));
+    for (k, (code, _)) in codes.iter().enumerate() {
+        let code = *code;
+        states = states.with(Series::step(
+            format!("E{code}"),
+            lane(2 + k, &move |r| r.diag.codes().contains(&code)),
+        ));
+    }
+    let raised = if codes.is_empty() {
+        "No code is latched.".to_string()
+    } else {
+        format!(
+            "Codes latched: {} (docs/ecu.md lists each with its detection time and reaction).",
+            codes
+                .iter()
+                .map(|(c, t)| format!("E{c} at {t:.3} s"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    let caption = format!(
+        "{description} Under the software ECU. Top to bottom: the wheel angle{}; the coil currents \
+         (S-A wide, S-B narrow: they are never high together; aux dashed; V1's closure dotted, 1 = the main \
+         lines shut): the power-up self-test's 3 ms pulses in the first 60 ms, the 0.5 A pre-excitation while the \
+         lever passes the third step, the peak to 1 A and the 0.625 A hold; the warning lamp, the auxiliary motor and each latched code in its own lane. Look for the \
+         wheels ending at centre (or the documented safe state with the lamp on and a code latched) and the \
+         step of each code at the moment its fault is detected. {raised}",
+        if was { " and the WAS reading (dotted)" } else { "" }
+    );
+    RunFigure {
+        stem: "ecu-run",
+        plot: Plot::Stack(Stack::new(vec![angles, currents, states])),
+        caption,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -447,5 +532,52 @@ mod tests {
             &[("a".into(), r.as_slice()), ("odd".into(), other.as_slice())],
         );
         assert!(g.caption.contains("No two variants coincide"), "{}", g.caption);
+    }
+
+    #[test]
+    fn the_ecu_run_figure_marks_each_code_when_it_is_latched() {
+        // E91 latched at 1.2 s, E93 at 2.0 s (rows every ms, as the trace records)
+        let rows: Vec<TraceRow> = (0..=3000)
+            .map(|i| {
+                let t = f64::from(i) * 1e-3;
+                let mut diag = sbs_sim::trace::TraceRow::default().diag;
+                if t >= 1.2 {
+                    diag.insert(91);
+                }
+                if t >= 2.0 {
+                    diag.insert(93);
+                }
+                TraceRow {
+                    t_s: t,
+                    warning_on: t >= 1.2,
+                    diag,
+                    ..Default::default()
+                }
+            })
+            .collect();
+        let codes = codes_raised(&rows);
+        assert_eq!(codes.len(), 2);
+        assert_eq!((codes[0].0, codes[1].0), (91, 93));
+        assert!((codes[0].1 - 1.2).abs() < 1e-9 && (codes[1].1 - 2.0).abs() < 1e-9);
+        let f = ecu_run("t", "A test.", &rows);
+        assert!(
+            f.caption.contains("E91 at 1.200 s, E93 at 2.000 s"),
+            "{}",
+            f.caption
+        );
+        let charts = f.plot.charts();
+        assert_eq!(charts.len(), 3);
+        // lamp, motor and one lane per code
+        let svg = f.plot.to_svg().unwrap();
+        assert!(svg.contains("E91") && svg.contains("E93") && svg.contains("warning lamp"));
+        // no code: said so
+        let quiet: Vec<TraceRow> = rows
+            .iter()
+            .map(|r| TraceRow {
+                diag: Default::default(),
+                ..*r
+            })
+            .collect();
+        assert!(ecu_run("t", "", &quiet).caption.contains("No code is latched."));
     }
 }

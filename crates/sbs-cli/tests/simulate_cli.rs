@@ -599,8 +599,20 @@ fn report_is_self_contained_and_deterministic() {
     );
     // Figs 15–21, each scenario's wheel-angle panels, the pressures of turn-and-return and
     // engine-off-aux, the path at 10 km/h, the variants, the tolerance study's four histograms,
-    // the relay-vs-ECU comparison
-    assert_eq!(figures, 7 + 11 + 2 + 1 + 1 + 4 + 1, "figures in the report");
+    // the relay-vs-ECU comparison, and the five relay-hazard scenarios under the ECU
+    assert_eq!(figures, 7 + 11 + 2 + 1 + 1 + 4 + 1 + 5, "figures in the report");
+    for hazard in [
+        "supply-interruption",
+        "opposite-press-in-return",
+        "fault-p3-stuck-closed",
+        "p3-blind-mid-turn",
+        "engine-stall-mid-turn",
+    ] {
+        assert!(a.contains(&format!("id=\"ecu-{hazard}\"")), "{hazard} under the ECU");
+    }
+    // the codes are marked with the time they were latched (the 50 ms dropout at 1.8 s
+    // is latched 10 ms into it, docs/ecu.md)
+    assert!(a.contains("Codes latched: E91 at 1.811 s"), "E91 marked");
     assert!(dir.path().join("r1/tolerance/samples.csv").exists());
     assert!(dir.path().join("r1/tolerance/figures/hist-centring.png").exists());
     assert!(!a.contains("<figcaption></figcaption>"), "no empty caption");

@@ -53,6 +53,7 @@ extern crate std;
 mod diag;
 pub mod guidance;
 pub mod hal;
+pub mod keys;
 mod params;
 
 pub use diag::{CoilFault, DiagCode, CODES};
@@ -207,8 +208,35 @@ pub struct Ecu {
     return_armed: bool,
     /// A return timed out: no automatic return until a sensor sees the ring again.
     return_blocked: bool,
+
     /// The coil driven now (circuit, direction).
     drive: Option<(Circuit, Dir)>,
+    /// When the present drive started, s; whether its peak phase has ended; whether
+    /// its coil has pulled (current at `coil_pull_current_a`) since.
+    drive_since_s: f64,
+    peak_done: bool,
+    pulled: bool,
+    /// Since when each switch (b1, b2) has been at its third step after rest (stop
+    /// tongue opened, start not yet closed): the window of pre-excitation.
+    hold_from_rest_since_s: [Option<f64>; 2],
+    /// Each switch's state at the last tick.
+    prev_sw: [Sw; 2],
+    /// The coil pre-excited this tick.
+    preexcited: Option<Coil>,
+    /// The power-up self-test: when it started, s; finished; which coils were pulsed
+    /// and judged.
+    selftest_t0_s: f64,
+    selftest_done: bool,
+    selftest_pulsed: PerCoil<bool>,
+    selftest_judged: PerCoil<bool>,
+    /// The self-test found the photo sensors contradicting each other: steering off.
+    sensors_bad: bool,
+    /// With a WAS: the angle the wheels came to rest at after the last drive (for
+    /// unintended steering), rad; the angle when the present drive started and since
+    /// when its coil has been pulled (for a stuck spool).
+    rest_ref_rad: Option<f64>,
+    drive_start_rad: Option<f64>,
+    held_since_s: Option<f64>,
     /// When the last drive ended, s, and its direction.
     released_at_s: f64,
     released_dir: Option<Dir>,
@@ -255,6 +283,8 @@ pub struct Ecu {
     was_side: Option<Dir>,
     p3_seen_since_side: bool,
     no_steering: bool,
+    /// The main circuit could steer at this tick (`main_available`).
+    main_ok: bool,
     /// The stopping delays in use with a WAS, s, of a return and of a limit stop:
     /// the parameters' at first, then the first stop of each kind, later ones averaged
     /// in (the angle run on after a release over the rate at the release).
@@ -307,6 +337,20 @@ impl Ecu {
             return_armed: false,
             return_blocked: false,
             drive: None,
+            drive_since_s: 0.0,
+            peak_done: false,
+            pulled: false,
+            hold_from_rest_since_s: [None; 2],
+            prev_sw: [Sw::Released; 2],
+            preexcited: None,
+            selftest_t0_s: 0.0,
+            selftest_done: false,
+            selftest_pulsed: PerCoil([false; COILS]),
+            selftest_judged: PerCoil([false; COILS]),
+            sensors_bad: false,
+            rest_ref_rad: None,
+            drive_start_rad: None,
+            held_since_s: None,
             released_at_s: f64::NEG_INFINITY,
             released_dir: None,
             last_motion: None,
@@ -333,6 +377,7 @@ impl Ecu {
             was_side: None,
             p3_seen_since_side: false,
             no_steering: false,
+            main_ok: false,
             stop_delay_s: params.stop_delay_s,
             limit_stop_delay_s: params.limit_stop_delay_s,
             stop_watch: None,
@@ -343,6 +388,17 @@ impl Ecu {
             memory_full: false,
             guidance: GuidanceState::default(),
         }
+    }
+
+    /// The power-up self-test's length, s: one slot (pulse + gap) per coil.
+    pub fn selftest_duration_s(&self) -> f64 {
+        let slot = self.p.selftest_pulse_s + self.p.selftest_gap_s;
+        Coil::ALL.iter().map(|_| slot).sum()
+    }
+
+    /// True once the power-up self-test has finished (steering is gated until then).
+    pub fn selftest_done(&self) -> bool {
+        self.selftest_done
     }
 
     /// The parameters.
@@ -473,6 +529,19 @@ impl Ecu {
     fn demand(&mut self, now_s: f64, inputs: &ControllerInputs) -> Demand {
         let l = self.switch(0, &inputs.b1, now_s);
         let r = self.switch(1, &inputs.b2, now_s);
+        for (k, sw) in [(0, l), (1, r)] {
+            let prev = self.prev_sw.get(k).copied().unwrap_or(Sw::Released);
+            if let Some(since) = self.hold_from_rest_since_s.get_mut(k) {
+                *since = match (prev, sw) {
+                    (Sw::Released, Sw::Hold) => Some(now_s),
+                    (Sw::Hold, Sw::Hold) => *since,
+                    _ => None,
+                };
+            }
+            if let Some(slot) = self.prev_sw.get_mut(k) {
+                *slot = sw;
+            }
+        }
         match (l, r) {
             (Sw::Pressed, Sw::Pressed) => Demand::Hold,
             (Sw::Pressed, _) => Demand::Turn(Dir::Left),
@@ -545,6 +614,7 @@ impl Ecu {
     /// The first tick: the state from the sensors (a real power-up).
     fn power_up(&mut self, now_s: f64, inputs: &ControllerInputs, was: Option<(f64, f64)>) {
         self.started = true;
+        self.selftest_t0_s = now_s;
         let p3 = !inputs.photo(PhotoSensor::P3);
         self.prev_p3 = p3;
         if inputs.engine_running {
@@ -676,6 +746,7 @@ impl Ecu {
         }
         // the stop anticipated: where the wheels come to rest if released now
         let rest = theta + rate * self.stop_delay_s;
+        let toward = self.drive.map(|(_, d)| d);
         let next = match self.position {
             Position::Centre | Position::Unknown => match side {
                 Some(s) => Position::Off(s),
@@ -683,10 +754,19 @@ impl Ecu {
             },
             Position::Off(Dir::Left) if side == Some(Dir::Right) => Position::Off(Dir::Right),
             Position::Off(Dir::Right) if side == Some(Dir::Left) => Position::Off(Dir::Left),
-            Position::Off(Dir::Left) if rest <= 0.0 => Position::Centre,
-            Position::Off(Dir::Right) if rest >= 0.0 => Position::Centre,
+            // the anticipated stop reaches centre: centred, if a drive towards centre
+            // is what moves the wheels (the ECU releases it now) or they are inside the
+            // centre band; wheels coasting to rest outside it after a drive was cut
+            // short (a hold, a press) are still off centre, and the return resumes
+            Position::Off(Dir::Left) if rest <= 0.0 && (toward == Some(Dir::Right) || side.is_none()) => {
+                Position::Centre
+            }
+            Position::Off(Dir::Right) if rest >= 0.0 && (toward == Some(Dir::Left) || side.is_none()) => {
+                Position::Centre
+            }
             keep => keep,
         };
+
         if next != self.position {
             self.set_position(next);
         }
@@ -727,13 +807,29 @@ impl Ecu {
         ready && !self.main_lost && !supply_gone
     }
 
+    /// True while the driven coil's armature is in: its current has reached the pull
+    /// current during this drive and is still at 0.8 × the hold current (above the
+    /// armature's drop-out), or, without a hold phase, at the pull current.
+    fn coil_held(&mut self, inputs: &ControllerInputs, c: Coil) -> bool {
+        let i = Self::current_a(inputs, c);
+        if i >= self.p.coil_pull_current_a {
+            self.pulled = true;
+        }
+        let floor = if self.p.hold_current_a > 0.0 {
+            (0.8 * self.p.hold_current_a).min(self.p.coil_pull_current_a)
+        } else {
+            self.p.coil_pull_current_a
+        };
+        self.pulled && i >= floor
+    }
+
     /// The dead reckoning of the drive held over the last tick, counted while its coil
     /// has pulled.
     fn reckon(&mut self, inputs: &ControllerInputs) {
         let Some((circuit, dir)) = self.drive else {
             return;
         };
-        if Self::current_a(inputs, coil_of(circuit, dir)) < self.p.coil_pull_current_a {
+        if !self.coil_held(inputs, coil_of(circuit, dir)) {
             return;
         }
         self.last_motion = Some(dir);
@@ -1032,11 +1128,26 @@ impl Ecu {
             if !busy && !dead && !self.disabled.get(coil) {
                 self.releasing.set(coil, false);
                 self.drive = Some((circuit, dir));
+                self.drive_since_s = now_s;
+                self.peak_done = false;
+                self.pulled = false;
             }
         }
         let mut out = ControllerOutputs::default();
         if let Some((circuit, dir)) = self.drive {
-            out.set_coil(coil_of(circuit, dir), Drive::On);
+            let coil = coil_of(circuit, dir);
+            out.set_coil(coil, self.peak_and_hold(now_s, inputs, coil));
+        }
+        self.preexcited = None;
+        if let Some(coil) = self.preexcite_coil(now_s, inputs, want) {
+            // the supply itself up to the pre-excitation current, then its holding duty
+            let level = if Self::current_a(inputs, coil) < self.p.preexcite_current_a {
+                1.0
+            } else {
+                self.duty_for(inputs, coil, self.p.preexcite_current_a)
+            };
+            out.set_coil(coil, Drive::Duty(level));
+            self.preexcited = Some(coil);
         }
         for c in Coil::ALL {
             if self.releasing.get(c) && self.p.fast_decay && self.bus_ok(inputs, c) && !self.disabled.get(c) {
@@ -1055,6 +1166,103 @@ impl Ecu {
             out.aux_motor = Drive::On;
         }
         out
+    }
+
+    /// The duty that holds `coil` at `current_a` on its present supply (open loop, on
+    /// the nominal resistance), 0..1.
+    fn duty_for(&self, inputs: &ControllerInputs, coil: Coil, current_a: f64) -> f64 {
+        let r = self.p.coil_resistance_ohm.get(ix(coil)).copied().unwrap_or(0.0);
+        let bus = Self::bus_v(inputs, coil);
+        if bus > 1.0 {
+            (current_a * r / bus).clamp(0.0, 1.0)
+        } else {
+            1.0
+        }
+    }
+
+    /// The driven coil's level: the peak (`peak_duty`) until its current reaches
+    /// `peak_current_a` or `peak_max_s` has passed; then the hold duty that keeps
+    /// `hold_current_a` once the current has reached `peak_current_a` (the armature is
+    /// in), the supply itself until then (a boost never lasts beyond `peak_max_s`),
+    /// and full drive throughout without a hold phase. A held current that falls under
+    /// 0.8 × the hold current (a supply dropout) starts a new peak.
+    fn peak_and_hold(&mut self, now_s: f64, inputs: &ControllerInputs, coil: Coil) -> Drive {
+        let i = Self::current_a(inputs, coil);
+        if i >= self.p.peak_current_a {
+            self.peak_done = true;
+        } else if self.peak_done && i < 0.8 * self.p.hold_current_a {
+            // the current fell under the hold (a supply dropout): the armature may have
+            // dropped out, so pull it in again with a new peak
+            self.peak_done = false;
+            self.drive_since_s = now_s;
+        }
+        let boost = !self.peak_done && now_s - self.drive_since_s < self.p.peak_max_s - 1e-9;
+        let level = if boost {
+            self.p.peak_duty
+        } else if self.peak_done && self.p.hold_current_a > 0.0 {
+            self.duty_for(inputs, coil, self.p.hold_current_a)
+        } else {
+            1.0
+        };
+        if level == 1.0 {
+            Drive::On
+        } else {
+            Drive::Duty(level)
+        }
+    }
+
+    /// The coil to pre-excite this tick: nothing is driven, one switch has been at its
+    /// third step since it left rest for less than `preexcite_max_s` (the lever on its
+    /// way to the start tongue), the other is at rest, the turn is allowed (no limit),
+    /// and the interlock would let that coil be driven now.
+    fn preexcite_coil(
+        &mut self,
+        now_s: f64,
+        inputs: &ControllerInputs,
+        want: Option<(Circuit, Dir)>,
+    ) -> Option<Coil> {
+        if self.p.preexcite_current_a <= 0.0 || self.drive.is_some() || want.is_some() {
+            return None;
+        }
+        let fresh = |s: Option<&Option<f64>>| {
+            s.copied()
+                .flatten()
+                .is_some_and(|t| now_s - t < self.p.preexcite_max_s - 1e-9)
+        };
+        let rest = |k: usize| self.prev_sw.get(k) == Some(&Sw::Released);
+        let dir = if fresh(self.hold_from_rest_since_s.first()) && rest(1) {
+            Dir::Left
+        } else if fresh(self.hold_from_rest_since_s.get(1)) && rest(0) {
+            Dir::Right
+        } else {
+            return None;
+        };
+        if self.no_steering || self.at_limit_latched(dir) {
+            return None;
+        }
+        let main = self.main_ok;
+        let circuit = self.circuit(main, inputs)?;
+        let coil = coil_of(circuit, dir);
+        let against = dir.opposite();
+        let busy = Coil::ALL.iter().any(|&c| {
+            dir_of(c) == Some(against)
+                && (self.releasing.get(c) || Self::current_a(inputs, c) >= self.p.coil_release_current_a)
+        });
+        let dead = self.released_dir == Some(against)
+            && now_s - self.released_at_s < self.p.interlock_dead_time_s - 1e-9;
+        let ok = !busy
+            && !dead
+            && !self.disabled.get(coil)
+            && !self.releasing.get(coil)
+            && self.bus_ok(inputs, coil);
+        ok.then_some(coil)
+    }
+
+    fn at_limit_latched(&self, dir: Dir) -> bool {
+        match dir {
+            Dir::Left => self.at_limit_left,
+            Dir::Right => self.at_limit_right,
+        }
     }
 
     /// Compare each coil's current with the drive held over the last tick, once the
@@ -1076,7 +1284,7 @@ impl Ecu {
                 .unwrap_or(f64::INFINITY);
             let full_a = bus / r;
             let i = Self::current_a(inputs, c);
-            let fault = if level > 0.5 {
+            let fault = if level > 0.1 {
                 let expected = level * full_a;
                 if i < self.p.coil_open_fraction * expected {
                     Some(CoilFault::Open)
@@ -1116,6 +1324,151 @@ impl Ecu {
     }
 }
 
+impl Ecu {
+    /// The warning lamp, the buzzer and the diagnostics of `out`.
+    fn lamps(&self, out: &mut ControllerOutputs, main_unavailable: bool) {
+        let any_fault = self
+            .diagnostics
+            .codes()
+            .iter()
+            .any(|&n| DiagCode::from_code(n).is_some_and(DiagCode::is_fault));
+        let on_aux = main_unavailable || matches!(self.drive, Some((Circuit::Aux, _)));
+        out.warning_lamp = any_fault || self.memory_full || on_aux || self.no_steering || self.sensors_bad;
+        out.buzzer = matches!(self.drive, Some((Circuit::Aux, _)))
+            || self.return_blocked
+            || self.no_steering
+            || self.sensors_bad;
+        out.diagnostics = self.diagnostics;
+    }
+
+    /// One tick of the power-up self-test. Each coil in turn (S-A, S-B, aux S-A, aux
+    /// S-B, V1, V2) gets a continuity pulse of `selftest_pulse_s` from its supply (a
+    /// coil whose supply is under-voltage is skipped), is judged at the pulse's end
+    /// (under `selftest_open_fraction` × V/R: open; over `coil_short_fraction` × V/R:
+    /// short; the coil code latched, the driver disabled, a main coil hands steering to
+    /// the auxiliary circuit), and decays fast in the `selftest_gap_s` that follows, so
+    /// two coils never carry a drive together. At the end, the sensors' plausibility:
+    /// two photo sensors seeing the ring at once is E86 (steering off); a WAS reading
+    /// against a limit sensor that sees the ring is E83 (the WAS ignored).
+    fn selftest_step(&mut self, now_s: f64, inputs: &ControllerInputs) -> ControllerOutputs {
+        let mut out = ControllerOutputs::default();
+        let (pulse, gap) = (self.p.selftest_pulse_s, self.p.selftest_gap_s);
+        let mut start = self.selftest_t0_s;
+        for c in Coil::ALL {
+            let pulse_end = start + pulse;
+            let slot_end = pulse_end + gap;
+            let i = Self::current_a(inputs, c);
+            if now_s >= start - 1e-9 && now_s < pulse_end - 1e-9 {
+                if self.bus_ok(inputs, c) {
+                    out.set_coil(c, Drive::On);
+                    self.selftest_pulsed.set(c, true);
+                }
+            } else if now_s >= pulse_end - 1e-9 && now_s < slot_end - 1e-9 {
+                if self.selftest_pulsed.get(c) && !self.selftest_judged.get(c) {
+                    self.selftest_judged.set(c, true);
+                    let r = self
+                        .p
+                        .coil_resistance_ohm
+                        .get(ix(c))
+                        .copied()
+                        .unwrap_or(f64::INFINITY);
+                    let full_a = Self::bus_v(inputs, c) / r;
+                    let fault = if i < self.p.selftest_open_fraction * full_a {
+                        Some(CoilFault::Open)
+                    } else if i > self.p.coil_short_fraction * full_a {
+                        Some(CoilFault::Short)
+                    } else {
+                        None
+                    };
+                    if let Some(f) = fault {
+                        self.raise(DiagCode::Coil(c, f), now_s);
+                        self.disabled.set(c, true);
+                        if !c.is_aux() {
+                            self.main_lost = true;
+                        }
+                    }
+                }
+                if self.p.fast_decay && i >= self.p.coil_release_current_a && !self.disabled.get(c) {
+                    out.set_coil(c, Drive::Duty(-1.0));
+                }
+            }
+            start = slot_end;
+        }
+        if now_s >= start - 1e-9 {
+            self.selftest_done = true;
+            let seen = [PhotoSensor::P1, PhotoSensor::P2, PhotoSensor::P3].map(|s| !inputs.photo(s));
+            if seen.iter().filter(|&&x| x).count() > 1 {
+                self.sensors_bad = true;
+                self.raise(DiagCode::SensorsContradict, now_s);
+            }
+            if let (Some(theta), false) = (wheel_angle_rad(inputs), self.was_dead) {
+                let far = self.p.limit_angle_rad - self.p.p3_plausible_rad;
+                let [p1, p2, _] = seen;
+                if (p1 && theta < far) || (p2 && theta > -far) {
+                    self.was_dead = true;
+                    self.raise(DiagCode::WasImplausible, now_s);
+                }
+            }
+        }
+        out
+    }
+
+    /// With a trusted WAS, the wheels' motion against the commands: moving further than
+    /// `unintended_angle_rad` from where they came to rest with no steering coil driven
+    /// (and the coast time past) while moving at over 5 °/s is unintended steering (E87: V1/V2 closed, the main
+    /// circuit given up); a steering coil pulled for `stuck_detect_s` with less than
+    /// `stuck_angle_rad` of motion is a stuck spool (E88: that circuit given up).
+    fn supervise_motion(&mut self, now_s: f64, inputs: &ControllerInputs, was: Option<(f64, f64)>) {
+        let Some((theta, rate)) = was else {
+            self.rest_ref_rad = None;
+            self.drive_start_rad = None;
+            self.held_since_s = None;
+            return;
+        };
+        match self.drive {
+            None => {
+                self.drive_start_rad = None;
+                self.held_since_s = None;
+                if now_s - self.released_at_s < self.p.coast_s - 1e-9 {
+                    self.rest_ref_rad = None;
+                    return;
+                }
+                let rest = *self.rest_ref_rad.get_or_insert(theta);
+                // moving (over 5 °/s, far above the valve leakage's ≈ 0.04 °/s) and
+                // already further than the threshold from the rest angle
+                if libm::fabs(theta - rest) > self.p.unintended_angle_rad && libm::fabs(rate) > MOVING_RAD_S {
+                    self.raise(DiagCode::UnintendedSteering, now_s);
+                    self.shutoff_hold = true;
+                    self.main_lost = true;
+                    self.rest_ref_rad = Some(theta);
+                }
+            }
+            Some((circuit, dir)) => {
+                self.rest_ref_rad = None;
+                let start = *self.drive_start_rad.get_or_insert(theta);
+                if !self.coil_held(inputs, coil_of(circuit, dir)) {
+                    self.held_since_s = None;
+                    return;
+                }
+                let since = *self.held_since_s.get_or_insert(now_s);
+                if now_s - since >= self.p.stuck_detect_s - 1e-9
+                    && libm::fabs(theta - start) < self.p.stuck_angle_rad
+                {
+                    self.raise(DiagCode::SpoolStuck, now_s);
+                    match circuit {
+                        Circuit::Main => self.main_lost = true,
+                        Circuit::Aux => {
+                            self.disabled.set(Coil::AuxSa, true);
+                            self.disabled.set(Coil::AuxSb, true);
+                        }
+                    }
+                    self.held_since_s = None;
+                }
+            }
+        }
+    }
+}
+
 impl Controller for Ecu {
     fn tick_s(&self) -> f64 {
         self.p.tick_s
@@ -1127,25 +1480,28 @@ impl Controller for Ecu {
         if !self.started {
             self.power_up(now_s, inputs, was);
         }
+        if !self.selftest_done {
+            // steering is gated until the self-test has finished; the switches are
+            // still read (a stuck contact is latched, a press waits)
+            self.demand(now_s, inputs);
+            let mut out = self.selftest_step(now_s, inputs);
+            self.remember(now_s, inputs, &out);
+            self.lamps(&mut out, false);
+            return out;
+        }
         self.coil_diagnostics(now_s, inputs);
         let demand = self.demand(now_s, inputs);
+        let demand = if self.sensors_bad { Demand::Hold } else { demand };
         self.reckon(inputs);
+        self.supervise_motion(now_s, inputs, was);
         self.track(now_s, inputs, was);
         let main = self.main_available(now_s, inputs);
+        self.main_ok = main;
         self.guidance_input(now_s, inputs, demand, was);
         let want = self.decide(now_s, inputs, demand, main, was);
         let mut out = self.actuate(now_s, inputs, want, was);
         self.remember(now_s, inputs, &out);
-
-        let any_fault = self
-            .diagnostics
-            .codes()
-            .iter()
-            .any(|&n| DiagCode::from_code(n).is_some_and(DiagCode::is_fault));
-        let on_aux = !main || matches!(self.drive, Some((Circuit::Aux, _)));
-        out.warning_lamp = any_fault || self.memory_full || on_aux || self.no_steering;
-        out.buzzer = matches!(self.drive, Some((Circuit::Aux, _))) || self.return_blocked || self.no_steering;
-        out.diagnostics = self.diagnostics;
+        self.lamps(&mut out, !main);
         out
     }
 }

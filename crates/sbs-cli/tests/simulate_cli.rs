@@ -608,7 +608,10 @@ fn report_is_self_contained_and_deterministic() {
         "p3-blind-mid-turn",
         "engine-stall-mid-turn",
     ] {
-        assert!(a.contains(&format!("id=\"ecu-{hazard}\"")), "{hazard} under the ECU");
+        assert!(
+            a.contains(&format!("id=\"ecu-{hazard}\"")),
+            "{hazard} under the ECU"
+        );
     }
     // the codes are marked with the time they were latched (the 50 ms dropout at 1.8 s
     // is latched 10 ms into it, docs/ecu.md)

@@ -197,7 +197,11 @@ impl Config {
                 steps,
             )
         } else if sbs_sim::runner::is_ecu(&self.control) {
-            sbs_sim::runner::ecu_system(&scenario, &self.main, &self.aux, plant, spring, steps)
+            sbs_sim::runner::ecu_params(vehicle).and_then(|params| {
+                sbs_sim::runner::ecu_system_with(
+                    &scenario, &self.main, &self.aux, plant, params, spring, steps,
+                )
+            })
         } else {
             System::new(&scenario, &self.main, &self.aux, plant, spring, steps)
         };

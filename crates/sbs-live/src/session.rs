@@ -639,7 +639,16 @@ fn build(p: &Prepared) -> anyhow::Result<System> {
     let spring = p.vehicle.core_params().switch_lever.switch_spring_n_per_m;
     let steps = Steps::default();
     Ok(if runner::is_ecu(&p.scenario.control) {
-        runner::ecu_system(&p.scenario, &p.main, &p.aux, p.plant.clone(), spring, steps)?
+        let params = runner::ecu_params(&p.vehicle)?;
+        runner::ecu_system_with(
+            &p.scenario,
+            &p.main,
+            &p.aux,
+            p.plant.clone(),
+            params,
+            spring,
+            steps,
+        )?
     } else {
         System::new(&p.scenario, &p.main, &p.aux, p.plant.clone(), spring, steps)?
     })

@@ -76,8 +76,9 @@ pub fn ecu_system_with(
     Ok(sys)
 }
 
-/// The `[ecu]` parameters of `vehicle` (checked when the file was loaded).
-fn ecu_params(vehicle: &Vehicle) -> Result<sbs_ecu::EcuParams, SystemError> {
+/// The `[ecu]` parameters of `vehicle` (checked when the file was loaded), for every
+/// front end that builds an ECU system (simulate, the FMU, the live server).
+pub fn ecu_params(vehicle: &Vehicle) -> Result<sbs_ecu::EcuParams, SystemError> {
     vehicle.ecu_params().map_err(|e| {
         SystemError::Controller(format!(
             "vehicle `{}`: {}: {} (expected {})",

@@ -177,7 +177,14 @@ pub struct EcuParams {
     /// return budget after a limit sensor has been seen.
     pub limit_travel_s: f64,
     /// Speed of the auxiliary circuit over the main one's, for the dead reckoning:
-    /// 0.58 = 4.5 L/min over 7.75 L/min (docs/plant.md, "auxiliary": ≈ 1.7 s to 60°).
+    /// 0.40. The pumps' ratings give 0.58 (4.5 L/min over 7.75 L/min, docs/plant.md,
+    /// "auxiliary"), but the aux motor-pump is not pressure compensated: at standstill,
+    /// against the tyres' scrub torque, it slows to ≈ 26°/s against the main circuit's
+    /// ≈ 60°/s (0.43, measured on the default tractor in
+    /// `the_aux_return_after_a_supply_dropout_reaches_centre`, found by `sbs hazards
+    /// search`). With 0.58 the return budget ran out ≈ 8° short of centre. The ratio
+    /// is taken below the measured one so that a return on the aux circuit is never
+    /// cut short; a blind P3 is still caught by the opposite limit sensor.
     pub aux_speed_ratio: f64,
     /// After a drive stops, the wheels coast this long; a P3 edge within it is the
     /// drive's motion, later it is motion without a command, s: 0.1 s (the wheels stop
@@ -325,7 +332,7 @@ impl Default for EcuParams {
             return_budget_ratio: 1.1,
             return_budget_margin_s: 0.05,
             limit_travel_s: 1.0,
-            aux_speed_ratio: 0.58,
+            aux_speed_ratio: 0.40,
             coast_s: 0.1,
             p3_leave_timeout_s: 0.3,
             min_main_pressure_pa: 5e5,

@@ -724,3 +724,39 @@ mod props {
         }
     }
 }
+
+/// Found by `sbs hazards search --control ecu` (docs/hazards.md): full left, then right
+/// with the main supply dropping 50 ms later, released on the auxiliary circuit. The
+/// return budget, reckoned at the pumps' rated speed ratio (0.58), ran out ≈ 8° short
+/// of centre and nothing resumed the return when the supply came back.
+#[test]
+fn the_aux_return_after_a_supply_dropout_reaches_centre() {
+    let s = parse(
+        "name = \"aux-return\"\nduration_s = 6.55\ncontrol = \"ecu\"\nvehicle = \"mf135\"\n\
+         [[lever]]\nt_s = 0.5\nposition = \"left\"\n[[lever]]\nt_s = 2.0\nposition = \"right\"\n\
+         [[lever]]\nt_s = 3.55\nposition = \"neutral\"\n\
+         [[set]]\nt_s = 2.05\nsupply = false\n[[set]]\nt_s = 5.05\nsupply = true\n",
+    );
+    let r = run_scenario(&s, "ecu");
+    let fin = r.summary.final_wheel_angle_deg;
+    assert!(fin.abs() < 1.0, "final {fin}°, {:?}", r.summary.diagnostics);
+    assert!(
+        !r.summary.diagnostics.iter().any(|d| d == "E81"),
+        "{:?}",
+        r.summary.diagnostics
+    );
+    // The speed ratio the ECU reckons with must not exceed the plant's: the mean rate
+    // over the aux coil's steady stretch against the main circuit's over its turn.
+    let rate = |on: &dyn Fn(&TraceRow) -> bool| {
+        let run: Vec<&TraceRow> = r.rows.iter().filter(|x| on(x)).collect();
+        let (a, b) = (run[run.len() / 5], run[run.len() * 4 / 5]);
+        ((b.wheel_angle_deg - a.wheel_angle_deg) / (b.t_s - a.t_s)).abs()
+    };
+    let main = rate(&|x| x.sa_a > 0.5 && x.wheel_angle_deg < 55.0);
+    let aux = rate(&|x| x.aux_sb_a > 0.5 && x.wheel_angle_deg > 10.0);
+    let ratio = aux / main;
+    assert!(
+        EcuParams::default().aux_speed_ratio < ratio && ratio < 0.6,
+        "aux {aux:.1}°/s over main {main:.1}°/s = {ratio:.3}"
+    );
+}

@@ -4,28 +4,7 @@
 //! pressure drop, so the fixed-step integrator can linearise it (a flow and its
 //! slope cost one square root).
 
-/// IEEE square root (correctly rounded, so bit for bit the same as `libm::sqrt`).
-///
-/// On x86_64 this is the SSE2 intrinsic rather than `libm::sqrt`, whose x86 version
-/// is an `asm!` block: opaque to the optimiser, and always the legacy (non-VEX)
-/// encoding, which stalls badly when the surrounding code is compiled for AVX
-/// (measured here: the plant step 8× slower with `-C target-feature=+avx`). The
-/// intrinsic lets the compiler schedule it and pick the encoding. `core` has no
-/// stable `f64::sqrt`, hence this shim.
-#[inline(always)]
-pub fn sqrt(x: f64) -> f64 {
-    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-    {
-        use core::arch::x86_64::{_mm_cvtsd_f64, _mm_set_sd, _mm_sqrt_pd};
-        // SAFETY: the three intrinsics need SSE2 only, which this branch is compiled
-        // for (`target_feature = "sse2"`); they touch no memory.
-        unsafe { _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(x))) }
-    }
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
-    {
-        libm::sqrt(x)
-    }
-}
+use crate::plant::fast::sqrt;
 
 /// A flow through an element and its derivative with respect to the pressure drop.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -496,9 +496,10 @@ fn every_fault_keeps_the_state_finite_and_the_ledger_closed() {
 }
 
 #[test]
-fn the_extra_elements_path_with_none_set_is_the_healthy_step_bit_for_bit() {
-    // The faulted / open-centre path (EXTRAS) with no fault and a closed centre has
-    // every extra flow at zero: it must give the healthy general path's numbers.
+fn the_general_step_with_no_fault_set_is_the_healthy_fast_step() {
+    // The faulted / open-centre path is the general step with every extra element;
+    // with no fault and a closed centre every extra flow is zero, so it must give the
+    // healthy fast step's numbers (to round-off: the two sum in different orders).
     let mut a = Plant::new(PlantParams::default()).unwrap();
     let mut b = a.clone();
     // 0.8 s left (≈ 47°), 0.4 s held, 1.2 s right (≈ −23° at the end).
@@ -511,12 +512,18 @@ fn the_extra_elements_path_with_none_set_is_the_healthy_step_bit_for_bit() {
             engine(0.0, RATED)
         };
         assert!(a.refresh_caches(DT, &u) && b.refresh_caches(DT, &u));
-        a.integrate::<false, false, false>(DT, &u);
-        b.integrate::<false, false, true>(DT, &u);
+        a.integrate_fast::<false, false>(DT, &u);
+        b.integrate_general(DT, &u);
     }
-    assert_eq!(
-        a.state().to_array().map(f64::to_bits),
-        b.state().to_array().map(f64::to_bits)
-    );
+    let (sa, sb) = (a.state().to_array(), b.state().to_array());
+    for k in 0..N_STATES {
+        let scale = sa[k].abs().max(sb[k].abs()).max(1e-9);
+        assert!(
+            (sa[k] - sb[k]).abs() < 1e-9 * scale,
+            "state {k}: {} vs {}",
+            sa[k],
+            sb[k]
+        );
+    }
     assert!(wheel_deg(&a) < -5.0);
 }

@@ -123,7 +123,7 @@ impl Linkage {
             LinkageKind::Parallel => {
                 let sin = (s_m * self.inv_r).clamp(-1.0, 1.0);
                 let c2 = 1.0 - sin * sin;
-                let cos = crate::components::sqrt(c2);
+                let cos = crate::plant::fast::sqrt(c2);
                 // 1/cos = cos/cos², the reciprocal in parallel with the root (the
                 // rod position's step-to-step chain runs through here).
                 // ratio = (1/r)/cos, tan = sin/cos: the factors beside the root are
@@ -171,9 +171,9 @@ impl Linkage {
         let (rx, ry) = (self.x_cyl, yoff + s);
         let (dx, dy) = (rx, ry - ky);
         let d2 = dx * dx + dy * dy;
-        let d = crate::components::sqrt(d2);
+        let d = crate::plant::fast::sqrt(d2);
         let a = (self.r * self.r - self.tie * self.tie + d2) / (2.0 * d);
-        let h = crate::components::sqrt((self.r * self.r - a * a).max(0.0));
+        let h = crate::plant::fast::sqrt((self.r * self.r - a * a).max(0.0));
         let (ex, ey) = (dx / d, dy / d);
         let px = a * ex - side * h * ey;
         let py = a * ey + side * h * ex;

@@ -32,6 +32,10 @@ use crate::components::{
     bulk_modulus, edge_area, flow_control, orifice, pressure_after, relief, series_area, smooth_sign_eps_sq,
     Flow, SecondOrderLag,
 };
+use fast::{AuxIdle, MainClosed};
+
+#[path = "plant_fast.rs"]
+pub(crate) mod fast;
 use crate::faults::{FaultSet, PlantFault};
 use crate::linkage::{Linkage, LinkagePose};
 use crate::params::{ParamError, PlantParams, SolenoidParams, ValveCentre, G_STANDARD};
@@ -441,93 +445,105 @@ struct Areas {
     aux_closed: bool,
 }
 
-/// The auxiliary node's step coefficients while the aux circuit is idle
-/// ([`Plant::aux_idle`]), for the current step size: the general expressions with
-/// g = laminar leakage on all four aux edges, no pump or relief flow, C_X = V_X/β.
-#[derive(Clone, Copy, Debug, Default)]
-struct AuxIdle {
-    /// h / (C_X + h·Σg).
-    hd_x: f64,
-    /// hd_x·g.
-    a_x: f64,
-    /// h·g.
-    h_lx: f64,
-    /// h·g·a_x.
-    t_x: f64,
+/// The stiff core's increments over one step (general step).
+#[derive(Clone, Copy, Debug)]
+struct CoreIncrement {
+    /// Δp_P, Δp_X, Δp_A, Δp_B, Pa.
+    p: f64,
+    x: f64,
+    a: f64,
+    b: f64,
+    /// Δv, m/s.
+    v: f64,
+    /// Δs, m.
+    s: f64,
 }
 
-impl AuxIdle {
-    fn new(p: &crate::params::HydraulicsParams, inv_beta: f64, h: f64) -> Self {
-        let lx = p.aux_valve.leakage_m3_per_s_per_pa;
-        let hd_x = h / (p.aux_line_volume_m3 * inv_beta + h * (0.0 + 0.0 + lx + lx));
-        let a_x = hd_x * lx;
-        let h_lx = h * lx;
+/// Every element flow at the end of a step, linearised (q + g·Δ(drop)), m³/s.
+#[derive(Clone, Copy, Debug)]
+struct FlowsAfter {
+    pump: f64,
+    relief: f64,
+    pa: f64,
+    pb: f64,
+    at: f64,
+    bt: f64,
+    pt: f64,
+    leak_p: f64,
+    leak_a: f64,
+    leak_b: f64,
+    xp: f64,
+    xrel: f64,
+    xa: f64,
+    xb: f64,
+    axt: f64,
+    bxt: f64,
+}
+
+impl FlowsAfter {
+    fn of(e: &Eval, d: &CoreIncrement) -> Self {
+        let lin = |f: Flow, dp: f64| f.q + f.g * dp;
         Self {
-            hd_x,
-            a_x,
-            h_lx,
-            t_x: h_lx * a_x,
+            pump: e.q_pump.q - e.q_pump.g * d.p,
+            relief: lin(e.q_rel, d.p),
+            pa: lin(e.q_pa, d.p - d.a),
+            pb: lin(e.q_pb, d.p - d.b),
+            at: lin(e.q_at, d.a),
+            bt: lin(e.q_bt, d.b),
+            pt: lin(e.q_pt, d.p),
+            leak_p: lin(e.q_leak_p, d.p),
+            leak_a: lin(e.q_leak_a, d.a),
+            leak_b: lin(e.q_leak_b, d.b),
+            xp: e.q_xp.q - e.q_xp.g * d.x,
+            xrel: lin(e.q_xrel, d.x),
+            xa: lin(e.q_xa, d.x - d.a),
+            xb: lin(e.q_xb, d.x - d.b),
+            axt: lin(e.q_axt, d.a),
+            bxt: lin(e.q_bxt, d.b),
         }
+    }
+
+    /// Burst hoses to tank.
+    fn leak(&self) -> f64 {
+        self.leak_p + self.leak_a + self.leak_b
+    }
+
+    /// Back to the main tank: relief, valve returns, neutral passage, burst hoses.
+    fn tank(&self) -> f64 {
+        self.relief + self.at + self.bt + self.pt + self.leak()
+    }
+
+    /// Back to the secondary reservoir: aux relief and aux valve returns.
+    fn reservoir_return(&self) -> f64 {
+        self.xrel + self.axt + self.bxt
+    }
+
+    /// Net valve flow into chamber A (both valves).
+    fn net_into_a(&self) -> f64 {
+        self.pa + self.xa - self.at - self.axt
+    }
+
+    /// Net valve flow into chamber B.
+    fn net_into_b(&self) -> f64 {
+        self.pb + self.xb - self.bt - self.bxt
     }
 }
 
-/// The pump node's step coefficients while the main valve is closed
-/// ([`Plant::main_closed`]), for the current step size and shut-off opening, with
-/// the relief shut (`[0]`) and open (`[1]`): the general expressions with
-/// g = laminar leakage on all four main edges and C_P = V_P/β.
-#[derive(Clone, Copy, Debug, Default)]
-struct MainClosed {
-    /// h / (C_P + h·Σg).
-    hd_p: [f64; 2],
-    /// hd_p·g.
-    a_p: [f64; 2],
-    /// h·g.
-    h_lm: f64,
-    /// h·g·a_p.
-    t_p: [f64; 2],
-    /// With the aux circuit idle too: the chamber rows' diagonal less the
-    /// capacitance, h·Σg − t_P − t_X ...
-    diag_hold: [f64; 2],
-    /// ... and their coupling.
-    m12_hold: [f64; 2],
-    /// g_X, the aux valve's laminar leakage per edge, m³/(s·Pa) (holding path).
-    aux_leak: f64,
-    /// 2·g_X.
-    two_aux_leak: f64,
-    /// 2·g_M.
-    two_main_leak: f64,
-    /// 2·(g_M + g_X): each chamber's leakage to both valves' P and T ports.
-    two_leak_sum: f64,
+/// Solve the chamber–rod block
+/// `[m11 m12 m13; m12 m22 m23; −m13 −m23 M]·[Δp_A Δp_B Δv] = [r1 r2 f]`
+/// (`p = [m11, m12, m22]`, `m = [m13, m23]`, `r = [r1, r2, f]`) by eliminating the
+/// symmetric chamber block P: with z = adj(P)·m,
+/// Δv = (det P·f + z·r) / (det P·M + z·m), Δp = (adj(P)·r − z·Δv) / det P.
+fn solve_chambers_and_rod(p: [f64; 3], m: [f64; 2], rod_mass: f64, r: [f64; 3]) -> (f64, f64, f64) {
+    let [m11, m12, m22] = p;
+    let [m13, m23] = m;
+    let det = m11 * m22 - m12 * m12;
+    let (z1, z2) = (m22 * m13 - m12 * m23, m11 * m23 - m12 * m13);
+    let d_v = (det * r[2] + (z1 * r[0] + z2 * r[1])) / (det * rod_mass + (z1 * m13 + z2 * m23));
+    let d_a = (m22 * r[0] - m12 * r[1] - z1 * d_v) / det;
+    let d_b = (m11 * r[1] - m12 * r[0] - z2 * d_v) / det;
+    (d_a, d_b, d_v)
 }
-
-impl MainClosed {
-    fn new(p: &crate::params::HydraulicsParams, c: &Consts, aux: &AuxIdle, lm: f64, h: f64) -> Self {
-        let lx = p.aux_valve.leakage_m3_per_s_per_pa;
-        let c_ab = p.cylinder_leakage_m3_per_s_per_pa;
-        let cap_p = p.pump_line_volume_m3 * c.inv_beta;
-        let g_pump = p.pump_leakage_m3_per_s_per_pa;
-        let h_lm = h * lm;
-        let g_hold = lm + lx + lm + lx + c_ab;
-        let mut out = Self {
-            h_lm,
-            aux_leak: lx,
-            two_aux_leak: 2.0 * lx,
-            two_main_leak: 2.0 * lm,
-            two_leak_sum: 2.0 * (lm + lx),
-            ..Self::default()
-        };
-        for (i, g_rel) in [0.0, c.relief_g].into_iter().enumerate() {
-            let hd_p = h / (cap_p + h * (g_pump + g_rel + lm + lm));
-            out.hd_p[i] = hd_p;
-            out.a_p[i] = hd_p * lm;
-            out.t_p[i] = h_lm * out.a_p[i];
-            out.m12_hold[i] = -h * c_ab - out.t_p[i] - aux.t_x;
-            out.diag_hold[i] = h * g_hold - out.t_p[i] - aux.t_x;
-        }
-        out
-    }
-}
-
 /// The hydraulic, linkage and vehicle plant. Deterministic: the same inputs and
 /// steps give the same outputs bit for bit; no clock is read.
 #[derive(Clone, Debug)]
@@ -824,9 +840,20 @@ impl Plant {
         }
     }
 
-    /// Flows, capacitances and forces at a state.
-    #[inline(always)]
-    fn evaluate<const AUX_IDLE: bool, const MAIN_CLOSED: bool, const EXTRAS: bool>(
+    // ---- The general step: the model of docs/plant.md, term by term. ----
+    //
+    // This is the specification of the step. The fast paths (module `fast`,
+    // plant_fast.rs) compute the same equations with terms folded that are zero or
+    // constant in the states they assume; test `fast_paths_agree_with_the_general_step`
+    // holds them to this code.
+
+    /// Flows, capacitances and forces at a state, in the order of docs/plant.md
+    /// ("Hydraulic circuit"): main pump and relief, the main valve's paths (flow
+    /// control valve, edges, shut-off valves), the neutral passage and burst hoses,
+    /// the auxiliary circuit, the chambers' capacitances and leakage, the rod. `rod`
+    /// is the step the rod's linearly implicit mass and impulse are for
+    /// (`RodStep::default()`, h = 0, for the continuous rates).
+    fn evaluate(
         &self,
         st: &PlantState,
         u: &PlantInputs,
@@ -835,228 +862,157 @@ impl Plant {
         areas: &Areas,
         rod: &RodStep,
     ) -> Eval {
-        let h = &self.params.hydraulics;
+        let mut e = Eval::default();
+        self.pump_and_relief(st, u, &mut e);
+        self.main_valve_paths(st, areas, &mut e);
+        self.neutral_passage_and_hoses(st, areas, &mut e);
+        self.aux_circuit(st, u, areas, &mut e);
+        self.chambers(st, &mut e);
+        self.rod_forces(st, pose, road_load, rod.h_s, &mut e);
+        e
+    }
+
+    /// Turbulent orifice of `area_m2` at a drop `dp_pa` (regularised near 0,
+    /// docs/plant.md "orifice").
+    fn orifice_flow(&self, area_m2: f64, dp_pa: f64) -> Flow {
         let c = &self.c;
-        let (k, pt, spt) = (c.k, c.p_t, c.sqrt_p_t);
-        let (pp, px, pa, pb) = (
-            st.pump_pressure_pa,
-            st.aux_pressure_pa,
-            st.chamber_a_pa,
-            st.chamber_b_pa,
-        );
+        orifice(c.k, area_m2, dp_pa, c.p_t, c.sqrt_p_t)
+    }
 
-        // Main valve: turbulent flow through the open edges (in series with the
-        // shut-off valve, and the flow control valve on the P side), laminar clearance
-        // leakage across every edge (through the shut-off valve's opening).
-        let ar = areas;
-        let fcv = h.flow_control_m3_per_s;
-        let (lm, lm_b) = (ar.main_leak, ar.main_leak_b);
-        // A closed edge (area 0) is laminar leakage alone: `orifice` and
-        // `flow_control` would give (0, 0) and 0 + x = x, so skipping them is exact.
-        let edge = |area: f64, dp: f64, c_l: f64, fc: Option<f64>| {
-            if area == 0.0 {
-                Flow { q: c_l * dp, g: c_l }
-            } else {
-                let f = flow_control(orifice(k, area, dp, pt, spt), fc);
-                Flow {
-                    q: f.q + c_l * dp,
-                    g: f.g + c_l,
-                }
-            }
-        };
-        // MAIN_CLOSED (see `main_closed`): all four areas are 0, the closed-edge case.
-        // `l` is the side's leakage (equal on both sides when MAIN_CLOSED).
-        let main_edge = |area: f64, dp: f64, l: f64, fc: Option<f64>| {
-            if MAIN_CLOSED {
-                Flow { q: l * dp, g: l }
-            } else {
-                edge(area, dp, l, fc)
-            }
-        };
-        // Beyond the saturation drop the flow control valve holds its setting:
-        // `flow_control` would return (q_set·sign Δp, 0) after the root, so the
-        // root is skipped.
-        let supply_edge = |area: f64, saturation_pa: f64, dp: f64, l: f64| {
-            if !MAIN_CLOSED && libm::fabs(dp) > saturation_pa {
-                // saturation_pa is finite only with the valve fitted.
-                let q_set = fcv.unwrap_or(0.0);
-                Flow {
-                    q: (if dp < 0.0 { -q_set } else { q_set }) + l * dp,
-                    g: l,
-                }
-            } else {
-                main_edge(area, dp, l, fcv)
-            }
-        };
-        let q_pa = supply_edge(ar.pa, ar.pa_saturation_pa, pp - pa, lm);
-        let q_pb = supply_edge(ar.pb, ar.pb_saturation_pa, pp - pb, lm_b);
-        let q_at = main_edge(ar.at, pa, lm, None);
-        let q_bt = main_edge(ar.bt, pb, lm_b, None);
-        // Neutral P→T passage and burst hoses: none while MAIN_CLOSED (`plain`);
-        // `orifice` returns (0, 0) at once for a zero area.
-        let (q_pt, q_leak_p, q_leak_a, q_leak_b) = if MAIN_CLOSED || !EXTRAS {
-            Default::default()
-        } else {
-            (
-                orifice(k, ar.pt, pp, pt, spt),
-                orifice(k, ar.leak_p, pp, pt, spt),
-                orifice(k, ar.leak_a, pa, pt, spt),
-                orifice(k, ar.leak_b, pb, pt, spt),
-            )
-        };
+    /// One valve path: the turbulent flow through its series area, limited by the
+    /// flow control valve `setting` on a supply path, plus the laminar clearance
+    /// leakage `leak`·Δp of the edge (m³/(s·Pa)).
+    fn valve_path(&self, area_m2: f64, dp_pa: f64, leak: f64, setting: Option<f64>) -> Flow {
+        let turbulent = flow_control(self.orifice_flow(area_m2, dp_pa), setting);
+        Flow {
+            q: turbulent.q + leak * dp_pa,
+            g: turbulent.g + leak,
+        }
+    }
 
-        // Main pump and relief.
-        let q_pump = Flow {
-            q: c.pump_m3_per_rpm * u.engine_speed_rpm - h.pump_leakage_m3_per_s_per_pa * pp,
+    /// Main pump, q = Q_rated·n/n_rated − C_l·p_P (`g` = C_l, the slope of the
+    /// delivery's *loss*), and the relief valve: its static characteristic, or an
+    /// orifice to tank when stuck open (fault).
+    fn pump_and_relief(&self, st: &PlantState, u: &PlantInputs, e: &mut Eval) {
+        let h = &self.params.hydraulics;
+        let pp = st.pump_pressure_pa;
+        e.q_pump = Flow {
+            q: self.c.pump_m3_per_rpm * u.engine_speed_rpm - h.pump_leakage_m3_per_s_per_pa * pp,
             g: h.pump_leakage_m3_per_s_per_pa,
         };
-        // A relief valve stuck open is an orifice to tank (faults take the general
-        // path only).
-        let q_rel = if EXTRAS && !MAIN_CLOSED && self.fx.relief_open {
-            orifice(k, c.relief_open_area, pp, pt, spt)
+        e.q_rel = if self.fx.relief_open {
+            self.orifice_flow(self.c.relief_open_area, pp)
         } else {
-            relief(pp, h.relief_pressure_pa, c.relief_g)
+            relief(pp, h.relief_pressure_pa, self.c.relief_g)
         };
+    }
 
-        // Auxiliary valve: its A/B ports go straight to the chambers, T to the
-        // secondary reservoir.
+    /// The main 4/3 valve's four paths: P→A, P→B through the flow control valve,
+    /// A→T, B→T; each in series with its side's shut-off valve (V1: A, V2: B), each
+    /// edge with its clearance leakage through that valve.
+    fn main_valve_paths(&self, st: &PlantState, ar: &Areas, e: &mut Eval) {
+        let fcv = self.params.hydraulics.flow_control_m3_per_s;
+        let (pp, pa, pb) = (st.pump_pressure_pa, st.chamber_a_pa, st.chamber_b_pa);
+        e.q_pa = self.valve_path(ar.pa, pp - pa, ar.main_leak, fcv);
+        e.q_pb = self.valve_path(ar.pb, pp - pb, ar.main_leak_b, fcv);
+        e.q_at = self.valve_path(ar.at, pa, ar.main_leak, None);
+        e.q_bt = self.valve_path(ar.bt, pb, ar.main_leak_b, None);
+    }
+
+    /// The neutral P→T passage (open, tandem centre) and the burst hoses from P, A,
+    /// B to tank (faults); each 0 when its area is.
+    fn neutral_passage_and_hoses(&self, st: &PlantState, ar: &Areas, e: &mut Eval) {
+        e.q_pt = self.orifice_flow(ar.pt, st.pump_pressure_pa);
+        e.q_leak_p = self.orifice_flow(ar.leak_p, st.pump_pressure_pa);
+        e.q_leak_a = self.orifice_flow(ar.leak_a, st.chamber_a_pa);
+        e.q_leak_b = self.orifice_flow(ar.leak_b, st.chamber_b_pa);
+    }
+
+    /// The auxiliary circuit (Figs 8, 9): the 4/3 valve's edges straight to the
+    /// chambers, returns to the secondary reservoir; the motor-pump with the check
+    /// valve at its inlet (no reverse flow, no delivery from an empty reservoir; a
+    /// check valve stuck closed passes nothing, stuck open it lets the line drain
+    /// back through the pump's leakage path); the aux relief; the motor's current.
+    fn aux_circuit(&self, st: &PlantState, u: &PlantInputs, ar: &Areas, e: &mut Eval) {
+        let h = &self.params.hydraulics;
+        let c = &self.c;
         let lx = h.aux_valve.leakage_m3_per_s_per_pa;
-        // AUX_IDLE (see `aux_idle`): both aux areas are 0, so every aux edge is the
-        // closed-edge case of `edge`.
-        let aux_edge = |area: f64, dp: f64| {
-            if AUX_IDLE {
-                Flow { q: lx * dp, g: lx }
-            } else {
-                edge(area, dp, lx, None)
-            }
-        };
-        let q_xa = aux_edge(ar.xa, px - pa);
-        let q_xb = aux_edge(ar.xb, px - pb);
-        let q_axt = aux_edge(ar.xb, pa);
-        let q_bxt = aux_edge(ar.xa, pb);
+        let (px, pa, pb) = (st.aux_pressure_pa, st.chamber_a_pa, st.chamber_b_pa);
+        e.q_xa = self.valve_path(ar.xa, px - pa, lx, None);
+        e.q_xb = self.valve_path(ar.xb, px - pb, lx, None);
+        e.q_axt = self.valve_path(ar.xb, pa, lx, None);
+        e.q_bxt = self.valve_path(ar.xa, pb, lx, None);
 
-        // Auxiliary pump with inlet check valve: no reverse flow through the pump,
-        // and no delivery once the secondary reservoir is empty.
         let w = st.aux_motor_speed_rad_per_s;
-        let q_x_raw = c.aux_pump_m3_per_rad * w - h.aux_pump_leakage_m3_per_s_per_pa * px;
-        // AUX_IDLE: ω = 0 and p_X ≥ 0, so q_x_raw ≤ 0: not flowing. A check valve
-        // stuck closed passes nothing; stuck open, it lets the line drain back through
-        // the pump's leakage path (q_x_raw < 0) into the secondary reservoir.
-        let check = if AUX_IDLE || !EXTRAS {
-            None
-        } else {
-            self.fx.check_open
-        };
-        let flowing = !AUX_IDLE && q_x_raw > 0.0 && st.secondary_reservoir_m3 > 0.0 && check != Some(false);
-        let backflow = check == Some(true) && q_x_raw <= 0.0;
-        let q_xp = if flowing || backflow {
+        let q_raw = c.aux_pump_m3_per_rad * w - h.aux_pump_leakage_m3_per_s_per_pa * px;
+        let check = self.fx.check_open;
+        let flowing = q_raw > 0.0 && st.secondary_reservoir_m3 > 0.0 && check != Some(false);
+        let backflow = check == Some(true) && q_raw <= 0.0;
+        e.q_xp = if flowing || backflow {
             Flow {
-                q: q_x_raw,
+                q: q_raw,
                 g: h.aux_pump_leakage_m3_per_s_per_pa,
             }
         } else {
             Flow::default()
         };
-        // AUX_IDLE: p_X ≤ cracking, the relief is shut.
-        let q_xrel = if AUX_IDLE {
-            Flow::default()
-        } else {
-            relief(px, h.aux_relief_pressure_pa, c.aux_relief_g)
-        };
-        let pump_torque = if flowing { c.aux_pump_m3_per_rad * px } else { 0.0 };
-        let motor_current = (u.aux_motor_voltage_v - c.motor_k * w) * c.inv_resistance;
+        e.q_xrel = relief(px, h.aux_relief_pressure_pa, c.aux_relief_g);
+        e.pump_torque = if flowing { c.aux_pump_m3_per_rad * px } else { 0.0 };
+        e.motor_current = (u.aux_motor_voltage_v - c.motor_k * w) * c.inv_resistance;
+    }
 
-        // Capacitances V/β.
-        let beta = h.bulk_modulus_pa;
-        let s = st.rod_position_m;
-        let half = h.cylinder_half_stroke_m;
-        // max(x, floor) written as a comparison: the same value (a NaN x also gives
-        // the floor) without `f64::max`'s NaN-handling instructions.
-        let at_least = |x: f64, floor: f64| if x > floor { x } else { floor };
-        let vol_a = at_least(c.vol_a_centre + c.area_a * s, c.vol_floor);
-        let vol_b = at_least(c.vol_b_centre - c.area_b * s, c.vol_floor);
-        let ib = c.inv_beta;
+    /// Capacitances V/β of the four nodes (β falling below 0 bar gauge: cavitation),
+    /// the chamber volumes V_A = V_dead + A_A·(s_max + s), V_B = V_dead + A_B·(s_max − s)
+    /// (never below a tenth of the dead volume), and the cross-piston leakage.
+    fn chambers(&self, st: &PlantState, e: &mut Eval) {
+        let h = &self.params.hydraulics;
+        let c = &self.c;
         let cap = |v: f64, p: f64| {
             if p >= 0.0 {
-                v * ib
+                v * c.inv_beta
             } else {
-                v / bulk_modulus(beta, p)
+                v / bulk_modulus(h.bulk_modulus_pa, p)
             }
         };
-        // MAIN_CLOSED: p_P ≥ 0.
-        let cap_p = if MAIN_CLOSED {
-            h.pump_line_volume_m3 * ib
-        } else {
-            cap(h.pump_line_volume_m3, pp)
-        };
-        // AUX_IDLE: p_X ≥ 0.
-        let cap_x = if AUX_IDLE {
-            h.aux_line_volume_m3 * ib
-        } else {
-            cap(h.aux_line_volume_m3, px)
-        };
-        let cap_a = cap(vol_a, pa);
-        let cap_b = cap(vol_b, pb);
-        let c_ab = h.cylinder_leakage_m3_per_s_per_pa;
+        let s = st.rod_position_m;
+        let vol_a = (c.vol_a_centre + c.area_a * s).max(c.vol_floor);
+        let vol_b = (c.vol_b_centre - c.area_b * s).max(c.vol_floor);
+        e.cap_p = cap(h.pump_line_volume_m3, st.pump_pressure_pa);
+        e.cap_x = cap(h.aux_line_volume_m3, st.aux_pressure_pa);
+        e.cap_a = cap(vol_a, st.chamber_a_pa);
+        e.cap_b = cap(vol_b, st.chamber_b_pa);
+        e.c_ab = h.cylinder_leakage_m3_per_s_per_pa;
+        e.q_ab = e.c_ab * (st.chamber_a_pa - st.chamber_b_pa);
+    }
 
-        // Forces on the rod (+ = towards left steering).
-        let v = st.rod_velocity_m_per_s;
+    /// Forces on the rod (+ = towards left steering): pressures, seal friction
+    /// (Coulomb with a smooth sign, viscous), the road's scrub and aligning torques
+    /// through the linkage ratios, the end stops; and the step's linearly implicit
+    /// rod mass M = m + h·(−∂F/∂v) + h²·(−∂F/∂s) and impulse h·(F − h·(−∂F/∂s)·v)
+    /// for a step `h_s` (the linkage ratio's own slope is left out).
+    fn rod_forces(&self, st: &PlantState, pose: PoseTerms, road: RoadLoad, h_s: f64, e: &mut Eval) {
+        let h = &self.params.hydraulics;
+        let c = &self.c;
+        let (s, v) = (st.rod_position_m, st.rod_velocity_m_per_s);
         let (sg, dsg) = smooth_sign_eps_sq(v, c.friction_eps_sq);
-        let n_sum = pose.n_sum;
-        let curvature = pose.tan_mean * c.inv_wheelbase;
-        // Lateral force on the front axle for the kinematic path, half per wheel;
-        // aligning torque = (pneumatic + caster trail) · lateral force (RoadLoad).
-        let align_each = road_load.align_each_per_tan_nm * pose.tan_mean;
-        let scrub_each = road_load.scrub_each_nm;
-        let road = (scrub_each * sg + align_each) * n_sum;
-        let f_seal = h.seal_coulomb_friction_n;
-        let seal = f_seal * sg + h.seal_viscous_friction_n_s_per_m * v;
-        let mut force = c.area_a * pa - c.area_b * pb - seal - road;
-        // M = m + h·c_v + h·dsg·(F_seal + scrub_each·n_sum) [+ h·D + h²·K beyond a
-        // stop], the linkage ratio n_sum last (it ends the rod position's chain).
-        let h_s = rod.h_s;
-        let mut rod_mass = rod.mass_base + (h_s * dsg) * (f_seal + scrub_each * n_sum);
-        // Beyond a stop (one test for both; the penetration is then non-zero).
-        let rod_impulse = if libm::fabs(s) > half {
+        let seal = h.seal_coulomb_friction_n * sg + h.seal_viscous_friction_n_s_per_m * v;
+        let road_force = (road.scrub_each_nm * sg + road.align_each_per_tan_nm * pose.tan_mean) * pose.n_sum;
+        let half = h.cylinder_half_stroke_m;
+        // Beyond a stop: a spring and damper on the penetration.
+        let (k_stop, d_stop, penetration) = if libm::fabs(s) > half {
             let pen = if s > half { s - half } else { s + half };
-            let (k_stop, d_stop) = (h.end_stop_stiffness_n_per_m, h.end_stop_damping_n_s_per_m);
-            force -= k_stop * pen + d_stop * v;
-            rod_mass += h_s * d_stop + h_s * h_s * k_stop;
-            h_s * (force - k_stop * h_s * v)
+            (h.end_stop_stiffness_n_per_m, h.end_stop_damping_n_s_per_m, pen)
         } else {
-            h_s * force
+            (0.0, 0.0, 0.0)
         };
-
-        Eval {
-            q_pump,
-            q_rel,
-            q_pa,
-            q_pb,
-            q_at,
-            q_bt,
-            q_pt,
-            q_leak_p,
-            q_leak_a,
-            q_leak_b,
-            q_xp,
-            q_xrel,
-            q_xa,
-            q_xb,
-            q_axt,
-            q_bxt,
-            q_ab: c_ab * (pa - pb),
-            c_ab,
-            cap_p,
-            cap_x,
-            cap_a,
-            cap_b,
-            force,
-            rod_mass,
-            rod_impulse,
-            motor_current,
-            pump_torque,
-            curvature,
-        }
+        let stop = k_stop * penetration + d_stop * v;
+        e.force = c.area_a * st.chamber_a_pa - c.area_b * st.chamber_b_pa - seal - road_force - stop;
+        let neg_df_dv = h.seal_viscous_friction_n_s_per_m
+            + dsg * (h.seal_coulomb_friction_n + road.scrub_each_nm * pose.n_sum)
+            + d_stop;
+        e.rod_mass = c.mass + h_s * neg_df_dv + h_s * h_s * k_stop;
+        e.rod_impulse = h_s * (e.force - k_stop * h_s * v);
+        e.curvature = pose.tan_mean * c.inv_wheelbase;
     }
 
     /// Valve opening areas at the given spool positions and shut-off closures (and
@@ -1267,7 +1223,7 @@ impl Plant {
         let h = &self.params.hydraulics;
         let pose = PoseTerms::new(&self.linkage.pose(state.rod_position_m));
         // h = 0: the step's rod mass and impulse are not used here.
-        let e = self.evaluate::<false, false, true>(
+        let e = self.evaluate(
             state,
             u,
             pose,
@@ -1318,13 +1274,8 @@ impl Plant {
         }
         if self.extras() {
             self.step_faulted(dt_s, u);
-            return;
-        }
-        match (self.aux_idle(u), self.main_closed()) {
-            (true, true) => self.integrate::<true, true, false>(dt_s, u),
-            (true, false) => self.integrate::<true, false, false>(dt_s, u),
-            (false, true) => self.integrate::<false, true, false>(dt_s, u),
-            (false, false) => self.integrate::<false, false, false>(dt_s, u),
+        } else {
+            self.step_fast(dt_s, u);
         }
     }
 
@@ -1344,7 +1295,7 @@ impl Plant {
     #[inline(never)]
     fn step_faulted(&mut self, dt_s: f64, u: &PlantInputs) {
         let u = self.effective_inputs(u);
-        self.integrate::<false, false, true>(dt_s, &u);
+        self.integrate_general(dt_s, &u);
         if self.fx.stalled {
             self.state.aux_motor_speed_rad_per_s = 0.0;
             self.last.motor_current = u.aux_motor_voltage_v * self.c.inv_resistance;
@@ -1433,415 +1384,165 @@ impl Plant {
     fn step_general(&mut self, dt_s: f64, u: &PlantInputs) {
         if self.refresh_caches(dt_s, u) {
             if self.extras() {
-                self.integrate::<false, false, true>(dt_s, u);
+                self.step_faulted(dt_s, u);
             } else {
-                self.integrate::<false, false, false>(dt_s, u);
+                self.integrate_general(dt_s, u);
             }
         }
     }
 
-    /// Whether the auxiliary circuit is idle over the next step: both aux valve
-    /// edges closed (spool inside its overlap), motor stopped and unpowered, p_X
-    /// between 0 and the aux relief's cracking pressure. Then the pump does not
-    /// deliver (its check valve holds, ω = 0, p_X ≥ 0), the relief is shut, the
-    /// aux edges are laminar leakage only and the X node's capacitance is V/β: the
-    /// X row of the step has constant coefficients ([`AuxIdle`]), evaluated once
-    /// with the same expressions as the general path (p_X still moves with the
-    /// leakage). With the main valve closed as well, the holding path also sums
-    /// its leakage flows per pressure: the same equations, the same numbers to
-    /// round-off (test `fast_paths_agree_with_the_general_step`).
-    #[inline]
-    fn aux_idle(&self, u: &PlantInputs) -> bool {
-        let st = &self.state;
-        // Tested on the bits, without branches: ω and V are +0, p_X has a clear
-        // sign bit (a stricter test than == 0 / ≥ 0, which only sends the rare −0
-        // to the general path).
-        let px = st.aux_pressure_pa;
-        let zero =
-            (st.aux_motor_speed_rad_per_s.to_bits() | u.aux_motor_voltage_v.to_bits() | (px.to_bits() >> 63))
-                == 0;
-        self.areas.aux_closed & zero & (px <= self.params.hydraulics.aux_relief_pressure_pa)
-    }
-
-    /// Whether all four main valve edges are closed (spool inside its overlap) and
-    /// p_P ≥ 0: then every main edge is laminar leakage only and C_P = V_P/β, so the
-    /// P row of the step has constant coefficients for each state of the relief
-    /// ([`MainClosed`], evaluated with the same expressions as the general path).
-    #[inline]
-    fn main_closed(&self) -> bool {
-        self.areas.main_closed & (self.state.pump_pressure_pa.to_bits() >> 63 == 0)
-    }
-
-    /// One step of the stiff core, the lags, the motor and the vehicle (caches
-    /// already refreshed); `AUX_IDLE` only when [`Self::aux_idle`].
-    #[inline(always)]
-    fn integrate<const AUX_IDLE: bool, const MAIN_CLOSED: bool, const EXTRAS: bool>(
-        &mut self,
-        h: f64,
-        u: &PlantInputs,
-    ) {
-        let rod = self.rod_step;
-        let e = self.evaluate::<AUX_IDLE, MAIN_CLOSED, EXTRAS>(
+    /// One linearly implicit Euler step of the whole plant, the general step (caches
+    /// already refreshed by [`Self::refresh_caches`]): the stiff core (p_P, p_X, p_A,
+    /// p_B, v, s) solved together, the element flows linearised at the new state and
+    /// booked in the oil ledger, then the valve lags (exact), the aux motor
+    /// (implicit in its back-EMF) and the vehicle.
+    fn integrate_general(&mut self, h: f64, u: &PlantInputs) {
+        let e = self.evaluate(
             &self.state,
             u,
             self.pose,
             self.road_load,
             &self.areas,
-            &rod,
+            &self.rod_step,
         );
-        let (aa, ab) = (self.c.area_a, self.c.area_b);
-        let v = self.state.rod_velocity_m_per_s;
-
-        // Net flows into each node at the old state; valve flows into the chambers
-        // (the chamber rows below extend them, and the outputs linearise them), and
-        // the returns, aggregated here so that the twelve element flows need not
-        // stay live over the solve.
-        let hold = AUX_IDLE && MAIN_CLOSED;
-        let lm = self.areas.main_leak;
-        let (q_p, q_x, into_a0, into_b0, tank0, res0) = if hold {
-            // Holding, every valve edge is laminar leakage (g_M on the main valve,
-            // g_X on the aux valve) and neither the aux pump nor its relief flows:
-            // the same sums collected per pressure,
-            //   q_P = q_pump − q_rel − g_M (2 p_P − p_A − p_B),
-            //   q_X = −g_X (2 p_X − p_A − p_B),
-            //   into_A = g_M p_P + g_X p_X − 2 (g_M + g_X) p_A   (and B),
-            //   tank = q_rel + g_M (p_A + p_B),   reservoir = g_X (p_A + p_B).
-            let st = &self.state;
-            let (pp, px) = (st.pump_pressure_pa, st.aux_pressure_pa);
-            let (pa, pb) = (st.chamber_a_pa, st.chamber_b_pa);
-            let ho = &self.main_closed_consts;
-            let sum_ab = pa + pb;
-            let feed = lm * pp + ho.aux_leak * px;
-            (
-                e.q_pump.q - e.q_rel.q - (ho.two_main_leak * pp - lm * sum_ab),
-                ho.aux_leak * sum_ab - ho.two_aux_leak * px,
-                feed - ho.two_leak_sum * pa,
-                feed - ho.two_leak_sum * pb,
-                e.q_rel.q + lm * sum_ab,
-                ho.aux_leak * sum_ab,
-            )
-        } else {
-            // AUX_IDLE: no pump or relief flow (both +0; 0 − 0 − a − b = −(a + b)).
-            let q_x = if AUX_IDLE {
-                -(e.q_xa.q + e.q_xb.q)
-            } else {
-                e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q
-            };
-            let res0 = if AUX_IDLE {
-                e.q_axt.q + e.q_bxt.q
-            } else {
-                e.q_xrel.q + e.q_axt.q + e.q_bxt.q
-            };
-            // The neutral P→T passage and burst hoses last (each +0 when absent, which
-            // leaves the sums unchanged bit for bit).
-            let (q_p0, tank0) = (
-                e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q,
-                e.q_rel.q + e.q_at.q + e.q_bt.q,
-            );
-            let (q_p, tank0) = if EXTRAS {
-                (
-                    q_p0 - (e.q_pt.q + e.q_leak_p.q),
-                    tank0 + ((e.q_pt.q + e.q_leak_p.q) + (e.q_leak_a.q + e.q_leak_b.q)),
-                )
-            } else {
-                (q_p0, tank0)
-            };
-            (
-                q_p,
-                q_x,
-                e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q,
-                e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q,
-                tank0,
-                res0,
-            )
-        };
-        let (q_a, q_b) = (into_a0 - e.q_ab - aa * v, into_b0 + e.q_ab + ab * v);
-        let (q_a, q_b) = if EXTRAS {
-            (q_a - e.q_leak_a.q, q_b - e.q_leak_b.q)
-        } else {
-            (q_a, q_b)
-        };
-
-        // Pump nodes: Δp_P = e_P + a_PA Δp_A + a_PB Δp_B (and likewise X).
-        let mc = &self.main_closed_consts;
-        let ri = (e.q_rel.g != 0.0) as usize;
-        // The P row has the closed valve's coefficients whenever both supply edges
-        // pass their laminar leakage slope alone (closed, or the flow control valve
-        // saturated: slope 0 + leakage) and p_P ≥ 0 (C_P = V_P/β): the same
-        // expressions, evaluated in `MainClosed`, so the same numbers.
-        // (`plain`: both sides' leakage equal, no P→T passage, no fault.)
-        let p_row_const = MAIN_CLOSED
-            || (self.areas.plain
-                & (e.q_pa.g == lm)
-                & (e.q_pb.g == lm)
-                & (self.state.pump_pressure_pa.to_bits() >> 63 == 0));
-        // h·g_P·a_P products of the chamber rows. The block is symmetric:
-        // u_AB = h·g_PA·hd_P·g_PB = u_BA (one product for both; likewise t_AB = t_BA
-        // below).
-        let (e_p, a_pa, a_pb, u_aa, u_ab, u_bb, hg_pa, hg_pb) = if p_row_const {
-            let t = mc.t_p[ri];
-            (
-                mc.hd_p[ri] * q_p,
-                mc.a_p[ri],
-                mc.a_p[ri],
-                t,
-                t,
-                t,
-                mc.h_lm,
-                mc.h_lm,
-            )
-        } else {
-            let g_p = e.q_pump.g + e.q_rel.g + e.q_pa.g + e.q_pb.g;
-            let g_p = if EXTRAS {
-                g_p + (e.q_pt.g + e.q_leak_p.g)
-            } else {
-                g_p
-            };
-            let hd_p = h / (e.cap_p + h * g_p);
-            let (a_pa, a_pb) = (hd_p * e.q_pa.g, hd_p * e.q_pb.g);
-            let (hg_pa, hg_pb) = (h * e.q_pa.g, h * e.q_pb.g);
-            (
-                hd_p * q_p,
-                a_pa,
-                a_pb,
-                hg_pa * a_pa,
-                hg_pa * a_pb,
-                hg_pb * a_pb,
-                hg_pa,
-                hg_pb,
-            )
-        };
-        let ai = self.aux_idle_consts;
-        let (e_x, a_xa, a_xb) = if AUX_IDLE {
-            (ai.hd_x * q_x, ai.a_x, ai.a_x)
-        } else {
-            let hd_x = h / (e.cap_x + h * (e.q_xp.g + e.q_xrel.g + e.q_xa.g + e.q_xb.g));
-            (hd_x * q_x, hd_x * e.q_xa.g, hd_x * e.q_xb.g)
-        };
-        // h·g_X·a_X products of the chamber rows (constants while idle).
-        let (t_aa, t_ab, t_bb, hg_xa, hg_xb) = if AUX_IDLE {
-            (ai.t_x, ai.t_x, ai.t_x, ai.h_lx, ai.h_lx)
-        } else {
-            let (hg_xa, hg_xb) = (h * e.q_xa.g, h * e.q_xb.g);
-            (hg_xa * a_xa, hg_xa * a_xb, hg_xb * a_xb, hg_xa, hg_xb)
-        };
-
-        // Chamber rows: P Δp + m Δv = r, P = [m11 m12; m12 m22], m = [m13; m23].
-        let (m11, m12, m22) = if AUX_IDLE && MAIN_CLOSED {
-            // Everything but the capacitances is constant while holding.
-            let (diag, off) = (mc.diag_hold[ri], mc.m12_hold[ri]);
-            (e.cap_a + diag, off, e.cap_b + diag)
-        } else {
-            let g_a = e.q_pa.g + e.q_xa.g + e.q_at.g + e.q_axt.g + e.c_ab;
-            let g_b = e.q_pb.g + e.q_xb.g + e.q_bt.g + e.q_bxt.g + e.c_ab;
-            let (g_a, g_b) = if EXTRAS {
-                (g_a + e.q_leak_a.g, g_b + e.q_leak_b.g)
-            } else {
-                (g_a, g_b)
-            };
-            (
-                e.cap_a + h * g_a - u_aa - t_aa,
-                -h * e.c_ab - u_ab - t_ab,
-                e.cap_b + h * g_b - u_bb - t_bb,
-            )
-        };
-        let (m13, m23) = (rod.h_area_a, rod.neg_h_area_b);
-        let r1 = h * q_a + hg_pa * e_p + hg_xa * e_x;
-        let r2 = h * q_b + hg_pb * e_p + hg_xb * e_x;
-
-        // Rod: M Δv = f + h A_A Δp_A − h A_B Δp_B, M = m + h D + h² K,
-        // f = h (F − K h v) (Eval::rod_mass, Eval::rod_impulse), i.e.
-        // −m13 Δp_A − m23 Δp_B + M Δv = f.
-        //
-        // Block elimination with the chamber block first: P holds no term of the rod
-        // velocity, so its determinant D and adjugate products are formed while the
-        // velocity's friction terms (smooth sign: a root and a division) are still
-        // running. With z = adj(P) m (= (mᵀ adj(P))ᵀ, P being symmetric)
-        //   Δv = (D f + z·r) / (D M + z·m),
-        //   Δp = (adj(P) r − z Δv) / D,
-        // one division between the rod's state and its update, and no product of M
-        // with the 2×2 block (as a Cramer solve of the reduced system would have).
-        let (m_rod, f_rod) = (e.rod_mass, e.rod_impulse);
-        let det_p = m11 * m22 - m12 * m12;
-        let inv_det_p = 1.0 / det_p;
-        let (z1, z2) = (m22 * m13 - m12 * m23, m11 * m23 - m12 * m13);
-        let coupling = z1 * m13 + z2 * m23;
-        let (y1, y2) = (m22 * r1 - m12 * r2, m11 * r2 - m12 * r1);
-        let d_v = (det_p * f_rod + (z1 * r1 + z2 * r2)) / (det_p * m_rod + coupling);
-        let d_a = (y1 - z1 * d_v) * inv_det_p;
-        let d_b = (y2 - z2 * d_v) * inv_det_p;
-        let d_s = h * (v + d_v);
-        let d_p_p = e_p + a_pa * d_a + a_pb * d_b;
-        let d_p_x = e_x + a_xa * d_a + a_xb * d_b;
-
-        // Linearised element flows over the step (= flows at the new state to first
-        // order), summed per destination: q + g·Δ of each element, the q parts
-        // aggregated above.
-        let q_pump = e.q_pump.q - e.q_pump.g * d_p_p;
-        let q_rel = e.q_rel.q + e.q_rel.g * d_p_p;
-        let q_xp = if AUX_IDLE {
-            0.0
-        } else {
-            e.q_xp.q - e.q_xp.g * d_p_x
-        };
-        let (tank, to_reservoir, into_a, into_b, unloading, leak) = if hold {
-            // The same sums as above, collected per Δp.
-            let ho = &self.main_closed_consts;
-            let sum_d = d_a + d_b;
-            let feed = lm * d_p_p + ho.aux_leak * d_p_x;
-            (
-                tank0 + (e.q_rel.g * d_p_p + lm * sum_d),
-                h * (res0 + ho.aux_leak * sum_d),
-                into_a0 + (feed - ho.two_leak_sum * d_a),
-                into_b0 + (feed - ho.two_leak_sum * d_b),
-                0.0,
-                0.0,
-            )
-        } else {
-            let tank = tank0 + (e.q_rel.g * d_p_p + e.q_at.g * d_a + e.q_bt.g * d_b);
-            let (tank, unloading, leak) = if EXTRAS {
-                let leak = (e.q_leak_p.q + e.q_leak_p.g * d_p_p)
-                    + (e.q_leak_a.q + e.q_leak_a.g * d_a)
-                    + (e.q_leak_b.q + e.q_leak_b.g * d_b);
-                (
-                    tank + ((e.q_pt.g + e.q_leak_p.g) * d_p_p + (e.q_leak_a.g * d_a + e.q_leak_b.g * d_b)),
-                    e.q_pt.q + e.q_pt.g * d_p_p,
-                    leak,
-                )
-            } else {
-                (tank, 0.0, 0.0)
-            };
-            // AUX_IDLE: the aux relief's slope is +0.
-            let to_reservoir = if AUX_IDLE {
-                h * (res0 + (e.q_axt.g * d_a + e.q_bxt.g * d_b))
-            } else {
-                h * (res0 + (e.q_xrel.g * d_p_x + e.q_axt.g * d_a + e.q_bxt.g * d_b))
-            };
-            (
-                tank,
-                to_reservoir,
-                into_a0 + e.q_pa.g * (d_p_p - d_a) + e.q_xa.g * (d_p_x - d_a) - (e.q_at.g + e.q_axt.g) * d_a,
-                into_b0 + e.q_pb.g * (d_p_p - d_b) + e.q_xb.g * (d_p_x - d_b) - (e.q_bt.g + e.q_bxt.g) * d_b,
-                unloading,
-                leak,
-            )
-        };
-        let lg = &mut self.ledger;
-        lg.main_pumped_m3 += h * q_pump;
-        // AUX_IDLE: q_xp is +0, adding it changes nothing.
-        if !AUX_IDLE {
-            lg.aux_pumped_m3 += h * q_xp;
-        }
-        lg.tank_return_m3 += h * tank;
-        if EXTRAS {
-            lg.leak_m3 += h * leak;
-        }
-        lg.reservoir_return_m3 += to_reservoir;
-        lg.compressed_m3 += e.cap_p * d_p_p + e.cap_x * d_p_x + e.cap_a * d_a + e.cap_b * d_b;
-        lg.displaced_m3 += (aa - ab) * d_s;
-        lg.swept_a_m3 += aa * d_s;
-
-        // Pressures from the stored volumes (identical to p + Δp unless cavitating).
-        // The state is updated in place (no copy of it per step).
-        let beta = self.params.hydraulics.bulk_modulus_pa;
-        let ns = &mut self.state;
-        let old = [
-            ns.pump_pressure_pa,
-            ns.aux_pressure_pa,
-            ns.chamber_a_pa,
-            ns.chamber_b_pa,
-        ];
-        let new = [old[0] + d_p_p, old[1] + d_p_x, old[2] + d_a, old[3] + d_b];
-        // All eight with a clear sign bit (≥ +0): `pressure_after` is p + Δp for each,
-        // so the four are taken at once; otherwise (−0, negative, NaN) each goes
-        // through `pressure_after` as before.
-        let signs = old.iter().chain(&new).fold(0u64, |acc, p| acc | p.to_bits());
-        if signs >> 63 == 0 {
-            [
-                ns.pump_pressure_pa,
-                ns.aux_pressure_pa,
-                ns.chamber_a_pa,
-                ns.chamber_b_pa,
-            ] = new;
-        } else {
-            ns.pump_pressure_pa = pressure_after(beta, old[0], d_p_p);
-            ns.aux_pressure_pa = pressure_after(beta, old[1], d_p_x);
-            ns.chamber_a_pa = pressure_after(beta, old[2], d_a);
-            ns.chamber_b_pa = pressure_after(beta, old[3], d_b);
-        }
-        ns.rod_velocity_m_per_s += d_v;
-        ns.rod_position_m += d_s;
-        // AUX_IDLE: q_xp is +0 (x − 0 = x).
-        ns.secondary_reservoir_m3 += if AUX_IDLE {
-            to_reservoir
-        } else {
-            to_reservoir - h * q_xp
-        };
-
-        let (um, ua, u1, u2) = self.commands_cached;
-        // Both spools resting on their commands (bit for bit: then `step` would
-        // return at once) is tested with one branch.
-        let resting = (ns.main_spool.to_bits() ^ um.to_bits())
-            | ns.main_spool_rate_per_s.to_bits()
-            | (ns.aux_spool.to_bits() ^ ua.to_bits())
-            | ns.aux_spool_rate_per_s.to_bits();
-        if resting != 0 {
-            self.main_lag
-                .step(&mut ns.main_spool, &mut ns.main_spool_rate_per_s, um);
-            self.aux_lag
-                .step(&mut ns.aux_spool, &mut ns.aux_spool_rate_per_s, ua);
-        }
-        // Snap onto the target once within 1e-9 (areas are cached while it rests).
-        // At rest on the target the update would give `us` again: skipped.
-        let decay = self.shutoff_decay;
-        let lag = |closure: &mut f64, target: f64| {
-            if *closure != target {
-                let dc = (*closure - target) * decay;
-                *closure = if libm::fabs(dc) < 1e-9 {
-                    target
-                } else {
-                    target + dc
-                };
-            }
-        };
-        lag(&mut ns.v1_closure, u1);
-        lag(&mut ns.v2_closure, u2);
-
-        // Auxiliary motor: J ω̇ = k (V − k ω)/R − T_pump, implicit in the back-EMF.
-        let hp = &self.params.hydraulics;
-        let (km, ir, j) = (self.c.motor_k, self.c.inv_resistance, hp.aux_motor_inertia_kg_m2);
-        // AUX_IDLE: ω = 0, V = 0, no pump torque: the update gives 0.
-        ns.aux_motor_speed_rad_per_s = if AUX_IDLE {
-            0.0
-        } else {
-            (j * ns.aux_motor_speed_rad_per_s + h * (km * u.aux_motor_voltage_v * ir - e.pump_torque))
-                * self.motor_inv_den
-        };
-
-        let new_pose = PoseTerms::new(&self.linkage.pose(ns.rod_position_m));
-        let k1 = new_pose.tan_mean * self.c.inv_wheelbase;
-        ns.vehicle.step(h, u.vehicle_speed_m_per_s, e.curvature, k1);
+        let d = self.solve_stiff_core(h, &e);
+        let f = FlowsAfter::of(&e, &d);
+        self.book_volumes(h, &e, &d, &f);
+        self.update_core_state(h, &d, &f);
+        self.advance_valve_lags();
+        let motor_current = self.advance_aux_motor(h, u, &e);
+        self.advance_vehicle(h, u, &e);
         self.last = LastFlows {
-            pump: q_pump,
-            relief: q_rel,
-            into_a,
-            into_b,
-            tank,
-            unloading,
-            leak,
-            aux_pump: q_xp,
-            // AUX_IDLE: V and ω are +0, so is the current.
-            motor_current: if AUX_IDLE {
-                0.0
-            } else {
-                (u.aux_motor_voltage_v - km * ns.aux_motor_speed_rad_per_s) * ir
-            },
+            pump: f.pump,
+            relief: f.relief,
+            into_a: f.net_into_a(),
+            into_b: f.net_into_b(),
+            tank: f.tank(),
+            unloading: f.pt,
+            leak: f.leak(),
+            aux_pump: f.xp,
+            motor_current,
         };
-
-        self.pose = new_pose;
         self.time_s += h;
     }
 
+    /// The stiff core's increments over a step h: the node balances
+    /// C·Δp = h·(q + Σ g·Δ(drop)) of P, X, A, B and the rod
+    /// M·Δv = f + h·A_A·Δp_A − h·A_B·Δp_B, Δs = h·(v + Δv) (docs/plant.md, chamber
+    /// equations; the slopes g from [`Eval`]). P and X are eliminated first
+    /// (Δp_P = e_P + a_PA·Δp_A + a_PB·Δp_B), leaving the chamber–rod 3×3 system.
+    fn solve_stiff_core(&self, h: f64, e: &Eval) -> CoreIncrement {
+        let c = &self.c;
+        let v = self.state.rod_velocity_m_per_s;
+        // Net flow into each node at the old state.
+        let q_p = e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q - e.q_pt.q - e.q_leak_p.q;
+        let q_x = e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q;
+        let q_a = e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q - e.q_ab - c.area_a * v - e.q_leak_a.q;
+        let q_b = e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q + e.q_ab + c.area_b * v - e.q_leak_b.q;
+        // Pump nodes: (C_P + h·Σg_P)·Δp_P = h·(q_P + g_PA·Δp_A + g_PB·Δp_B), and X.
+        let g_p = e.q_pump.g + e.q_rel.g + e.q_pa.g + e.q_pb.g + e.q_pt.g + e.q_leak_p.g;
+        let hd_p = h / (e.cap_p + h * g_p);
+        let (e_p, a_pa, a_pb) = (hd_p * q_p, hd_p * e.q_pa.g, hd_p * e.q_pb.g);
+        let g_x = e.q_xp.g + e.q_xrel.g + e.q_xa.g + e.q_xb.g;
+        let hd_x = h / (e.cap_x + h * g_x);
+        let (e_x, a_xa, a_xb) = (hd_x * q_x, hd_x * e.q_xa.g, hd_x * e.q_xb.g);
+        // Chamber rows with P and X substituted: [m11 m12; m12 m22]·Δp + m·Δv = r.
+        let g_a = e.q_pa.g + e.q_xa.g + e.q_at.g + e.q_axt.g + e.c_ab + e.q_leak_a.g;
+        let g_b = e.q_pb.g + e.q_xb.g + e.q_bt.g + e.q_bxt.g + e.c_ab + e.q_leak_b.g;
+        let m11 = e.cap_a + h * g_a - h * e.q_pa.g * a_pa - h * e.q_xa.g * a_xa;
+        let m12 = -h * e.c_ab - h * e.q_pa.g * a_pb - h * e.q_xa.g * a_xb;
+        let m22 = e.cap_b + h * g_b - h * e.q_pb.g * a_pb - h * e.q_xb.g * a_xb;
+        let r1 = h * (q_a + e.q_pa.g * e_p + e.q_xa.g * e_x);
+        let r2 = h * (q_b + e.q_pb.g * e_p + e.q_xb.g * e_x);
+        let (d_a, d_b, d_v) = solve_chambers_and_rod(
+            [m11, m12, m22],
+            [h * c.area_a, -h * c.area_b],
+            e.rod_mass,
+            [r1, r2, e.rod_impulse],
+        );
+        CoreIncrement {
+            p: e_p + a_pa * d_a + a_pb * d_b,
+            x: e_x + a_xa * d_a + a_xb * d_b,
+            a: d_a,
+            b: d_b,
+            v: d_v,
+            s: h * (v + d_v),
+        }
+    }
+
+    /// The oil ledger over the step: every boundary flow at the new state
+    /// (linearised), so pumped = returned + compressed + displaced to round-off.
+    fn book_volumes(&mut self, h: f64, e: &Eval, d: &CoreIncrement, f: &FlowsAfter) {
+        let (aa, ab) = (self.c.area_a, self.c.area_b);
+        let lg = &mut self.ledger;
+        lg.main_pumped_m3 += h * f.pump;
+        lg.aux_pumped_m3 += h * f.xp;
+        lg.tank_return_m3 += h * f.tank();
+        lg.leak_m3 += h * f.leak();
+        lg.reservoir_return_m3 += h * f.reservoir_return();
+        lg.compressed_m3 += e.cap_p * d.p + e.cap_x * d.x + e.cap_a * d.a + e.cap_b * d.b;
+        lg.displaced_m3 += (aa - ab) * d.s;
+        lg.swept_a_m3 += aa * d.s;
+    }
+
+    /// The stiff core's new state: pressures from the stored volumes
+    /// ([`pressure_after`], p + Δp unless cavitating), rod, secondary reservoir.
+    fn update_core_state(&mut self, h: f64, d: &CoreIncrement, f: &FlowsAfter) {
+        let beta = self.params.hydraulics.bulk_modulus_pa;
+        let st = &mut self.state;
+        st.pump_pressure_pa = pressure_after(beta, st.pump_pressure_pa, d.p);
+        st.aux_pressure_pa = pressure_after(beta, st.aux_pressure_pa, d.x);
+        st.chamber_a_pa = pressure_after(beta, st.chamber_a_pa, d.a);
+        st.chamber_b_pa = pressure_after(beta, st.chamber_b_pa, d.b);
+        st.rod_velocity_m_per_s += d.v;
+        st.rod_position_m += d.s;
+        st.secondary_reservoir_m3 += h * (f.reservoir_return() - f.xp);
+    }
+
+    /// The spools' second-order lags and the shut-off valves' first-order lags
+    /// towards their commands, each advanced exactly over the step (zero-order hold);
+    /// a shut-off closure snaps onto its target once within 1e-9.
+    fn advance_valve_lags(&mut self) {
+        let (um, ua, u1, u2) = self.commands_cached;
+        let st = &mut self.state;
+        self.main_lag
+            .step(&mut st.main_spool, &mut st.main_spool_rate_per_s, um);
+        self.aux_lag
+            .step(&mut st.aux_spool, &mut st.aux_spool_rate_per_s, ua);
+        let decay = self.shutoff_decay;
+        let lag = |closure: &mut f64, target: f64| {
+            let dc = (*closure - target) * decay;
+            *closure = if libm::fabs(dc) < 1e-9 {
+                target
+            } else {
+                target + dc
+            };
+        };
+        lag(&mut st.v1_closure, u1);
+        lag(&mut st.v2_closure, u2);
+    }
+
+    /// The auxiliary motor J·ω̇ = k·(V − k·ω)/R − T_pump, implicit in the back-EMF;
+    /// returns its current at the new speed, A.
+    fn advance_aux_motor(&mut self, h: f64, u: &PlantInputs, e: &Eval) -> f64 {
+        let (km, ir) = (self.c.motor_k, self.c.inv_resistance);
+        let j = self.params.hydraulics.aux_motor_inertia_kg_m2;
+        let w = &mut self.state.aux_motor_speed_rad_per_s;
+        *w = (j * *w + h * (km * u.aux_motor_voltage_v * ir - e.pump_torque)) * self.motor_inv_den;
+        (u.aux_motor_voltage_v - km * *w) * ir
+    }
+
+    /// The vehicle's kinematic single-track path over the step, with the curvature
+    /// at the old and the new rod position (arc chord), and the pose terms for the
+    /// next step.
+    fn advance_vehicle(&mut self, h: f64, u: &PlantInputs, e: &Eval) {
+        let new_pose = PoseTerms::new(&self.linkage.pose(self.state.rod_position_m));
+        let k1 = new_pose.tan_mean * self.c.inv_wheelbase;
+        self.state
+            .vehicle
+            .step(h, u.vehicle_speed_m_per_s, e.curvature, k1);
+        self.pose = new_pose;
+    }
     /// Advance by `duration_s` in equal steps of at most `max_step_s` (e.g. one 1 ms
     /// circuit tick in ten 1e-4 s steps), inputs held. Returns the number of steps.
     pub fn advance(&mut self, duration_s: f64, max_step_s: f64, u: &PlantInputs) -> u32 {

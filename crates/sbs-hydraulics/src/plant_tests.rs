@@ -980,7 +980,7 @@ fn random_input_sequences_stay_finite_and_conserve_oil() {
 }
 
 #[test]
-fn fast_paths_agree_with_the_general_step() {
+fn fast_paths_track_the_general_step_over_a_manoeuvre() {
     // Left turn, hold, right turn to the stop, hold, then the auxiliary circuit
     // (shut-off valves closed, main pump stopped) and back to the engine: every
     // combination of "aux idle" and "main valve closed" occurs. One plant takes
@@ -1028,6 +1028,140 @@ fn fast_paths_agree_with_the_general_step() {
         }
     }
     assert!(paths.iter().flatten().all(|&n| n > 100), "paths taken {paths:?}");
+}
+
+/// A state and inputs drawn for fast path `path` (bit 1: aux idle, bit 0: main valve
+/// closed), from uniform draws `r()` in [0, 1): pressures from slight vacuum to above
+/// the relief, the rod anywhere including past a stop, spools in or beyond their
+/// overlap, shut-off valves and coils in any combination.
+fn random_case(plant: &Plant, path: usize, r: &mut dyn FnMut() -> f64) -> (PlantState, PlantInputs) {
+    let h = &plant.params().hydraulics;
+    let bar = |lo: f64, hi: f64, x: f64| (lo + (hi - lo) * x) * BAR;
+    let (aux_idle, main_closed) = (path & 2 != 0, path & 1 != 0);
+    let mut st = *plant.state();
+    let spool = |closed: bool, overlap: f64, x: f64, y: f64| {
+        if closed {
+            overlap * (2.0 * x - 1.0)
+        } else {
+            (overlap + (1.0 - overlap) * x) * if y < 0.5 { -1.0 } else { 1.0 }
+        }
+    };
+    st.main_spool = spool(main_closed, h.main_valve.overlap_fraction, r(), r());
+    st.main_spool_rate_per_s = 20.0 * (r() - 0.5);
+    st.aux_spool = spool(aux_idle, h.aux_valve.overlap_fraction, r(), r());
+    st.aux_spool_rate_per_s = if aux_idle { 0.0 } else { 20.0 * (r() - 0.5) };
+    st.pump_pressure_pa = bar(if main_closed { 0.0 } else { -0.5 }, 140.0, r());
+    st.aux_pressure_pa = if aux_idle {
+        bar(0.0, 99.0, r())
+    } else {
+        bar(-0.5, 110.0, r())
+    };
+    st.chamber_a_pa = bar(-1.5, 140.0, r());
+    st.chamber_b_pa = bar(-1.5, 140.0, r());
+    st.rod_position_m = 1.02 * h.cylinder_half_stroke_m * (2.0 * r() - 1.0);
+    st.rod_velocity_m_per_s = 0.4 * (r() - 0.5);
+    let closure = |x: f64| {
+        if x < 0.3 {
+            0.0
+        } else if x < 0.6 {
+            1.0
+        } else {
+            x
+        }
+    };
+    st.v1_closure = closure(r());
+    // The closed-valve constants need equal leakage on both sides (V1 = V2).
+    st.v2_closure = if main_closed || r() < 0.7 {
+        st.v1_closure
+    } else {
+        closure(r())
+    };
+    st.aux_motor_speed_rad_per_s = if aux_idle { 0.0 } else { 400.0 * r() };
+    let coil = |x: f64| if x < 0.5 { 0.0 } else { RATED };
+    let u = PlantInputs {
+        sa_current_a: coil(r()),
+        sb_current_a: coil(r()),
+        aux_left_current_a: coil(r()),
+        aux_right_current_a: coil(r()),
+        v1_current_a: coil(r()),
+        v2_current_a: coil(r()),
+        aux_motor_voltage_v: if aux_idle { 0.0 } else { 24.0 * r() },
+        engine_speed_rpm: if r() < 0.2 { 0.0 } else { 2500.0 * r() },
+        vehicle_speed_m_per_s: 5.0 * r(),
+    };
+    (st, u)
+}
+
+#[test]
+fn fast_paths_agree_with_the_general_step() {
+    // Random states and inputs, drawn for each fast path (aux idle × main valve
+    // closed, and the flow control valve saturated inside the open-valve path), for
+    // the double- and single-rod cylinder: one `step` (which picks the fast path) and
+    // one general step from the same plant must give the same new state to
+    // round-off. The general step is an independent writing of the same equations
+    // (docs/plant.md's order, every term summed per element), so a wrong folded
+    // constant or a dropped term in a fast path shows here (checked: replacing
+    // the first `ai.t_x` by `ai.h_lx` in the fast chamber rows fails on the first
+    // aux-idle case; the worst difference of the correct code is ≈ 1e-15).
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut r = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    // Smallest magnitude each state counts as (Pa, m, m/s, spool, ..., m³, m, rad).
+    let floor = [
+        1.0, 1.0, 1.0, 1.0, 1e-12, 1e-9, 1e-12, 1e-9, 1e-12, 1e-9, 1e-12, 1e-12, 1e-9, 1e-15, 1e-12, 1e-12,
+        1e-12,
+    ];
+    let mut taken = [0u32; 5];
+    let mut worst = 0.0f64;
+    for kind in [CylinderKind::DoubleRod, CylinderKind::SingleRod] {
+        let mut p = PlantParams::default();
+        p.hydraulics.cylinder_kind = kind;
+        let base = Plant::new(p).unwrap();
+        for case in 0..8_000 {
+            let path = case % 4;
+            let (st, u) = random_case(&base, path, &mut r);
+            let mut fast = base.clone();
+            fast.set_state(st);
+            let mut general = fast.clone();
+            assert!(fast.refresh_caches(DT, &u));
+            let (ai, mc) = (fast.aux_idle(&u), fast.main_closed());
+            assert_eq!(
+                (ai as usize) * 2 + mc as usize,
+                path,
+                "case {case}: drawn for path {path}"
+            );
+            let saturated = fast.areas.pa_saturation_pa < (st.pump_pressure_pa - st.chamber_a_pa).abs()
+                || fast.areas.pb_saturation_pa < (st.pump_pressure_pa - st.chamber_b_pa).abs();
+            taken[path] += 1;
+            taken[4] += (saturated && !mc) as u32;
+            fast.step(DT, &u);
+            general.step_general(DT, &u);
+            let (a, b, old) = (fast.state().to_array(), general.state().to_array(), st.to_array());
+            for k in 0..N_STATES {
+                // Relative to the state's size and to the step's change of it.
+                let scale = a[k].abs().max(b[k].abs()).max(floor[k]) + (a[k] - old[k]).abs();
+                let d = (a[k] - b[k]).abs() / scale;
+                worst = worst.max(d);
+                assert!(
+                    d < 1e-12,
+                    "{kind:?} case {case} (path {path}), state {k}: fast {} general {} from {}",
+                    a[k],
+                    b[k],
+                    old[k]
+                );
+            }
+            let (la, lb) = (fast.volumes(), general.volumes());
+            let pumped = la.main_pumped_m3.abs() + la.aux_pumped_m3.abs() + 1e-18;
+            assert!((la.tank_return_m3 - lb.tank_return_m3).abs() < 1e-11 * pumped + 1e-20);
+            assert!((la.compressed_m3 - lb.compressed_m3).abs() < 1e-11 * pumped + 1e-20);
+        }
+    }
+    assert!(taken.iter().all(|&n| n > 500), "cases per path {taken:?}");
+    std::println!("worst relative difference {worst:e}, cases {taken:?}");
 }
 
 #[test]

@@ -7,6 +7,8 @@
 //! - [`linkage`]: cylinder travel ↔ wheel angles (parallel or Ackermann trapezoid).
 //! - [`vehicle`]: kinematic single-track model.
 //! - [`plant`]: [`Plant`] — `step(dt, &inputs)` and `outputs()`.
+//! - [`adaptive`]: [`Adaptive`], error-controlled steps of the plant (Richardson
+//!   extrapolation of its step), for [`Plant::step`]'s fixed 0.1 ms alternative.
 //! - [`faults`]: [`PlantFault`], the plant's element faults, set with
 //!   [`Plant::set_fault`].
 //! - [`keys`]: the vehicle-file keys (`[hydraulics]`, `[linkage]`, `[sensors]`,
@@ -31,6 +33,7 @@
 #![cfg_attr(not(test), no_std)]
 #![warn(missing_docs)]
 
+pub mod adaptive;
 pub mod components;
 pub mod faults;
 pub mod keys;
@@ -39,6 +42,7 @@ pub mod params;
 pub mod plant;
 pub mod vehicle;
 
+pub use adaptive::{Adaptive, AdaptiveStats, AdaptiveTolerances};
 pub use faults::{FaultSet, PlantFault, PLANT_FAULTS};
 pub use linkage::{Linkage, LinkagePose, Wheel, WheelPose};
 pub use params::{

@@ -1196,6 +1196,12 @@ impl Plant {
         )
     }
 
+    /// The armatures the next step would leave for coil currents `u` (the
+    /// hysteresis applied to [`Self::armatures`], nothing stored).
+    pub fn armatures_after(&self, u: &PlantInputs) -> Armatures {
+        self.latched(&self.armatures, u)
+    }
+
     /// The valve armatures as they stand after the last step.
     pub fn armatures(&self) -> &Armatures {
         &self.armatures

@@ -1,0 +1,245 @@
+//! Error-controlled integration of the plant (issue 17): the plant's own linearly
+//! implicit Euler step ([`Plant::step`], L-stable on the stiff oil volumes at any step)
+//! with Richardson extrapolation. Each trial step of size h is taken once whole and
+//! once as two halves; their difference estimates the local error of the halves
+//! (Euler's local error is O(h²), so the two differ by ≈ C·h²/2), and
+//! 2·(halves) − (whole) is a second-order result, which is kept (local extrapolation).
+//! This is the first column of the extrapolated linearly implicit Euler method of
+//! Deuflhard's SEULEX (Hairer & Wanner, *Solving ODEs II*, IV.9): the extrapolated
+//! step keeps the stability of the implicit Euler (its amplification
+//! 2·R(z/2)² − R(z), R(z) = 1/(1 − z), tends to 0 as z → −∞), so the steps follow the
+//! dynamics, from [`AdaptiveTolerances::min_step_s`] in a valve transient to
+//! [`AdaptiveTolerances::max_step_s`] when the oil has settled.
+//!
+//! The step controller: accept when the error norm (max over the states of
+//! |halves − whole| / (atol + rtol·|y|)) is ≤ 1, then h_new = h·clamp(0.9·err^(−1/2),
+//! 0.2, 4); reject otherwise and retry with h_new. A discontinuity in the inputs (an
+//! armature picks up or releases, the engine, the motor voltage or the vehicle speed
+//! changes) restarts the controller at [`AdaptiveTolerances::restart_step_s`], so the
+//! switching transient is not first met with a long step.
+//!
+//! The continuous states are extrapolated; the oil ledger ([`Plant::volumes`]) and the
+//! outputs' flows are those of the two half steps (so the ledger closes to the
+//! extrapolation's O(h²), not to round-off as in the fixed step).
+
+use crate::plant::{Armatures, Plant, PlantInputs, PlantState, N_STATES};
+
+/// Tolerances and step limits of the adaptive plant integrator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptiveTolerances {
+    /// Relative tolerance of each state's local error per step. Default 1e-3
+    /// (assumed): on the plant benchmark's 10 s turn it keeps the wheel-angle trace
+    /// within 1.3e-4 of its peak from a 1e-5 s fixed-step run, better than the fixed
+    /// 1e-4 s step's 1.1e-3 (test `adaptive_turn_matches_a_fine_fixed_step_with_fewer_steps`);
+    /// a tenth of it costs 1.6× the steps for no gain there, 3e-3 breaks the 1 % bound.
+    pub rtol: f64,
+    /// Factor on the absolute tolerances [`ABS_TOL`] (one per state, in its unit).
+    /// Default 1.
+    pub atol_scale: f64,
+    /// Smallest step, s: a step this small is accepted whatever its error. Default
+    /// 5e-5 s, half the fixed step (docs/plant.md: 1e-4 s resolves every plant
+    /// dynamic; the issue asks for ≈ 0.05 ms in transients).
+    pub min_step_s: f64,
+    /// Largest step, s. Default 0.02 s: the fastest lag left when the oil has settled
+    /// is the spool's (ω = 150 rad/s, 6.7 ms), which the exact lag update handles at
+    /// any step; 20 ms keeps the vehicle path's arc chord within its accuracy at
+    /// 10 km/h (0.06 m of travel per step).
+    pub max_step_s: f64,
+    /// Step taken after a discontinuity in the inputs, s. Default 1e-4 s, the fixed
+    /// step: what resolves a switching transient from its start.
+    pub restart_step_s: f64,
+}
+
+impl Default for AdaptiveTolerances {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-3,
+            atol_scale: 1.0,
+            min_step_s: 5e-5,
+            max_step_s: 0.02,
+            restart_step_s: 1e-4,
+        }
+    }
+}
+
+/// Absolute tolerance of each state of [`PlantState::to_array`] at
+/// `atol_scale = 1`, in its unit: pressures 1000 Pa (10 mbar, 1e-4 of the relief
+/// setting), rod 10 µm and 0.1 mm/s (1e-3 of its full speed), spools 1e-4 of their
+/// travel and 0.01 /s, shut-off closures 1e-4, motor 0.1 rad/s, reservoir 10 mm³,
+/// vehicle 1 mm and 1e-5 rad. Each is below what a trace or summary prints to
+/// (assumed scales, not from a source; a tenth of them costs 1.6× the steps on the
+/// plant benchmark's turn for no gain in its wheel-angle trace).
+pub const ABS_TOL: [f64; N_STATES] = [
+    1e3, 1e3, 1e3, 1e3, 1e-5, 1e-4, 1e-4, 1e-2, 1e-4, 1e-2, 1e-4, 1e-4, 1e-1, 1e-8, 1e-3, 1e-3, 1e-5,
+];
+
+/// What the adaptive integrator did so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct AdaptiveStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected trial steps (error above tolerance).
+    pub rejected: u64,
+    /// Plant steps evaluated (three per trial: the whole and two halves).
+    pub plant_steps: u64,
+    /// Restarts at a discontinuity of the inputs.
+    pub restarts: u64,
+}
+
+/// The adaptive integrator's memory between calls: the next step size, the inputs
+/// of the last call (to see a discontinuity), and its counters.
+#[derive(Clone, Copy, Debug)]
+pub struct Adaptive {
+    tol: AdaptiveTolerances,
+    h_next_s: f64,
+    last_inputs: Option<(Armatures, [u64; 3])>,
+    stats: AdaptiveStats,
+}
+
+impl Adaptive {
+    /// An integrator with these tolerances; its first step is the restart step.
+    pub fn new(tol: AdaptiveTolerances) -> Self {
+        Self {
+            tol,
+            h_next_s: tol.restart_step_s,
+            last_inputs: None,
+            stats: AdaptiveStats::default(),
+        }
+    }
+
+    /// The tolerances.
+    pub fn tolerances(&self) -> &AdaptiveTolerances {
+        &self.tol
+    }
+
+    /// The counters so far.
+    pub fn stats(&self) -> &AdaptiveStats {
+        &self.stats
+    }
+
+    /// The step the next trial will take, s (before it is cut to the interval).
+    pub fn next_step_s(&self) -> f64 {
+        self.h_next_s
+    }
+
+    /// Advance `plant` by `duration_s` with `u` held, in error-controlled steps;
+    /// returns the steps accepted. A non-positive or non-finite duration does nothing.
+    pub fn advance(&mut self, plant: &mut Plant, duration_s: f64, u: &PlantInputs) -> u32 {
+        if !(duration_s > 0.0 && duration_s.is_finite()) {
+            return 0;
+        }
+        self.note_inputs(plant, u);
+        let t_end = plant.time_s() + duration_s;
+        let mut accepted = 0;
+        loop {
+            let left = t_end - plant.time_s();
+            // Within a millionth of the smallest step of the end: there.
+            if left <= 1e-6 * self.tol.min_step_s {
+                break;
+            }
+            let mut h = self.h_next_s.min(self.tol.max_step_s);
+            // Do not leave a sliver: stretch to the end if within 10 % of it.
+            let last = h >= 0.9 * left;
+            if last {
+                h = left;
+            }
+            let (next, h_new) = self.trial(plant, h, u);
+            match next {
+                Some(p) => {
+                    *plant = p;
+                    accepted += 1;
+                    self.stats.steps += 1;
+                    // A step cut to the interval's end does not shrink the next.
+                    self.h_next_s = if last { h_new.max(self.h_next_s) } else { h_new };
+                    if last {
+                        break;
+                    }
+                }
+                None => {
+                    self.stats.rejected += 1;
+                    self.h_next_s = h_new;
+                }
+            }
+        }
+        accepted
+    }
+
+    /// Restart at a small step if the inputs jumped since the last call: an armature
+    /// would change (the latch, [`Plant::armatures_after`]), or the engine speed, the
+    /// aux motor voltage or the vehicle speed differ.
+    fn note_inputs(&mut self, plant: &Plant, u: &PlantInputs) {
+        let key = (
+            plant.armatures_after(u),
+            [
+                u.engine_speed_rpm.to_bits(),
+                u.aux_motor_voltage_v.to_bits(),
+                u.vehicle_speed_m_per_s.to_bits(),
+            ],
+        );
+        let changed = match self.last_inputs {
+            Some(k) => k != key,
+            None => true,
+        } || key.0 != *plant.armatures();
+        if changed {
+            self.h_next_s = self.h_next_s.min(self.tol.restart_step_s);
+            self.stats.restarts += 1;
+        }
+        self.last_inputs = Some(key);
+    }
+
+    /// One trial step of `h` from `plant`: the extrapolated plant if accepted, and the
+    /// step to try next.
+    fn trial(&mut self, plant: &Plant, h: f64, u: &PlantInputs) -> (Option<Plant>, f64) {
+        let mut whole = plant.clone();
+        whole.step(h, u);
+        let mut halves = plant.clone();
+        halves.step(0.5 * h, u);
+        halves.step(0.5 * h, u);
+        self.stats.plant_steps += 3;
+        let (y0, y1, y2) = (
+            plant.state().to_array(),
+            whole.state().to_array(),
+            halves.state().to_array(),
+        );
+        let mut err = 0.0f64;
+        let mut finite = true;
+        let mut y = y2;
+        for k in 0..N_STATES {
+            let d = y2[k] - y1[k];
+            y[k] = y2[k] + d;
+            finite &= y[k].is_finite();
+            let scale = self.tol.atol_scale * ABS_TOL[k] + self.tol.rtol * y0[k].abs().max(y2[k].abs());
+            err = err.max(d.abs() / scale);
+        }
+        let factor = if err > 0.0 {
+            (0.9 / libm::sqrt(err)).clamp(0.2, 4.0)
+        } else {
+            4.0
+        };
+        let h_new = (h * factor).clamp(self.tol.min_step_s, self.tol.max_step_s);
+        // At the smallest step, or stretched from it to the interval's end (by up to
+        // 1/0.9, see `advance`): no smaller step will be tried.
+        let at_floor = h <= self.tol.min_step_s / 0.9 * (1.0 + 1e-9);
+        if !finite && at_floor {
+            // The extrapolation cannot be used even at the smallest step: keep the
+            // two half steps as they are (if those are not finite either, the plant
+            // diverged, and the caller's sanity check stops the run).
+            return (Some(halves), self.tol.min_step_s);
+        }
+        if !finite || (err > 1.0 && !at_floor) {
+            return (None, if finite { h_new } else { self.tol.min_step_s });
+        }
+        let mut st = PlantState::from_array(&y);
+        // Quantities that cannot go below zero stay there (the extrapolation of a
+        // draining reservoir or a closing valve may overshoot by round-off).
+        st.secondary_reservoir_m3 = st.secondary_reservoir_m3.max(0.0);
+        st.v1_closure = st.v1_closure.clamp(0.0, 1.0);
+        st.v2_closure = st.v2_closure.clamp(0.0, 1.0);
+        halves.set_state(st);
+        (Some(halves), h_new)
+    }
+}
+
+#[cfg(test)]
+#[path = "adaptive_tests.rs"]
+mod tests;

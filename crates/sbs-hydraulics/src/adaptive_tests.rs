@@ -1,0 +1,124 @@
+use super::*;
+use crate::params::PlantParams;
+use std::vec::Vec;
+
+/// The plant benchmark's 10 s turn (benches/common/scenario.rs): left 1 s, hold 2 s,
+/// right 1 s, hold 1 s, right 1 s, hold 2 s, left 1 s, hold; 2000 rpm, 1.5 m/s.
+fn turn_inputs(t_s: f64) -> PlantInputs {
+    let (sa, sb) = match t_s {
+        t if t < 1.0 => (1.25, 0.0),
+        t if t < 3.0 => (0.0, 0.0),
+        t if t < 4.0 => (0.0, 1.25),
+        t if t < 5.0 => (0.0, 0.0),
+        t if t < 6.0 => (0.0, 1.25),
+        t if t < 8.0 => (0.0, 0.0),
+        t if t < 9.0 => (1.25, 0.0),
+        _ => (0.0, 0.0),
+    };
+    PlantInputs {
+        sa_current_a: sa,
+        sb_current_a: sb,
+        engine_speed_rpm: 2000.0,
+        vehicle_speed_m_per_s: 1.5,
+        ..PlantInputs::default()
+    }
+}
+
+/// Mean wheel angle, deg, every `every_s` over the 10 s turn, the inputs held over
+/// each interval; `advance` moves the plant through one interval.
+fn turn_trace(every_s: f64, mut advance: impl FnMut(&mut Plant, f64, &PlantInputs)) -> Vec<f64> {
+    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    let n = (10.0 / every_s).round() as usize;
+    (0..n)
+        .map(|k| {
+            let u = turn_inputs(k as f64 * every_s);
+            advance(&mut plant, every_s, &u);
+            plant.outputs().wheel_angle_mean_rad.to_degrees()
+        })
+        .collect()
+}
+
+/// max |a − b| / max |b|.
+fn trace_error(a: &[f64], b: &[f64]) -> f64 {
+    let peak = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / peak
+}
+
+#[test]
+fn adaptive_turn_matches_a_fine_fixed_step_with_fewer_steps() {
+    // The reference is the fixed step at 1e-5 s (a tenth of the default, 0.11 % from
+    // the stiff BDF reference at 1e-4 s, docs/plant.md); the bound on the
+    // wheel-angle trace is 1 % of its peak.
+    let tick = 1e-3;
+    let reference = turn_trace(tick, |p, d, u| {
+        p.advance(d, 1e-5, u);
+    });
+    let fixed = turn_trace(tick, |p, d, u| {
+        p.advance(d, 1e-4, u);
+    });
+    let mut ad = Adaptive::new(AdaptiveTolerances::default());
+    let adaptive = turn_trace(tick, |p, d, u| {
+        ad.advance(p, d, u);
+    });
+    let (e_fixed, e_adaptive) = (
+        trace_error(&fixed, &reference),
+        trace_error(&adaptive, &reference),
+    );
+    let s = *ad.stats();
+    std::println!("fixed 1e-4: {e_fixed:.2e}, adaptive: {e_adaptive:.2e}, {s:?}");
+    assert!(e_adaptive < 0.01, "adaptive trace error {e_adaptive}");
+    // Per 1 ms interval the adaptive step is at most the interval: ≥ 10 000 steps,
+    // and it must beat the fixed step's 100 000 plant steps counting its three per trial.
+    assert!(s.plant_steps < 50_000, "{s:?}");
+
+    // Held over 0.1 s, the steps grow to the settled oil's tens of ms.
+    let mut ad = Adaptive::new(AdaptiveTolerances::default());
+    let coarse = turn_trace(0.1, |p, d, u| {
+        ad.advance(p, d, u);
+    });
+    let sampled: Vec<f64> = (0..100).map(|k| reference[k * 100 + 99]).collect();
+    let e_coarse = trace_error(&coarse, &sampled);
+    let s = *ad.stats();
+    std::println!("adaptive over 0.1 s intervals: {e_coarse:.2e}, {s:?}");
+    assert!(e_coarse < 0.01, "{e_coarse}");
+    assert!(s.plant_steps < 15_000, "{s:?}");
+}
+
+#[test]
+fn extrapolated_step_is_second_order_on_a_closed_volume_ring_down() {
+    // The Richardson-extrapolated step's error must fall as h² (the plain step's as
+    // h): a left pulse then the valve closed, so the rod rings down on the oil
+    // springs; compare the rod position after 50 ms at h and h/2 against h/16.
+    let run = |h: f64, extrapolate: bool| {
+        let mut plant = Plant::new(PlantParams::default()).unwrap();
+        let left = turn_inputs(0.0);
+        plant.advance(0.2, 1e-5, &left);
+        let hold = turn_inputs(2.0);
+        let n = (0.05 / h).round() as usize;
+        for _ in 0..n {
+            if extrapolate {
+                let mut a = Adaptive::new(AdaptiveTolerances {
+                    rtol: 1e9,
+                    min_step_s: h,
+                    max_step_s: h,
+                    restart_step_s: h,
+                    ..AdaptiveTolerances::default()
+                });
+                a.advance(&mut plant, h, &hold);
+            } else {
+                plant.step(h, &hold);
+            }
+        }
+        plant.state().rod_position_m
+    };
+    let fine = run(1e-4 / 16.0, true);
+    let (e1, e2) = ((run(4e-4, true) - fine).abs(), (run(2e-4, true) - fine).abs());
+    let (p1, p2) = ((run(4e-4, false) - fine).abs(), (run(2e-4, false) - fine).abs());
+    std::println!(
+        "extrapolated {e1:.3e} → {e2:.3e} ({:.2}), plain {p1:.3e} → {p2:.3e} ({:.2})",
+        e1 / e2,
+        p1 / p2
+    );
+    assert!(e1 / e2 > 3.0, "extrapolated: {e1:e} → {e2:e}");
+    assert!(p1 / p2 < 2.6, "plain: {p1:e} → {p2:e}");
+}

@@ -5,7 +5,7 @@ use crate::exit::input_error;
 use crate::sim_figures;
 use anyhow::Context;
 use sbs_sim::runner::{prepare, Prepared, RunResult};
-use sbs_sim::system::Steps;
+use sbs_sim::system::{PlantSolver, Steps};
 use sbs_sim::Scenario;
 use serde_json::{json, Value as Json};
 use std::path::{Path, PathBuf};
@@ -36,6 +36,42 @@ pub struct SimulateArgs {
     /// Output interval of trace.csv, ms (a whole number; the logic step is 1 ms).
     #[arg(long, value_name = "MS", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub output_ms: u32,
+    /// Plant integration: `fixed` (0.1 ms steps, the reference the golden figures
+    /// pin) or `adaptive` (error-controlled steps, docs/performance.md).
+    #[arg(long, value_enum, default_value_t = SolverArg::Fixed)]
+    pub solver: SolverArg,
+    /// Relative tolerance of the adaptive solver (its absolute tolerances scale with
+    /// it, `atol_scale` = rtol / 1e-3; steps of at most 0.5 ms).
+    #[arg(long, value_name = "RTOL", default_value_t = 1e-3)]
+    pub solver_rtol: f64,
+}
+
+/// `--solver`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// 10 equal plant steps per 1 ms logic step.
+    Fixed,
+    /// Error-controlled plant steps (Richardson-extrapolated linearly implicit Euler).
+    Adaptive,
+}
+
+impl SimulateArgs {
+    /// The plant solver the flags ask for; a tolerance that is not a positive finite
+    /// number is refused (exit 2).
+    pub fn plant_solver(&self) -> anyhow::Result<PlantSolver> {
+        Ok(match self.solver {
+            SolverArg::Fixed => PlantSolver::Fixed,
+            SolverArg::Adaptive => {
+                let rtol = self.solver_rtol;
+                if !(rtol.is_finite() && rtol > 0.0 && rtol <= 0.1) {
+                    return Err(input_error(format!(
+                        "--solver-rtol: {rtol} is not a tolerance; expected a number > 0 and ≤ 0.1"
+                    )));
+                }
+                PlantSolver::adaptive(rtol)
+            }
+        })
+    }
 }
 
 /// A finished run with its timing.
@@ -46,6 +82,8 @@ pub struct TimedRun {
     pub result: RunResult,
     /// Wall-clock time of the simulation, s (measured here, outside the models).
     pub wall_s: f64,
+    /// The step sizes and solver it ran with.
+    pub steps: Steps,
 }
 
 /// Load a scenario, mapping problems to exit code 2.
@@ -86,6 +124,7 @@ pub fn run_timed(prepared: Prepared, steps: Steps) -> anyhow::Result<TimedRun> {
         prepared,
         result,
         wall_s,
+        steps,
     })
 }
 
@@ -123,8 +162,20 @@ pub fn summary_json(run: &TimedRun) -> Json {
         "simulated_s": s.simulated_s,
         "wall_s": run.wall_s,
         "realtime_factor": if run.wall_s > 0.0 { s.simulated_s / run.wall_s } else { f64::INFINITY },
-        "logic_step_s": Steps::default().logic_s,
-        "plant_step_s": Steps::default().logic_s / Steps::default().plant_substeps as f64,
+        "logic_step_s": run.steps.logic_s,
+        "plant_step_s": match run.steps.solver {
+            PlantSolver::Fixed => json!(run.steps.logic_s / run.steps.plant_substeps as f64),
+            PlantSolver::Adaptive(_) => Json::Null,
+        },
+        "solver": run.steps.solver.name(),
+        "solver_rtol": match run.steps.solver {
+            PlantSolver::Fixed => Json::Null,
+            PlantSolver::Adaptive(t) => json!(t.rtol),
+        },
+        "steps": run.result.integration.steps,
+        "rejected_steps": run.result.integration.rejected,
+        "plant_evaluations": run.result.integration.plant_evaluations,
+        "events": run.result.integration.events,
     })
 }
 
@@ -209,6 +260,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     }
     let steps = Steps {
         output_every: args.output_ms,
+        solver: args.plant_solver()?,
         ..Steps::default()
     };
     let runs: Vec<TimedRun> = prepared

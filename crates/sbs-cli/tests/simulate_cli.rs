@@ -694,3 +694,47 @@ fn assert_relay_vs_ecu_table(html: &str) {
         "the welded-contactor scenario on the ECU"
     );
 }
+
+#[test]
+fn solver_flag_selects_the_plant_integration_and_the_summary_records_it() {
+    // Default: the fixed 0.1 ms step, 10 per 1 ms logic step over the 6 s run.
+    let (_d, fixed) = simulate(&["turn-and-return"]);
+    assert_eq!(fixed["solver"], "fixed");
+    assert_eq!(fixed["steps"].as_u64(), Some(60_000));
+    assert_eq!(fixed["plant_step_s"].as_f64(), Some(1e-4));
+    let (_d, adaptive) = simulate(&["turn-and-return", "--solver", "adaptive"]);
+    assert_eq!(adaptive["solver"], "adaptive");
+    assert_eq!(adaptive["solver_rtol"].as_f64(), Some(1e-3));
+    assert!(adaptive["plant_step_s"].is_null());
+    // steps of at most 0.5 ms: at least 12 000, fewer than the fixed step's
+    let n = adaptive["steps"].as_u64().unwrap();
+    assert!((12_000..60_000).contains(&n), "{n}");
+    // the four armature changes (SA in, out; SB in, out) in both
+    assert_eq!(fixed["events"].as_u64(), Some(4));
+    assert_eq!(adaptive["events"].as_u64(), Some(4));
+    let (f, a) = (
+        fixed["max_wheel_angle_deg"].as_f64().unwrap(),
+        adaptive["max_wheel_angle_deg"].as_f64().unwrap(),
+    );
+    assert!((f - a).abs() < 0.02, "{f} vs {a}");
+}
+
+#[test]
+fn solver_rtol_that_is_not_a_tolerance_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let o = sbs(
+        &[
+            "simulate",
+            "--solver",
+            "adaptive",
+            "--solver-rtol",
+            "0",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--solver-rtol"));
+}

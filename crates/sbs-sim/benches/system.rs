@@ -1,10 +1,11 @@
 //! The whole system (Fig 5 circuit, Fig 8 auxiliary circuit, plant, vehicle) on a 10 s
-//! turn-and-return; the target is at least 1,000× real time on one core.
+//! turn-and-return, with the fixed 0.1 ms plant step and with the adaptive solver; the
+//! issue's target is at least 1,000× real time on one core.
 //!
 //! Run: `cargo bench -p sbs-sim --bench system`
 use criterion::{criterion_group, criterion_main, Criterion};
 use sbs_sim::runner::prepare;
-use sbs_sim::system::Steps;
+use sbs_sim::system::{PlantSolver, Steps};
 use sbs_sim::Scenario;
 use std::hint::black_box;
 
@@ -15,17 +16,26 @@ fn bench(c: &mut Criterion) {
     let prepared = prepare(&scenario, None, None).unwrap();
     let mut g = c.benchmark_group("system");
     g.sample_size(20);
-    g.bench_function("turn_and_return_10s", |b| {
-        b.iter(|| {
-            black_box(
-                prepared
-                    .run(Steps::default(), |_| {})
-                    .expect("the benchmark turn stays sane")
-                    .summary
-                    .final_wheel_angle_deg,
-            )
-        })
-    });
+    for (name, solver) in [
+        ("turn_and_return_10s", PlantSolver::Fixed),
+        ("turn_and_return_10s_adaptive", PlantSolver::adaptive(1e-3)),
+    ] {
+        let steps = Steps {
+            solver,
+            ..Steps::default()
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(
+                    prepared
+                        .run(steps, |_| {})
+                        .expect("the benchmark turn stays sane")
+                        .summary
+                        .final_wheel_angle_deg,
+                )
+            })
+        });
+    }
     g.finish();
 }
 

@@ -3,7 +3,7 @@
 
 use crate::roles::{self, Role};
 use crate::scenario::Scenario;
-use crate::system::{Divergence, SolverCounts, Steps, System, SystemError};
+use crate::system::{Divergence, IntegrationCounts, SolverCounts, Steps, System, SystemError};
 use crate::trace::{summarize, Summary, TraceRow};
 use sbs_circuit::Netlist;
 use sbs_config::{SourceError, Vehicle};
@@ -215,6 +215,8 @@ pub struct RunResult {
     pub limit_overshoot_deg: Option<f64>,
     /// The relay circuits' solver counters at the end (both 0 in a good run).
     pub solver: SolverCounts,
+    /// What the plant's integration did ([`Steps::solver`]).
+    pub integration: IntegrationCounts,
 }
 
 /// The wheels' run past the limit angles P1 and P2 set on `plant` (see
@@ -265,6 +267,7 @@ impl Prepared {
         let summary = summarize(&self.scenario, &all, sys.plant().params().vehicle.wheelbase_m);
         let limit_overshoot_deg = limit_overshoot_deg(&self.plant, &all);
         let solver = sys.solver_counts();
+        let integration = sys.integration_counts();
         let every = steps.output_every.max(1) as usize;
         let rows = if every == 1 {
             all
@@ -281,6 +284,7 @@ impl Prepared {
             summary,
             limit_overshoot_deg,
             solver,
+            integration,
         })
     }
 }

@@ -38,12 +38,76 @@ use sbs_circuit::{ContactorFault, ElementId, Netlist};
 use sbs_control::{Coil, Controller, ControllerInputs, ControllerOutputs};
 use sbs_hydraulics::params::PlantParams;
 use sbs_hydraulics::plant::{Plant, PlantInputs, PlantOutputs};
-use sbs_hydraulics::PlantFault;
+use sbs_hydraulics::{Adaptive, PlantFault};
+pub use sbs_hydraulics::{AdaptiveStats, AdaptiveTolerances};
 use sbs_machine::{Button, CoilFault, Machine, SHORTED_COIL_RESISTANCE_OHM};
 
 /// Resistance the wiring sees across an open motor winding, Ω (the insulation's:
 /// nothing flows).
 const OPEN_WINDING_OHM: f64 = 1e9;
+
+/// How the plant is integrated over each logic step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum PlantSolver {
+    /// [`Steps::plant_substeps`] equal steps per logic step (0.1 ms by default,
+    /// docs/plant.md): the reference, and what the golden figures pin.
+    #[default]
+    Fixed,
+    /// Error-controlled steps ([`sbs_hydraulics::Adaptive`]: the plant's step with
+    /// Richardson extrapolation), none longer than one logic step, the step size
+    /// carried from one logic step to the next and restarted small at each
+    /// discontinuity of the plant's inputs (an armature picks up or releases, the
+    /// engine, the motor voltage or the speed changes).
+    Adaptive(AdaptiveTolerances),
+}
+
+/// Largest adaptive plant step in the co-simulation, s: 0.5 ms. With steps up to the
+/// whole 1 ms logic step the wheel-angle traces stay within 0.15 % of the fixed
+/// solver's, but the rod runs ≈ 8 µm behind a fine (5 µs) fixed-step reference from
+/// the first switching transient on, a bias the Richardson estimate does not see and
+/// tightening `rtol` does not remove; on four built-in runs that moves a sensor edge by
+/// one logic step (centring error and limit angle by 0.05–0.1°). At 0.5 ms (and 0.2
+/// ms) every built-in scenario meets the bounds of test
+/// `adaptive_solver_matches_fixed_on_every_builtin_scenario` (docs/performance.md).
+pub const COSIM_ADAPTIVE_MAX_STEP_S: f64 = 5e-4;
+
+impl PlantSolver {
+    /// The adaptive solver as the co-simulation uses it: the plant's default
+    /// tolerances ([`AdaptiveTolerances::default`], rtol 1e-3) with `rtol` (the
+    /// absolute tolerances scaled with it) and steps of at most
+    /// [`COSIM_ADAPTIVE_MAX_STEP_S`].
+    pub fn adaptive(rtol: f64) -> Self {
+        PlantSolver::Adaptive(AdaptiveTolerances {
+            rtol,
+            atol_scale: rtol / AdaptiveTolerances::default().rtol,
+            max_step_s: COSIM_ADAPTIVE_MAX_STEP_S,
+            ..AdaptiveTolerances::default()
+        })
+    }
+
+    /// The name `sbs simulate --solver` and `summary.json` use.
+    pub fn name(&self) -> &'static str {
+        match self {
+            PlantSolver::Fixed => "fixed",
+            PlantSolver::Adaptive(_) => "adaptive",
+        }
+    }
+}
+
+/// What the plant's integration did over a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct IntegrationCounts {
+    /// Plant steps accepted (fixed: every sub-step).
+    pub steps: u64,
+    /// Trial steps rejected by the error control (0 for the fixed solver).
+    pub rejected: u64,
+    /// Plant steps evaluated (adaptive: three per trial; fixed: = `steps`).
+    pub plant_evaluations: u64,
+    /// Discrete events: logic steps at which a valve armature picked up or released
+    /// (what a lever command, a sensor edge or a contactor does to the plant), or a
+    /// scenario aux-switch, set or fault event was applied.
+    pub events: u64,
+}
 
 /// Step sizes of the co-simulation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,6 +119,8 @@ pub struct Steps {
     /// Output interval of the returned trace in logic steps. Default 1 (every 1 ms).
     /// The summary is always computed from every logic step.
     pub output_every: u32,
+    /// How the plant is integrated. Default [`PlantSolver::Fixed`].
+    pub solver: PlantSolver,
 }
 
 impl Default for Steps {
@@ -63,6 +129,7 @@ impl Default for Steps {
             logic_s: 1e-3,
             plant_substeps: 10,
             output_every: 1,
+            solver: PlantSolver::Fixed,
         }
     }
 }
@@ -393,6 +460,10 @@ pub struct System {
     aux_supply_back_at_s: Option<f64>,
     /// The scenario's guidance command stream (`[[guidance]]`).
     guidance: crate::guidance::GuidanceSender,
+    /// The adaptive integrator's memory ([`PlantSolver::Adaptive`]).
+    adaptive: Option<Adaptive>,
+    /// What the integration did so far.
+    counts: IntegrationCounts,
 }
 
 impl System {
@@ -516,6 +587,11 @@ impl System {
                 &scenario.guidance,
                 sbs_ecu::EcuParams::default().guidance_key,
             ),
+            adaptive: match steps.solver {
+                PlantSolver::Fixed => None,
+                PlantSolver::Adaptive(tol) => Some(Adaptive::new(tol)),
+            },
+            counts: IntegrationCounts::default(),
         })
     }
 
@@ -791,6 +867,7 @@ impl System {
     /// Advance one logic step.
     pub fn step(&mut self) {
         let t = self.time_s();
+        let events_before = self.next_aux + self.next_set + self.next_fault;
         self.apply_events(t);
         let x = self.external;
         if let Some(p) = x.aux_press {
@@ -865,12 +942,36 @@ impl System {
             },
             vehicle_speed_m_per_s: self.speed_kmh(t) / 3.6,
         };
-        let h = dt / self.steps.plant_substeps as f64;
-        for _ in 0..self.steps.plant_substeps {
-            self.plant.step(h, &inputs);
+        let armatures = *self.plant.armatures();
+        match &mut self.adaptive {
+            None => {
+                let h = dt / self.steps.plant_substeps as f64;
+                for _ in 0..self.steps.plant_substeps {
+                    self.plant.step(h, &inputs);
+                }
+                self.counts.steps += u64::from(self.steps.plant_substeps);
+                self.counts.plant_evaluations += u64::from(self.steps.plant_substeps);
+            }
+            Some(a) => {
+                a.advance(&mut self.plant, dt, &inputs);
+                let s = a.stats();
+                self.counts.steps = s.steps;
+                self.counts.rejected = s.rejected;
+                self.counts.plant_evaluations = s.plant_steps;
+            }
+        }
+        if *self.plant.armatures() != armatures
+            || events_before != self.next_aux + self.next_set + self.next_fault
+        {
+            self.counts.events += 1;
         }
         self.out = self.plant.outputs();
         self.tick += 1;
+    }
+
+    /// What the plant's integration did so far.
+    pub fn integration_counts(&self) -> IntegrationCounts {
+        self.counts
     }
 
     /// The present state as a trace row.

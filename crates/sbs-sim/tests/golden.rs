@@ -17,7 +17,7 @@
 //! results, so it follows by itself).
 
 use sbs_sim::runner::prepare;
-use sbs_sim::system::Steps;
+use sbs_sim::system::{PlantSolver, Steps};
 use sbs_sim::trace::TraceRow;
 use sbs_sim::Scenario;
 use std::collections::BTreeMap;
@@ -69,7 +69,14 @@ fn measure(scenario: &str, control: Option<&str>) -> Figures {
     let sc = Scenario::load(scenario).expect("built-in scenario");
     let p = prepare(&sc, None, control).expect("built-in scenario prepares");
     let r = p
-        .run(Steps::default(), |_| {})
+        // pinned to the fixed 0.1 ms solver, the reference (issue 17)
+        .run(
+            Steps {
+                solver: PlantSolver::Fixed,
+                ..Steps::default()
+            },
+            |_| {},
+        )
         .unwrap_or_else(|e| panic!("{scenario}: {e}"));
     let (s, rows) = (&r.summary, &r.rows);
     let mut f = Figures::new();

@@ -41,7 +41,7 @@ pub struct SimulateArgs {
     #[arg(long, value_enum, default_value_t = SolverArg::Fixed)]
     pub solver: SolverArg,
     /// Relative tolerance of the adaptive solver (its absolute tolerances scale with
-    /// it, `atol_scale` = rtol / 1e-3; steps of at most 0.5 ms).
+    /// it, `atol_scale` = rtol / 1e-3; steps of at most the 1 ms logic step).
     #[arg(long, value_name = "RTOL", default_value_t = 1e-3)]
     pub solver_rtol: f64,
 }

@@ -706,9 +706,9 @@ fn solver_flag_selects_the_plant_integration_and_the_summary_records_it() {
     assert_eq!(adaptive["solver"], "adaptive");
     assert_eq!(adaptive["solver_rtol"].as_f64(), Some(1e-3));
     assert!(adaptive["plant_step_s"].is_null());
-    // steps of at most 0.5 ms: at least 12 000, fewer than the fixed step's
+    // steps of at most the 1 ms logic step: at least 6 000, fewer than the fixed step's
     let n = adaptive["steps"].as_u64().unwrap();
-    assert!((12_000..60_000).contains(&n), "{n}");
+    assert!((6_000..60_000).contains(&n), "{n}");
     // the four armature changes (SA in, out; SB in, out) in both
     assert_eq!(fixed["events"].as_u64(), Some(4));
     assert_eq!(adaptive["events"].as_u64(), Some(4));

@@ -13,7 +13,11 @@
 //!
 //! The step controller: accept when the error norm (max over the states of
 //! |halves − whole| / (atol + rtol·|y|)) is ≤ 1, then h_new = h·clamp(0.9·err^(−1/2),
-//! 0.2, 4); reject otherwise and retry with h_new. A discontinuity in the inputs (an
+//! 0.2, 4); reject otherwise and retry with h_new. A trial in which a spool enters or
+//! leaves its overlap is cut as well (to a quarter, down to the smallest step): the
+//! step holds the valve areas of its start, so the edge's opening inside the step is
+//! late by up to the step, in the whole and the halves alike, where the estimate cannot
+//! see it (docs/performance.md, "Adaptive plant solver"). A discontinuity in the inputs (an
 //! armature picks up or releases, the engine, the motor voltage or the vehicle speed
 //! changes) restarts the controller at [`AdaptiveTolerances::restart_step_s`], so the
 //! switching transient is not first met with a long step.
@@ -29,7 +33,7 @@ use crate::plant::{Armatures, Plant, PlantInputs, PlantState, N_STATES};
 pub struct AdaptiveTolerances {
     /// Relative tolerance of each state's local error per step. Default 1e-3
     /// (assumed): on the plant benchmark's 10 s turn it keeps the wheel-angle trace
-    /// within 1.3e-4 of its peak from a 1e-5 s fixed-step run, better than the fixed
+    /// within 1.6e-4 of its peak from a 1e-5 s fixed-step run, better than the fixed
     /// 1e-4 s step's 1.1e-3 (test `adaptive_turn_matches_a_fine_fixed_step_with_fewer_steps`);
     /// a tenth of it costs 1.6× the steps for no gain there, 3e-3 breaks the 1 % bound.
     pub rtol: f64,
@@ -84,6 +88,8 @@ pub struct AdaptiveStats {
     pub plant_steps: u64,
     /// Restarts at a discontinuity of the inputs.
     pub restarts: u64,
+    /// Trial steps cut because a spool entered or left its overlap inside them.
+    pub edge_cuts: u64,
 }
 
 /// The adaptive integrator's memory between calls: the next step size, the inputs
@@ -143,10 +149,9 @@ impl Adaptive {
             if last {
                 h = left;
             }
-            let (next, h_new) = self.trial(plant, h, u);
-            match next {
-                Some(p) => {
-                    *plant = p;
+            let (ok, h_new) = self.trial(plant, h, u);
+            match ok {
+                true => {
                     accepted += 1;
                     self.stats.steps += 1;
                     // A step cut to the interval's end does not shrink the next.
@@ -155,7 +160,7 @@ impl Adaptive {
                         break;
                     }
                 }
-                None => {
+                false => {
                     self.stats.rejected += 1;
                     self.h_next_s = h_new;
                 }
@@ -187,20 +192,27 @@ impl Adaptive {
         self.last_inputs = Some(key);
     }
 
-    /// One trial step of `h` from `plant`: the extrapolated plant if accepted, and the
-    /// step to try next.
-    fn trial(&mut self, plant: &Plant, h: f64, u: &PlantInputs) -> (Option<Plant>, f64) {
+    /// One trial step of `h`: `plant` advanced to the extrapolated state if accepted
+    /// (true), left as it was if not; and the step to try next.
+    fn trial(&mut self, plant: &mut Plant, h: f64, u: &PlantInputs) -> (bool, f64) {
+        // Two copies per trial: the whole step's, and the start to return to if the
+        // trial is rejected; the halves are taken in place.
+        let start = plant.clone();
         let mut whole = plant.clone();
         whole.step(h, u);
-        let mut halves = plant.clone();
+        let halves = plant;
         halves.step(0.5 * h, u);
         halves.step(0.5 * h, u);
         self.stats.plant_steps += 3;
         let (y0, y1, y2) = (
-            plant.state().to_array(),
+            start.state().to_array(),
             whole.state().to_array(),
             halves.state().to_array(),
         );
+        let reject = |halves: &mut Plant, h_next: f64| {
+            *halves = start.clone();
+            (false, h_next)
+        };
         let mut err = 0.0f64;
         let mut finite = true;
         let mut y = y2;
@@ -220,14 +232,26 @@ impl Adaptive {
         // At the smallest step, or stretched from it to the interval's end (by up to
         // 1/0.9, see `advance`): no smaller step will be tried.
         let at_floor = h <= self.tol.min_step_s / 0.9 * (1.0 + 1e-9);
+        // A spool entering or leaving its overlap inside the step opens or closes
+        // its edges there, but the step holds the areas of its start: the halves
+        // miss the same part of it as the whole, so the error estimate cannot see
+        // the delay. Such a step is cut until it is at the smallest step.
+        let hp = &halves.params().hydraulics;
+        let crosses = |x0: f64, x1: f64, overlap: f64| (x0.abs() <= overlap) != (x1.abs() <= overlap);
+        let spool_edge = crosses(y0[6], y2[6], hp.main_valve.overlap_fraction)
+            || crosses(y0[8], y2[8], hp.aux_valve.overlap_fraction);
+        if spool_edge && !at_floor {
+            self.stats.edge_cuts += 1;
+            return reject(halves, (0.25 * h).max(self.tol.min_step_s));
+        }
         if !finite && at_floor {
             // The extrapolation cannot be used even at the smallest step: keep the
             // two half steps as they are (if those are not finite either, the plant
             // diverged, and the caller's sanity check stops the run).
-            return (Some(halves), self.tol.min_step_s);
+            return (true, self.tol.min_step_s);
         }
         if !finite || (err > 1.0 && !at_floor) {
-            return (None, if finite { h_new } else { self.tol.min_step_s });
+            return reject(halves, if finite { h_new } else { self.tol.min_step_s });
         }
         let mut st = PlantState::from_array(&y);
         // Quantities that cannot go below zero stay there (the extrapolation of a
@@ -236,7 +260,7 @@ impl Adaptive {
         st.v1_closure = st.v1_closure.clamp(0.0, 1.0);
         st.v2_closure = st.v2_closure.clamp(0.0, 1.0);
         halves.set_state(st);
-        (Some(halves), h_new)
+        (true, h_new)
     }
 }
 

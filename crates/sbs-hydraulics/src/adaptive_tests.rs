@@ -122,3 +122,30 @@ fn extrapolated_step_is_second_order_on_a_closed_volume_ring_down() {
     assert!(e1 / e2 > 3.0, "extrapolated: {e1:e} → {e2:e}");
     assert!(p1 / p2 < 2.6, "plain: {p1:e} → {p2:e}");
 }
+
+#[test]
+fn spool_leaving_its_overlap_inside_a_step_does_not_delay_the_valve() {
+    // Regression: the step holds the valve areas of its start, so a spool that leaves
+    // its overlap in the second half of a step opened the valve up to half a step late
+    // and the halves-versus-whole estimate could not see it (both miss the same part):
+    // with 1 ms steps the rod ran ≈ 8 µm behind from the first valve opening on, enough
+    // to move a sensor edge by a logic step. Now such a step is cut to the smallest.
+    let mut fine = Plant::new(PlantParams::default()).unwrap();
+    let rest = PlantInputs {
+        engine_speed_rpm: 2000.0,
+        ..PlantInputs::default()
+    };
+    fine.advance(0.3, 1e-4, &rest);
+    let mut coarse = fine.clone();
+    let left = turn_inputs(0.0);
+    fine.advance(0.1, 2e-6, &left);
+    let mut ad = Adaptive::new(AdaptiveTolerances::default());
+    for _ in 0..100 {
+        ad.advance(&mut coarse, 1e-3, &left);
+    }
+    let d = (coarse.state().rod_position_m - fine.state().rod_position_m).abs();
+    std::println!("rod after 0.1 s: {d:e} m, {:?}", ad.stats());
+    assert!(ad.stats().edge_cuts > 0, "{:?}", ad.stats());
+    // 2.2 µm with the cut (the smallest step still hides up to 50 µs), 10.5 µm without.
+    assert!(d < 4e-6, "rod {d:e} m from the fine run");
+}

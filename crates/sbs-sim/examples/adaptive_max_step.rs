@@ -1,7 +1,7 @@
 //! The adaptive plant solver's bias against a fine fixed step, by its largest step: the
 //! rod position of `turn-and-return` at 0.6, 1, 3 and 4 s minus the fixed solver's at
-//! 5 µs (200 sub-steps), the centring error, and the steps taken. The evidence behind
-//! `COSIM_ADAPTIVE_MAX_STEP_S` (docs/performance.md).
+//! 5 µs (200 sub-steps), the centring error, and the steps taken (docs/performance.md,
+//! "Adaptive plant solver").
 //!
 //! Run: `cargo run --release -p sbs-sim --example adaptive_max_step`
 use sbs_sim::runner::prepare;

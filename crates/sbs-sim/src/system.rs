@@ -61,26 +61,15 @@ pub enum PlantSolver {
     Adaptive(AdaptiveTolerances),
 }
 
-/// Largest adaptive plant step in the co-simulation, s: 0.5 ms. With steps up to the
-/// whole 1 ms logic step the wheel-angle traces stay within 0.15 % of the fixed
-/// solver's, but the rod runs ≈ 8 µm behind a fine (5 µs) fixed-step reference from
-/// the first switching transient on, a bias the Richardson estimate does not see and
-/// tightening `rtol` does not remove; on four built-in runs that moves a sensor edge by
-/// one logic step (centring error and limit angle by 0.05–0.1°). At 0.5 ms (and 0.2
-/// ms) every built-in scenario meets the bounds of test
-/// `adaptive_solver_matches_fixed_on_every_builtin_scenario` (docs/performance.md).
-pub const COSIM_ADAPTIVE_MAX_STEP_S: f64 = 5e-4;
-
 impl PlantSolver {
-    /// The adaptive solver as the co-simulation uses it: the plant's default
-    /// tolerances ([`AdaptiveTolerances::default`], rtol 1e-3) with `rtol` (the
-    /// absolute tolerances scaled with it) and steps of at most
-    /// [`COSIM_ADAPTIVE_MAX_STEP_S`].
+    /// The adaptive solver with the plant's default tolerances
+    /// ([`AdaptiveTolerances::default`], rtol 1e-3) but `rtol`, the absolute
+    /// tolerances scaled with it (steps are at most one logic step in the
+    /// co-simulation).
     pub fn adaptive(rtol: f64) -> Self {
         PlantSolver::Adaptive(AdaptiveTolerances {
             rtol,
             atol_scale: rtol / AdaptiveTolerances::default().rtol,
-            max_step_s: COSIM_ADAPTIVE_MAX_STEP_S,
             ..AdaptiveTolerances::default()
         })
     }

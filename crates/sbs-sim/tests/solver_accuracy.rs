@@ -5,10 +5,11 @@
 //! the auxiliary motor, the warning lamp, the diagnostics) on a tick within 1 ms of
 //! the fixed run's. The fixed solver is the reference here because the golden figures
 //! pin it and it is itself within 0.11 % of a stiff BDF reference (docs/plant.md).
-//! The test fails when it should: with the adaptive steps allowed up to the whole 1 ms
-//! logic step it finds four runs (turn-and-return and its mirror, turn-and-return and
-//! opposite-press-in-return on the ECU) whose centring error or limit angle moved by one
-//! logic step's rod travel, 0.05–0.1° (`COSIM_ADAPTIVE_MAX_STEP_S`).
+//! The test fails when it should: before the adaptive step was cut where a spool enters
+//! or leaves its overlap (test `spool_leaving_its_overlap_inside_a_step_does_not_delay_the_valve`,
+//! sbs-hydraulics) it found four runs (turn-and-return and its mirror, turn-and-return
+//! and opposite-press-in-return on the ECU) whose centring error or limit angle had
+//! moved by one logic step's rod travel, 0.05–0.1°.
 
 use sbs_sim::runner::{prepare, RunResult};
 use sbs_sim::system::{AdaptiveTolerances, PlantSolver, Steps};

@@ -754,6 +754,8 @@ impl System {
             supply_back_at_s: self.supply_back_at_s,
             aux_supply_back_at_s: self.aux_supply_back_at_s,
             guidance: self.guidance.clone(),
+            adaptive: self.adaptive,
+            counts: self.counts,
         })
     }
 

@@ -961,7 +961,8 @@ mod tests {
         assert_eq!(io["mode"], "main left", "{io}");
         let sa = &io["outputs"]["coils"][0];
         assert_eq!(sa["name"], "S-A");
-        assert!(sa["duty"].as_f64().unwrap() > 0.5, "{sa}");
+        // driven (after its peak the ECU holds S-A at a part duty, docs/ecu.md)
+        assert!(sa["duty"].as_f64().unwrap() > 0.2, "{sa}");
         // the measured current the panel shows is the trace's S-A current
         assert_eq!(sa["current_a"].as_f64().unwrap(), s.system().row().sa_a, "{sa}");
         assert!(angle(&s) > 5.0, "and the wheels turn left: {}", angle(&s));

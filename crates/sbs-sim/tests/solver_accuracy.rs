@@ -17,11 +17,18 @@ use sbs_sim::trace::TraceRow;
 use sbs_sim::Scenario;
 
 fn run(scenario: &str, control: Option<&str>, solver: PlantSolver) -> RunResult {
+    run_with(scenario, control, solver, Steps::default().plant_substeps)
+}
+
+/// The run with `plant_substeps` fixed steps per 1 ms logic step (the reference:
+/// 100, 10 µs).
+fn run_with(scenario: &str, control: Option<&str>, solver: PlantSolver, plant_substeps: u32) -> RunResult {
     let sc = Scenario::load(scenario).expect("built-in scenario");
     let p = prepare(&sc, None, control).expect("prepares");
     p.run(
         Steps {
             solver,
+            plant_substeps,
             ..Steps::default()
         },
         |_| {},
@@ -110,6 +117,7 @@ fn adaptive_solver_matches_fixed_on_every_builtin_scenario() {
         runs.push((n.to_string(), Some("ecu")));
     }
     let mut bad = vec![];
+    let mut fixed_off_by_a_tick: Vec<String> = vec![];
     let (mut fixed_steps, mut adaptive_steps, mut evaluations) = (0, 0, 0);
     for (scenario, control) in &runs {
         let label = format!("{scenario}{}", control.map_or(String::new(), |c| format!("+{c}")));
@@ -127,8 +135,27 @@ fn adaptive_solver_matches_fixed_on_every_builtin_scenario() {
             f.integration.events,
             a.integration.events
         );
-        bad.extend(compare(&label, &f, &a));
+        let against_fixed = compare(&label, &f, &a);
+        if !against_fixed.is_empty() {
+            // A sensor edge that falls within a few µs of a logic tick is taken one
+            // tick apart by two solvers that are both within their error; the 10 µs
+            // fixed run decides which of the two is off.
+            let reference = run_with(scenario, *control, PlantSolver::Fixed, 100);
+            let against_reference = compare(&label, &reference, &a);
+            if against_reference.is_empty() {
+                assert!(
+                    !compare(&label, &reference, &f).is_empty(),
+                    "{label}: the fixed run differs from the adaptive one but not from the reference"
+                );
+                println!("{label}: the fixed 0.1 ms run is a tick off the 10 µs reference; adaptive agrees with it: {against_fixed:?}");
+                fixed_off_by_a_tick.push(label.clone());
+            } else {
+                bad.extend(against_fixed);
+                bad.extend(against_reference);
+            }
+        }
     }
+    println!("fixed runs a tick off the reference: {fixed_off_by_a_tick:?}");
     println!("all: fixed {fixed_steps} steps, adaptive {adaptive_steps} steps, {evaluations} evaluations");
     assert!(bad.is_empty(), "{} differences:\n{}", bad.len(), bad.join("\n"));
     assert!(

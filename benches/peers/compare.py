@@ -1,6 +1,6 @@
 """Run the SciPy peer (scipy_plant.py) on the Rust run's timeline, compare, time.
 
-    python compare.py OUT_DIR [--fine FINE_DIR] [--repeats N]
+    python compare.py OUT_DIR [--fine FINE_DIR] [--adaptive ADAPTIVE_DIR] [--repeats N]
 
 Reads OUT_DIR/run.json and OUT_DIR/rust_trace.csv, written by the Rust example
 `peer_timeline` (the timed run, the plant's default 1e-4 s step), integrates the same
@@ -17,8 +17,11 @@ this run, is reported beside them):
 - agreement: the timed Rust run against BDF and against LSODA;
 - equations (with --fine): a Rust run at a much finer step (FINE_DIR, 1e-6 s from
   run.sh) against the reference, which tells a difference in the equations from the
-  error of the Rust plant's step.
-Exits 1 if either fails. Prints the tables of docs/performance.md ("Peer: SciPy")
+  error of the Rust plant's step;
+- adaptive agreement (with --adaptive): the Rust plant's error-controlled solver
+  (ADAPTIVE_DIR, `peer_timeline --adaptive 1e-3` from run.sh, the default tolerance of
+  `sbs simulate --solver adaptive`) against BDF and against LSODA.
+Exits 1 if any fails. Prints the tables of docs/performance.md ("Peer: SciPy")
 and writes them to OUT_DIR/table.md, the numbers to OUT_DIR/peer.json.
 """
 
@@ -122,6 +125,11 @@ def passes(err):
     return all(err[n]["error"] <= BOUND for n in CHECKED)
 
 
+def rust_label(r):
+    """How a Rust run integrated: its own label, or the fixed step of older run.json files."""
+    return r.get("label") or f"fixed step {r['dt_s']:g} s"
+
+
 def cell(e):
     n = e["samples_beyond_bound"]
     share = f"; {n} of {e['samples']} samples > {BOUND:.1%}" if n > 0 else ""
@@ -132,6 +140,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("out_dir", help="the timed Rust run (run.json, rust_trace.csv)")
     ap.add_argument("--fine", help="a Rust run at a much finer step, for the equations check")
+    ap.add_argument("--adaptive", help="a Rust run with the adaptive solver, compared for its own verdict")
     ap.add_argument("--extra", action="append", default=[],
                     help="another Rust run (other step), timed and compared, not part of a verdict")
     ap.add_argument("--repeats", type=int, default=5, help="timed runs of each SciPy solver (median)")
@@ -153,6 +162,7 @@ def main():
 
     fine_run, fine = other_run(args.fine) if args.fine else (None, None)
     extras = [other_run(path) for path in args.extra]
+    adaptive_run, adaptive = other_run(args.adaptive) if args.adaptive else (None, None)
 
     # The timed peers.
     peers = []
@@ -170,15 +180,21 @@ def main():
 
     checks = []  # (label, error dict, counts towards the verdict)
     for p in peers:
-        checks.append((f"Rust {r['dt_s']:g} s vs {p['method']}", agreement(rust, p["trace"], samples), "agreement"))
-    checks.append((f"Rust {r['dt_s']:g} s vs reference", agreement(rust, ref, samples), None))
+        checks.append((f"Rust {rust_label(r)} vs {p['method']}", agreement(rust, p["trace"], samples), "agreement"))
+    checks.append((f"Rust {rust_label(r)} vs reference", agreement(rust, ref, samples), None))
+    if adaptive is not None:
+        ar = adaptive_run["rust"]
+        for p in peers:
+            checks.append((f"Rust {rust_label(ar)} vs {p['method']}", agreement(adaptive, p["trace"], samples),
+                           "adaptive"))
+        checks.append((f"Rust {rust_label(ar)} vs reference", agreement(adaptive, ref, samples), None))
     for p in peers:
         checks.append((f"{p['method']} rtol {RTOL:g} vs reference", agreement(p["trace"], ref, samples), None))
     for other, trace in extras:
-        checks.append((f"Rust {other['rust']['dt_s']:g} s vs reference", agreement(trace, ref, samples), None))
+        checks.append((f"Rust {rust_label(other['rust'])} vs reference", agreement(trace, ref, samples), None))
     if fine is not None:
         fr = fine_run["rust"]
-        checks.append((f"Rust {fr['dt_s']:g} s vs reference", agreement(fine, ref, samples), "equations"))
+        checks.append((f"Rust {rust_label(fr)} vs reference", agreement(fine, ref, samples), "equations"))
 
     def speed_row(label, steps, evals, jac, wall_s, repeats):
         wall = f"{wall_s * 1e3:.2f} ms" if wall_s < 1.0 else f"{wall_s:.2f} s"
@@ -194,13 +210,14 @@ def main():
         "| solver | steps | RHS evaluations (with the Jacobians') | Jacobians / LU | wall time | real-time factor "
         "| wall time / Rust's |",
         "| --- | --- | --- | --- | --- | --- | --- |",
-        speed_row(f"Rust `sbs-hydraulics`, fixed step {r['dt_s']:g} s", r["steps"], r["evaluations"],
+        speed_row(f"Rust `sbs-hydraulics`, {rust_label(r)}", r["steps"], r["evaluations"],
                   "analytic, 1 per step", r["wall_median_s"], r["repeats"]),
     ]
-    for other, _ in extras + ([(fine_run, fine)] if fine is not None else []):
+    others = ([(adaptive_run, adaptive)] if adaptive is not None else []) + extras
+    for other, _ in others + ([(fine_run, fine)] if fine is not None else []):
         fr = other["rust"]
-        lines.append(speed_row(f"Rust `sbs-hydraulics`, fixed step {fr['dt_s']:g} s", fr["steps"],
-                               fr["evaluations"], "analytic, 1 per step", fr["wall_median_s"], fr["repeats"]))
+        lines.append(speed_row(f"Rust `sbs-hydraulics`, {rust_label(fr)}", fr["steps"],
+                               fr["evaluations"], "analytic, 1 per plant step", fr["wall_median_s"], fr["repeats"]))
     for p in peers:
         c = p["counts"]
         lines.append(speed_row(p["solver"], c["steps"], c["calls"], f"{c['njev']} / {c['nlu']} (finite differences)",
@@ -218,7 +235,8 @@ def main():
         lines.append(f"| {name} | " + " | ".join(cell(e[name]) for _, e, _ in checks) + " |")
     verdicts = []
     failed = False
-    for kind, what in (("agreement", f"the timed Rust run ({r['dt_s']:g} s) agrees with BDF and LSODA"),
+    for kind, what in (("agreement", f"the timed Rust run ({rust_label(r)}) agrees with BDF and LSODA"),
+                       ("adaptive", "the adaptive Rust run agrees with BDF and LSODA"),
                        ("equations", "the fine-step Rust run agrees with the reference (same equations)")):
         rows = [e for _, e, k in checks if k == kind]
         if not rows:
@@ -234,6 +252,7 @@ def main():
         fh.write(table + "\n\n" + "\n".join(verdicts) + "\n")
     with open(os.path.join(args.out_dir, "peer.json"), "w") as fh:
         json.dump({"rust": r, "fine": fine_run["rust"] if fine_run else None,
+                   "adaptive": adaptive_run["rust"] if adaptive_run else None,
                    "extra": [o["rust"] for o, _ in extras], "bound": BOUND,
                    "peers": [{k: v for k, v in p.items() if k != "trace"} for p in peers],
                    "checks": [{"label": label, "errors": e, "verdict": k} for label, e, k in checks],

@@ -19,11 +19,13 @@
 //! It lives in `sbs-sim` rather than `sbs-hydraulics` because it loads the vehicle file
 //! (`sbs-config`), which `sbs-hydraulics` does not depend on.
 //!
-//! `cargo run --release -p sbs-sim --example peer_timeline -- [--out DIR] [--dt S]
-//! [--repeats N] [--vehicle FILE|NAME]`. Without `--out` it prints the timing and writes
+//! `cargo run --release -p sbs-sim --example peer_timeline -- [--out DIR] [--dt S |
+//! --adaptive RTOL] [--repeats N] [--vehicle FILE|NAME]`; `--adaptive` integrates with
+//! the plant's error-controlled solver (`sbs_hydraulics::Adaptive`, issue 17) instead
+//! of the fixed step, advanced tick by tick as `sbs simulate --solver adaptive` does. Without `--out` it prints the timing and writes
 //! nothing (CI runs every example once, in a debug build: one repeat there).
 use sbs_config::Vehicle;
-use sbs_hydraulics::{LinkageKind, Plant, PlantInputs, PlantParams};
+use sbs_hydraulics::{Adaptive, AdaptiveTolerances, LinkageKind, Plant, PlantInputs, PlantParams};
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -37,6 +39,8 @@ const DURATION_S: f64 = 10.0;
 struct Args {
     out: Option<String>,
     dt_s: f64,
+    /// The adaptive solver's relative tolerance, when it integrates.
+    adaptive_rtol: Option<f64>,
     repeats: usize,
     vehicle: String,
 }
@@ -45,6 +49,7 @@ fn parse_args() -> Result<Args, String> {
     let mut a = Args {
         out: None,
         dt_s: 1e-4,
+        adaptive_rtol: None,
         repeats: if cfg!(debug_assertions) { 1 } else { 31 },
         vehicle: "mf135".into(),
     };
@@ -54,11 +59,18 @@ fn parse_args() -> Result<Args, String> {
         match flag.as_str() {
             "--out" => a.out = Some(value()?),
             "--dt" => a.dt_s = value()?.parse().map_err(|e| format!("--dt: {e}"))?,
+            "--adaptive" => {
+                let rtol: f64 = value()?.parse().map_err(|e| format!("--adaptive: {e}"))?;
+                if !(rtol > 0.0 && rtol < 1.0) {
+                    return Err("--adaptive: a relative tolerance in (0, 1)".into());
+                }
+                a.adaptive_rtol = Some(rtol);
+            }
             "--repeats" => a.repeats = value()?.parse().map_err(|e| format!("--repeats: {e}"))?,
             "--vehicle" => a.vehicle = value()?,
             other => {
                 return Err(format!(
-                    "unknown argument {other:?} (--out, --dt, --repeats, --vehicle)"
+                    "unknown argument {other:?} (--out, --dt, --adaptive, --repeats, --vehicle)"
                 ))
             }
         }
@@ -248,6 +260,21 @@ fn inputs_json(u: &PlantInputs) -> String {
     )
 }
 
+/// The benchmark's 10 s turn with the adaptive solver, advanced tick by tick (the
+/// inputs piecewise constant per tick, as the co-simulation holds them): the sum of
+/// the rod positions after each tick (as `scenario::ten_seconds_by_ticks`) and the
+/// solver's memory.
+fn adaptive_ten_seconds(plant: &mut Plant, tol: AdaptiveTolerances, ticks: u64) -> (f64, Adaptive) {
+    let mut a = Adaptive::new(tol);
+    let mut acc = 0.0;
+    for k in 0..ticks {
+        let u = scenario::turn_inputs(k as f64 * scenario::TICK_S);
+        a.advance(plant, scenario::TICK_S, std::hint::black_box(&u));
+        acc += plant.state().rod_position_m;
+    }
+    (acc, a)
+}
+
 fn main() {
     let args = parse_args().unwrap_or_else(|e| {
         eprintln!("peer_timeline: {e}");
@@ -274,10 +301,17 @@ fn main() {
     // Timing: the benchmark's loop alone.
     let mut walls = Vec::with_capacity(args.repeats);
     let mut timed_sum = 0.0;
+    let tolerances = args.adaptive_rtol.map(|rtol| AdaptiveTolerances {
+        rtol,
+        ..AdaptiveTolerances::default()
+    });
     for _ in 0..args.repeats {
         let mut plant = Plant::new(params.clone()).expect("validated by plant_params");
         let t0 = Instant::now();
-        timed_sum = std::hint::black_box(scenario::ten_seconds_by_ticks(&mut plant, dt));
+        timed_sum = std::hint::black_box(match tolerances {
+            None => scenario::ten_seconds_by_ticks(&mut plant, dt),
+            Some(tol) => adaptive_ten_seconds(&mut plant, tol, ticks).0,
+        });
         walls.push(t0.elapsed().as_secs_f64());
     }
     walls.sort_by(f64::total_cmp);
@@ -290,10 +324,18 @@ fn main() {
          chamber_a_pa,chamber_b_pa,main_spool,heading_rad\n",
     );
     let mut sum = 0.0;
+    let mut adaptive = tolerances.map(Adaptive::new);
     for k in 0..ticks {
         let u = scenario::turn_inputs(k as f64 * scenario::TICK_S);
-        for _ in 0..steps_per_tick {
-            plant.step(dt, &u);
+        match &mut adaptive {
+            None => {
+                for _ in 0..steps_per_tick {
+                    plant.step(dt, &u);
+                }
+            }
+            Some(a) => {
+                a.advance(&mut plant, scenario::TICK_S, &u);
+            }
         }
         sum += plant.state().rod_position_m;
         let o = plant.outputs();
@@ -318,9 +360,22 @@ fn main() {
         "the recorded run is the timed run"
     );
 
-    let steps = ticks * steps_per_tick;
+    let (steps, evaluations, label, solver) = match &adaptive {
+        None => (
+            ticks * steps_per_tick,
+            ticks * steps_per_tick,
+            format!("fixed step {dt:e} s"),
+            "fixed linearly implicit Euler".to_string(),
+        ),
+        Some(a) => (
+            a.stats().steps,
+            a.stats().plant_steps,
+            format!("adaptive rtol {:e}", a.tolerances().rtol),
+            "adaptive: linearly implicit Euler with Richardson extrapolation".to_string(),
+        ),
+    };
     println!(
-        "rust fixed step {dt:e} s: {steps} steps, median {:.3} ms of {} runs (min {:.3}, max {:.3}) = {:.0}x real time",
+        "rust {label}: {steps} steps ({evaluations} plant steps evaluated), median {:.3} ms of {} runs (min {:.3}, max {:.3}) = {:.0}x real time",
         median_s * 1e3,
         walls.len(),
         walls[0] * 1e3,
@@ -335,14 +390,17 @@ fn main() {
     let walls_json: Vec<String> = walls.iter().map(|w| num(*w)).collect();
     let json = format!(
         "{{\n  \"vehicle\": \"{}\",\n  \"duration_s\": {},\n  \"sample_s\": {},\n  \"params\": {},\n  \
-         \"timeline\": [\n{}\n  ],\n  \"rust\": {{\"solver\": \"fixed linearly implicit Euler\", \"dt_s\": {}, \
-         \"steps\": {steps}, \"evaluations\": {steps}, \"repeats\": {}, \"wall_median_s\": {}, \"wall_s\": [{}]}}\n}}\n",
+         \"timeline\": [\n{}\n  ],\n  \"rust\": {{\"solver\": \"{solver}\", \"label\": \"{label}\", \"dt_s\": {}, \
+         \"steps\": {steps}, \"evaluations\": {evaluations}, \"repeats\": {}, \"wall_median_s\": {}, \"wall_s\": [{}]}}\n}}\n",
         args.vehicle.replace('\\', "\\\\").replace('"', "\\\""),
         num(DURATION_S),
         num(scenario::TICK_S),
         params_json(&params),
         segments.join(",\n"),
-        num(dt),
+        match &adaptive {
+            None => num(dt),
+            Some(_) => "null".to_string(),
+        },
         walls.len(),
         num(median_s),
         walls_json.join(", ")

@@ -2,30 +2,13 @@ use super::*;
 use crate::params::PlantParams;
 use std::vec::Vec;
 
-/// The plant benchmark's 10 s turn (benches/common/scenario.rs): left 1 s, hold 2 s,
-/// right 1 s, hold 1 s, right 1 s, hold 2 s, left 1 s, hold; 2000 rpm, 1.5 m/s.
-fn turn_inputs(t_s: f64) -> PlantInputs {
-    let (sa, sb) = match t_s {
-        t if t < 1.0 => (1.25, 0.0),
-        t if t < 3.0 => (0.0, 0.0),
-        t if t < 4.0 => (0.0, 1.25),
-        t if t < 5.0 => (0.0, 0.0),
-        t if t < 6.0 => (0.0, 1.25),
-        t if t < 8.0 => (0.0, 0.0),
-        t if t < 9.0 => (1.25, 0.0),
-        _ => (0.0, 0.0),
-    };
-    PlantInputs {
-        sa_current_a: sa,
-        sb_current_a: sb,
-        engine_speed_rpm: 2000.0,
-        vehicle_speed_m_per_s: 1.5,
-        ..PlantInputs::default()
-    }
-}
+// The plant benchmark's 10 s turn, from the bench's own file so the two cannot drift
+// (it names the crate `sbs_hydraulics`, which lib.rs makes an alias of `crate` in tests).
+#[allow(dead_code)] // the bench's drivers are not used here
+#[path = "../benches/common/scenario.rs"]
+mod scenario;
+use scenario::turn_inputs;
 
-/// Mean wheel angle, deg, every `every_s` over the 10 s turn, the inputs held over
-/// each interval; `advance` moves the plant through one interval.
 fn turn_trace(every_s: f64, mut advance: impl FnMut(&mut Plant, f64, &PlantInputs)) -> Vec<f64> {
     let mut plant = Plant::new(PlantParams::default()).unwrap();
     let n = (10.0 / every_s).round() as usize;

@@ -33,6 +33,11 @@
 #![cfg_attr(not(test), no_std)]
 #![warn(missing_docs)]
 
+// The benches' shared scenario file names this crate by its name; the unit tests that
+// include it (adaptive_tests.rs) need the name inside the crate too.
+#[cfg(test)]
+extern crate self as sbs_hydraulics;
+
 pub mod adaptive;
 pub mod components;
 pub mod faults;

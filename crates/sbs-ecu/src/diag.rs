@@ -43,8 +43,11 @@ pub enum DiagCode {
     /// With a WAS: the wheels moved with no steering coil driven (a spool stuck open,
     /// a driver stuck on the valve side): unintended steering.
     UnintendedSteering,
-    /// With a WAS: a steering coil pulled with no motion of the wheels (a spool stuck
-    /// at centre, a pump or hose lost).
+    /// A steering coil pulled with no motion of the wheels (a spool stuck at centre, a
+    /// pump, hose, relief or flow control lost): with a WAS, less than 0.5° in 0.15 s;
+    /// without one, a main coil pulled for 0.15 s with the ring still in the window it
+    /// must leave (P3 from centre, P1/P2 in a return from the limit), or a return the
+    /// main circuit drove to its budget with no sensor edge (there also E81).
     SpoolStuck,
     /// The main supply was below `undervoltage_v`.
     SupplyUnderVoltage,
@@ -199,7 +202,9 @@ impl DiagCode {
             DiagCode::UnintendedSteering => {
                 "the wheels moved with no steering coil driven: unintended steering"
             }
-            DiagCode::SpoolStuck => "a steering coil pulled and the wheels did not move: spool stuck",
+            DiagCode::SpoolStuck => {
+                "a steering coil pulled and the wheels did not move: spool stuck or main oil lost"
+            }
             DiagCode::SupplyUnderVoltage => "main supply under-voltage",
             DiagCode::PressureLost => "main-line pressure lost while the engine runs",
             DiagCode::AuxiliarySteering => "engine off: steering through the auxiliary circuit",

@@ -247,14 +247,26 @@ pub struct Ecu {
     /// The limits reached (latched until a drive the other way has pulled).
     at_limit_left: bool,
     at_limit_right: bool,
-    /// P3 saw the ring at the last tick.
+    /// P3 (P1, P2) saw the ring at the last tick.
     prev_p3: bool,
+    prev_p1: bool,
+    prev_p2: bool,
     /// Dead reckoning since the wheels left centre, s on the main circuit's scale:
     /// drive away from centre, drive towards it.
     away_s: f64,
     toward_s: f64,
     /// Drive away from centre while P3 still sees the ring, s.
     away_in_p3_s: f64,
+    /// The same drive on the main circuit's time scale (the away time it reckons), s.
+    away_in_p3_reckoned_s: f64,
+    /// Without a WAS: how long the present main-circuit drive has been pulled while the
+    /// photo sensor that sees the ring (P3 at centre, P1 or P2 at the limit the drive
+    /// leaves) still sees it, s ("commanded, no motion", E88).
+    no_motion_s: f64,
+    /// The return under way was driven on the main circuit, and a limit sensor losing
+    /// the ring during it showed that the wheels moved.
+    return_on_main: bool,
+    return_moved: bool,
     /// Last tick's drive level of each coil, and since when it (and the coil's supply)
     /// has been steady.
     level: PerCoil<f64>,
@@ -358,9 +370,15 @@ impl Ecu {
             at_limit_left: false,
             at_limit_right: false,
             prev_p3: false,
+            prev_p1: false,
+            prev_p2: false,
             away_s: 0.0,
             toward_s: 0.0,
+            no_motion_s: 0.0,
+            return_on_main: false,
+            return_moved: false,
             away_in_p3_s: 0.0,
+            away_in_p3_reckoned_s: 0.0,
             level: PerCoil([0.0; COILS]),
             steady_since_s: PerCoil([0.0; COILS]),
             disabled: PerCoil([false; COILS]),
@@ -596,6 +614,8 @@ impl Ecu {
         if pos == Position::Centre && self.position != Position::Centre {
             self.away_s = 0.0;
             self.toward_s = 0.0;
+            self.return_on_main = false;
+            self.return_moved = false;
             self.return_armed = false;
             self.return_blocked = false;
         }
@@ -603,10 +623,13 @@ impl Ecu {
             if self.position == Position::Centre {
                 self.away_s = 0.0;
                 self.toward_s = 0.0;
+                self.return_on_main = false;
+                self.return_moved = false;
             }
         }
         if pos != Position::Centre {
             self.away_in_p3_s = 0.0;
+            self.away_in_p3_reckoned_s = 0.0;
         }
         self.position = pos;
     }
@@ -617,6 +640,8 @@ impl Ecu {
         self.selftest_t0_s = now_s;
         let p3 = !inputs.photo(PhotoSensor::P3);
         self.prev_p3 = p3;
+        self.prev_p1 = !inputs.photo(PhotoSensor::P1);
+        self.prev_p2 = !inputs.photo(PhotoSensor::P2);
         if inputs.engine_running {
             self.engine_on_since_s = Some(now_s - self.p.engine_start_grace_s);
         }
@@ -673,6 +698,20 @@ impl Ecu {
                 }
             }
         }
+        let lost_limit = match self.position {
+            Position::Off(Dir::Left) => !p1 && self.prev_p1,
+            Position::Off(Dir::Right) => !p2 && self.prev_p2,
+            _ => false,
+        };
+        if lost_limit
+            && self
+                .drive
+                .is_some_and(|(_, d)| Position::Off(d.opposite()) == self.position)
+        {
+            self.return_moved = true;
+        }
+        self.prev_p1 = p1;
+        self.prev_p2 = p2;
         for (seen, dir) in [(p1, Dir::Left), (p2, Dir::Right)] {
             if seen {
                 if self.position != Position::Off(dir) {
@@ -686,7 +725,7 @@ impl Ecu {
             // driven away for longer than the ring needs to leave the window
             self.raise(DiagCode::P3Implausible, now_s);
             if let Some(d) = self.last_motion {
-                let away = self.away_in_p3_s;
+                let away = self.away_in_p3_reckoned_s;
                 self.set_position(Position::Off(d));
                 self.away_s = away;
             }
@@ -827,10 +866,31 @@ impl Ecu {
     /// has pulled.
     fn reckon(&mut self, inputs: &ControllerInputs) {
         let Some((circuit, dir)) = self.drive else {
+            self.no_motion_s = 0.0;
             return;
         };
         if !self.coil_held(inputs, coil_of(circuit, dir)) {
+            self.no_motion_s = 0.0;
             return;
+        }
+        // the sensor the ring must leave: P3 from centre, the limit sensor of the side
+        // a drive towards centre leaves
+        let leaving = match self.position {
+            Position::Centre => Some(PhotoSensor::P3),
+            Position::Off(Dir::Left) if dir == Dir::Right => Some(PhotoSensor::P1),
+            Position::Off(Dir::Right) if dir == Dir::Left => Some(PhotoSensor::P2),
+            _ => None,
+        };
+        let still_seen = leaving.is_some_and(|s| !inputs.photo(s));
+        if circuit == Circuit::Main && still_seen {
+            self.no_motion_s += self.p.tick_s;
+        } else {
+            self.no_motion_s = 0.0;
+        }
+        if let (Circuit::Main, Position::Off(side)) = (circuit, self.position) {
+            if side != dir {
+                self.return_on_main = true;
+            }
         }
         self.last_motion = Some(dir);
         match dir {
@@ -843,7 +903,10 @@ impl Ecu {
                 Circuit::Aux => self.p.aux_speed_ratio,
             };
         match self.position {
-            Position::Centre => self.away_in_p3_s += self.p.tick_s,
+            Position::Centre => {
+                self.away_in_p3_s += self.p.tick_s;
+                self.away_in_p3_reckoned_s += dt;
+            }
             Position::Off(side) if side == dir => self.away_s += dt,
             Position::Off(_) => self.toward_s += dt,
             Position::Unknown => {}
@@ -1073,6 +1136,14 @@ impl Ecu {
         };
         // with a trusted WAS the centre is its own; the budget is for P3 only
         let over = was.is_none() && self.toward_s > budget;
+        if over && self.return_on_main && !self.return_moved && !self.main_lost {
+            // the main circuit drove the whole return and no sensor saw the ring move:
+            // a blind P3 or no motion, which the photo sensors cannot tell apart. The
+            // return stops (E81, as for a blind P3: no drive on a guess) and the main
+            // circuit is given up (E88): the lever steers through the auxiliary one.
+            self.raise(DiagCode::SpoolStuck, now_s);
+            self.main_lost = true;
+        }
         if over || opposite_limit {
             self.raise(DiagCode::ReturnTimeout, now_s);
             self.return_blocked = true;
@@ -1423,6 +1494,19 @@ impl Ecu {
             self.rest_ref_rad = None;
             self.drive_start_rad = None;
             self.held_since_s = None;
+            // the photo sensors only: a pulled main coil that leaves the ring in the
+            // window it must leave (P3 from centre, the limit sensor in a return) for
+            // `stuck_detect_s` is no motion (the ring leaves either window in ≤ 36 ms
+            // at the full rod speed): the auxiliary circuit takes over the drive
+            if self.no_motion_s >= self.p.stuck_detect_s - 1e-9 && !self.main_lost {
+                self.raise(DiagCode::SpoolStuck, now_s);
+                self.main_lost = true;
+                self.no_motion_s = 0.0;
+                if let Position::Off(_) = self.position {
+                    // the drive towards centre moved nothing: the return starts afresh
+                    self.toward_s = 0.0;
+                }
+            }
             return;
         };
         match self.drive {

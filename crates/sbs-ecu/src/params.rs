@@ -127,6 +127,10 @@ pub struct EcuParams {
     /// A valve coil driven and pulled this long while the WAS moved less than
     /// `stuck_angle_rad` is a spool stuck (E88), s: 0.15 s (the healthy valve moves the
     /// wheels 0.5° within 30 ms of the drive, docs/ecu.md "Response"; fivefold).
+    /// Without a WAS the same time bounds a main coil pulled while the ring stays in
+    /// the window it must leave: P3's from centre (2.5 mm, 18 ms at the 137 mm/s full
+    /// rod speed plus the spool's ≈ 17 ms opening, `p3_leave_timeout_s`) or a limit
+    /// sensor's in a return (at most the 5 mm window, 36 ms): over four times either.
     pub stuck_detect_s: f64,
     /// Least motion a driven, pulled coil must give within `stuck_detect_s`, rad: 0.5°
     /// (the response's threshold, DESIGN.md / issue 10; five times the WAS's noise).

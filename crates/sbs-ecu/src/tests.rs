@@ -363,7 +363,11 @@ fn a_blind_p3_return_stops_on_its_budget_with_a_latched_code() {
     // the budget: 1.1 × the drive away + 50 ms: at most 10 % of the turn plus 50 ms
     // at 61 °/s, plus the run-on, past centre; far from the relay's opposite limit
     assert!(end < 0.0 && end > -(0.1 * turned + 0.05 * 61.0 + 2.0), "{end}");
-    assert_eq!(codes(&ecu), [81]);
+    // the main circuit drove the whole return and no sensor saw the ring move: without
+    // a WAS a blind P3 cannot be told from no motion, so the main circuit is given up
+    // too (E88, before E81 in the same tick); the wheels stop all the same
+    assert_eq!(codes(&ecu), [88, 81]);
+    assert!(ecu.main_lost());
     assert_eq!(ecu.position(), Position::Unknown);
     let last = rows.last().unwrap().2;
     assert!(last.warning_lamp && last.buzzer);
@@ -695,16 +699,27 @@ fn a_p3_that_never_loses_the_ring_is_caught_and_the_return_ends_on_its_budget() 
         }
         rows
     };
+    // "commanded, no motion" first: 0.15 s of S-A pulled (from ≈ 0.11 s) with P3 still
+    // seeing the ring hands the drive to the auxiliary circuit (E88); the ring still
+    // does not leave P3, so 0.3 s of turning after the press E84 gives the side
+    let t88 = ecu.latched_at_s(DiagCode::SpoolStuck).unwrap();
+    assert!(t88 > 0.25 && t88 < 0.27, "{t88}");
     let t84 = ecu.latched_at_s(DiagCode::P3Implausible).unwrap();
-    // 0.3 s of pulled drive after the press at 0.1 s and the coil's ≈ 10 ms pull-in
     assert!(t84 > 0.4 && t84 < 0.45, "{t84}");
-    assert_eq!(codes(&ecu), [84, 81]);
+    assert_eq!(codes(&ecu), [88, 84, 81]);
     let turned = rows.iter().map(|r| r.1).fold(f64::MIN, f64::max);
     let end = rows.last().unwrap().1;
+    // the return is the auxiliary circuit's: the toy's aux runs at 0.58 of the main
+    // rate where the ECU reckons 0.40, so its budget lets the wheels travel up to
+    // 0.58/0.40 × (1.1 × the turn) back, plus the 50 ms margin (0.125 s of real aux
+    // drive, 4.4°) and the run-on: past centre, far from the opposite limit (−60°)
+    let over = 0.58 / 0.40 * 1.1 - 1.0;
+    let margin_deg = 0.05 / 0.40 * 0.58 * 61.0;
     assert!(
-        end.abs() < 0.1 * turned + 0.05 * 61.0 + 2.0,
+        end < 0.0 && end > -(over * turned + margin_deg + 2.0),
         "{end} after {turned}"
     );
+    assert_eq!(ecu.position(), Position::Unknown);
 }
 
 #[test]

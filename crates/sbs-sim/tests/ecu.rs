@@ -237,7 +237,10 @@ position = "neutral"
         "{}",
         s.final_wheel_angle_deg
     );
-    assert_eq!(s.diagnostics, ["E81"]);
+    // the main circuit drove the whole return with no sensor seeing the ring move: to
+    // the photo sensors a blind P3 looks like no motion, so the main circuit is given
+    // up too (E88, the same tick): the wheels stop where E81 alone stopped them
+    assert_eq!(s.diagnostics, ["E88", "E81"]);
     let relay = run_scenario(&parse(mid), "fig5-dc");
     assert!(
         relay.summary.final_wheel_angle_deg < -60.0,
@@ -676,6 +679,163 @@ position = "neutral"
         "{}",
         r.summary.final_wheel_angle_deg
     );
+}
+
+/// The main-circuit oil and spool faults of issue 11's campaign, each as the plant's
+/// typed fault (`element`, `kind`).
+const MAIN_CIRCUIT_FAULTS: [(&str, &str); 5] = [
+    ("pump", "lost"),
+    ("hose_p", "burst"),
+    ("flow_control", "stuck-closed"),
+    ("relief", "stuck-open"),
+    ("main_valve", "stuck-centre"),
+];
+
+/// `mf135` (no WAS, no pressure signal), the ECU, one main-circuit fault at `fault_s`
+/// and the lever's `(t_s, position)` events.
+fn run_main_fault(
+    element: &str,
+    kind: &str,
+    fault_s: f64,
+    duration_s: f64,
+    lever: &[(f64, &str)],
+) -> RunResult {
+    let mut text = format!(
+        "name = \"main-fault\"\nduration_s = {duration_s}\ncontrol = \"ecu\"\nvehicle = \"mf135\"\n\
+         [[fault]]\nt_s = {fault_s}\nelement = \"{element}\"\nkind = \"{kind}\"\n"
+    );
+    for (t, pos) in lever {
+        text.push_str(&format!("[[lever]]\nt_s = {t}\nposition = \"{pos}\"\n"));
+    }
+    run_scenario(&parse(&text), "ecu")
+}
+
+/// Issue 11's hazardous ECU rows on the paper's tractor: with no WAS and no pressure
+/// signal a main-circuit oil or spool fault left the ECU driving S-A with nothing
+/// moving, and the wheels stranded. The ECU now reads "commanded, no motion" from P3:
+/// S-A pulled for 0.15 s with the ring still in P3's window (it leaves in 18 ms at
+/// full rod speed) is E88, and the auxiliary circuit takes the turn and the return.
+#[test]
+fn a_main_circuit_fault_before_a_turn_fails_over_on_no_motion_and_the_aux_circuit_returns_to_centre() {
+    for (element, kind) in MAIN_CIRCUIT_FAULTS {
+        let what = format!("{element}:{kind}");
+        let r = run_main_fault(element, kind, 0.1, 5.0, &[(0.5, "left"), (1.5, "neutral")]);
+        let at = |t: f64| r.rows.iter().find(|x| x.t_s >= t).unwrap();
+        // the start tongue closes at 0.53 s (6 mm at 0.2 mm/ms), S-A pulls ≈ 5 ms later,
+        // then 0.15 s of pull with P3 still seeing the ring
+        let first = r.rows.iter().find(|x| x.diag.contains(88)).expect(&what);
+        assert!(
+            first.t_s > 0.68 && first.t_s < 0.70,
+            "{what}: E88 at {}",
+            first.t_s
+        );
+        assert!(at(0.68).wheel_angle_deg.abs() < 1.0, "{what}: moved before E88");
+        // the auxiliary valve pulls and its motor runs within 20 ms of the failover
+        let aux = at(first.t_s + 0.02);
+        assert!(
+            aux.aux_sa_a > 0.5 && aux.aux_motor_on,
+            "{what}: aux at {}",
+            aux.t_s
+        );
+        // the lever steers through the aux circuit (≈ 26 °/s against the main's 60 °/s)
+        assert!(
+            at(1.5).wheel_angle_deg > 10.0,
+            "{what}: {}",
+            at(1.5).wheel_angle_deg
+        );
+        // the release returns through the aux circuit to centre
+        let fin = r.summary.final_wheel_angle_deg;
+        assert!(fin.abs() < 2.0, "{what}: final {fin}");
+        assert!(
+            r.summary.diagnostics.iter().any(|c| c == "E88"),
+            "{what}: {:?}",
+            r.summary.diagnostics
+        );
+        let last = r.rows.last().unwrap();
+        assert!(last.warning_on && last.diag.contains(88), "{what}");
+        assert!(!last.aux_motor_on, "{what}: the aux motor stops once centred");
+    }
+}
+
+/// The same faults with the wheels at the left limit: the return's S-B pull leaves the
+/// ring in P1's window (it leaves within ≈ 36 ms at full rod speed): E88 after 0.15 s,
+/// and the return starts afresh on the auxiliary circuit and reaches centre.
+#[test]
+fn a_main_circuit_fault_at_the_limit_fails_over_when_the_return_leaves_p1_unmoved() {
+    for (element, kind) in MAIN_CIRCUIT_FAULTS {
+        let what = format!("{element}:{kind}");
+        let r = run_main_fault(element, kind, 1.7, 6.5, &[(0.3, "left"), (2.0, "neutral")]);
+        let at = |t: f64| r.rows.iter().find(|x| x.t_s >= t).unwrap();
+        assert!(
+            at(1.99).wheel_angle_deg > 59.0,
+            "{what}: at the limit {}",
+            at(1.99).wheel_angle_deg
+        );
+        let first = r.rows.iter().find(|x| x.diag.contains(88)).expect(&what);
+        // the stop tongue closes ≈ 15 ms after the release, then the return's pull
+        // and 0.15 s with P1 still seeing the ring
+        assert!(
+            first.t_s > 2.15 && first.t_s < 2.25,
+            "{what}: E88 at {}",
+            first.t_s
+        );
+        assert!(at(first.t_s).wheel_angle_deg > 59.0, "{what}: moved before E88");
+        let aux = at(first.t_s + 0.02);
+        assert!(
+            aux.aux_sb_a > 0.5 && aux.aux_motor_on,
+            "{what}: aux at {}",
+            aux.t_s
+        );
+        let fin = r.summary.final_wheel_angle_deg;
+        assert!(fin.abs() < 2.0, "{what}: final {fin}");
+        let last = r.rows.last().unwrap();
+        assert!(last.warning_on && last.diag.contains(88), "{what}");
+    }
+}
+
+/// Mid-angle, the photo sensors cannot tell a blind P3 from no motion: a return the
+/// main circuit drove to its budget with no sensor edge stops there (E81, as for a
+/// blind P3) and gives the main circuit up (E88): the lever then steers through the
+/// auxiliary circuit, and a press through centre gives P3's edge back.
+#[test]
+fn a_main_circuit_fault_while_holding_gives_the_main_circuit_up_at_the_returns_budget() {
+    let r = run_main_fault(
+        "pump",
+        "lost",
+        1.0,
+        7.0,
+        &[
+            (0.3, "left"),
+            (0.8, "left-hold"),
+            (1.3, "neutral"),
+            (2.5, "right"),
+            (4.0, "neutral"),
+        ],
+    );
+    let at = |t: f64| r.rows.iter().find(|x| x.t_s >= t).unwrap();
+    let held = at(1.3).wheel_angle_deg;
+    assert!(held > 20.0, "{held}");
+    // no motion in the return: the wheels stay where the hold left them
+    assert!(
+        (at(2.4).wheel_angle_deg - held).abs() < 1.0,
+        "{}",
+        at(2.4).wheel_angle_deg
+    );
+    let t88 = r.rows.iter().find(|x| x.diag.contains(88)).unwrap().t_s;
+    let t81 = r.rows.iter().find(|x| x.diag.contains(81)).unwrap().t_s;
+    assert_eq!(t88, t81);
+    // the budget: 1.1 × the ≈ 0.47 s S-A pulled + 50 ms after the return's pull
+    assert!(t88 > 1.7 && t88 < 2.0, "E88 at {t88}");
+    // the lever right steers through the aux circuit, across centre (P3 seen)
+    assert!(at(2.6).aux_sb_a > 0.5 && at(2.6).aux_motor_on);
+    assert!(at(4.0).wheel_angle_deg < -2.0, "{}", at(4.0).wheel_angle_deg);
+    // so the release returns through the aux circuit from the right
+    assert!(
+        r.summary.final_wheel_angle_deg.abs() < 2.0,
+        "{}",
+        r.summary.final_wheel_angle_deg
+    );
+    assert!(r.rows.last().unwrap().warning_on);
 }
 
 mod props {

@@ -1169,6 +1169,37 @@ fn a_spool_stuck_at_centre_is_found_by_no_motion_and_the_aux_circuit_takes_over(
     assert_eq!(codes(&ecu), [88]);
 }
 
+/// Without a WAS (the paper's sensors only): the spool stuck at centre leaves the ring
+/// in P3's window while S-A is held; 0.15 s of that is "commanded, no motion" (E88),
+/// the aux circuit takes the turn, and the release returns to centre on P3's edge.
+#[test]
+fn without_a_was_a_spool_stuck_at_centre_is_found_by_p3_and_the_aux_circuit_turns_and_returns() {
+    let mut ecu = Ecu::default();
+    let mut toy = Toy::new();
+    toy.spool_stuck = Some(0.0);
+    let rows = run(&mut ecu, &mut toy, 3.5, |t, toy| {
+        toy.lever = if (0.2..1.0).contains(&t) {
+            Lever::Left
+        } else {
+            Lever::Neutral
+        };
+    });
+    let t88 = ecu.latched_at_s(DiagCode::SpoolStuck).unwrap();
+    // the same time as with a WAS: S-A pulls ≈ 10 ms after the press, then 0.15 s
+    assert!(t88 > 0.35 && t88 < 0.38, "{t88}");
+    assert!(ecu.main_lost());
+    let at = |s: f64| rows.iter().find(|r| r.0 >= s).unwrap();
+    assert_eq!(at(0.3).1, 0.0, "nothing moves on the main circuit");
+    let aux = at(t88 + 0.01).2;
+    assert!(aux.coil(Coil::AuxSa).level() > 0.0 && aux.coil(Coil::Sa).level() <= 0.0);
+    assert!(at(0.99).1 > 10.0, "aux steers: {}", at(0.99).1);
+    let last = rows.last().unwrap();
+    // P3's edge stops the return within the toy's stopping distance (< 1°)
+    assert!(last.1.abs() < 1.0, "returned: {}", last.1);
+    assert_eq!(codes(&ecu), [88]);
+    assert!(last.2.warning_lamp);
+}
+
 /// Property tests (proptest) over random sequences of short segments of lever, Fig 8
 /// switch and supply states, on the toy plant (cheap: a few thousand ticks a case).
 mod props {

@@ -363,7 +363,11 @@ fn a_blind_p3_return_stops_on_its_budget_with_a_latched_code() {
     // the budget: 1.1 × the drive away + 50 ms: at most 10 % of the turn plus 50 ms
     // at 61 °/s, plus the run-on, past centre; far from the relay's opposite limit
     assert!(end < 0.0 && end > -(0.1 * turned + 0.05 * 61.0 + 2.0), "{end}");
-    assert_eq!(codes(&ecu), [81]);
+    // the main circuit drove the whole return and no sensor saw the ring move: without
+    // a WAS a blind P3 cannot be told from no motion, so the main circuit is given up
+    // too (E88, before E81 in the same tick); the wheels stop all the same
+    assert_eq!(codes(&ecu), [88, 81]);
+    assert!(ecu.main_lost());
     assert_eq!(ecu.position(), Position::Unknown);
     let last = rows.last().unwrap().2;
     assert!(last.warning_lamp && last.buzzer);
@@ -695,16 +699,27 @@ fn a_p3_that_never_loses_the_ring_is_caught_and_the_return_ends_on_its_budget() 
         }
         rows
     };
+    // "commanded, no motion" first: 0.15 s of S-A pulled (from ≈ 0.11 s) with P3 still
+    // seeing the ring hands the drive to the auxiliary circuit (E88); the ring still
+    // does not leave P3, so 0.3 s of turning after the press E84 gives the side
+    let t88 = ecu.latched_at_s(DiagCode::SpoolStuck).unwrap();
+    assert!(t88 > 0.25 && t88 < 0.27, "{t88}");
     let t84 = ecu.latched_at_s(DiagCode::P3Implausible).unwrap();
-    // 0.3 s of pulled drive after the press at 0.1 s and the coil's ≈ 10 ms pull-in
     assert!(t84 > 0.4 && t84 < 0.45, "{t84}");
-    assert_eq!(codes(&ecu), [84, 81]);
+    assert_eq!(codes(&ecu), [88, 84, 81]);
     let turned = rows.iter().map(|r| r.1).fold(f64::MIN, f64::max);
     let end = rows.last().unwrap().1;
+    // the return is the auxiliary circuit's: the toy's aux runs at 0.58 of the main
+    // rate where the ECU reckons 0.40, so its budget lets the wheels travel up to
+    // 0.58/0.40 × (1.1 × the turn) back, plus the 50 ms margin (0.125 s of real aux
+    // drive, 4.4°) and the run-on: past centre, far from the opposite limit (−60°)
+    let over = 0.58 / 0.40 * 1.1 - 1.0;
+    let margin_deg = 0.05 / 0.40 * 0.58 * 61.0;
     assert!(
-        end.abs() < 0.1 * turned + 0.05 * 61.0 + 2.0,
+        end < 0.0 && end > -(over * turned + margin_deg + 2.0),
         "{end} after {turned}"
     );
+    assert_eq!(ecu.position(), Position::Unknown);
 }
 
 #[test]
@@ -1152,6 +1167,37 @@ fn a_spool_stuck_at_centre_is_found_by_no_motion_and_the_aux_circuit_takes_over(
     assert!(at(t88 + 0.01).2.coil(Coil::AuxSa).level() > 0.0);
     assert!(at(0.99).1 > 20.0, "aux steers: {}", at(0.99).1);
     assert_eq!(codes(&ecu), [88]);
+}
+
+/// Without a WAS (the paper's sensors only): the spool stuck at centre leaves the ring
+/// in P3's window while S-A is held; 0.15 s of that is "commanded, no motion" (E88),
+/// the aux circuit takes the turn, and the release returns to centre on P3's edge.
+#[test]
+fn without_a_was_a_spool_stuck_at_centre_is_found_by_p3_and_the_aux_circuit_turns_and_returns() {
+    let mut ecu = Ecu::default();
+    let mut toy = Toy::new();
+    toy.spool_stuck = Some(0.0);
+    let rows = run(&mut ecu, &mut toy, 3.5, |t, toy| {
+        toy.lever = if (0.2..1.0).contains(&t) {
+            Lever::Left
+        } else {
+            Lever::Neutral
+        };
+    });
+    let t88 = ecu.latched_at_s(DiagCode::SpoolStuck).unwrap();
+    // the same time as with a WAS: S-A pulls ≈ 10 ms after the press, then 0.15 s
+    assert!(t88 > 0.35 && t88 < 0.38, "{t88}");
+    assert!(ecu.main_lost());
+    let at = |s: f64| rows.iter().find(|r| r.0 >= s).unwrap();
+    assert_eq!(at(0.3).1, 0.0, "nothing moves on the main circuit");
+    let aux = at(t88 + 0.01).2;
+    assert!(aux.coil(Coil::AuxSa).level() > 0.0 && aux.coil(Coil::Sa).level() <= 0.0);
+    assert!(at(0.99).1 > 10.0, "aux steers: {}", at(0.99).1);
+    let last = rows.last().unwrap();
+    // P3's edge stops the return within the toy's stopping distance (< 1°)
+    assert!(last.1.abs() < 1.0, "returned: {}", last.1);
+    assert_eq!(codes(&ecu), [88]);
+    assert!(last.2.warning_lamp);
 }
 
 /// Property tests (proptest) over random sequences of short segments of lever, Fig 8

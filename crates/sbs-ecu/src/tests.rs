@@ -230,14 +230,19 @@ fn assert_interlock(out: &ControllerOutputs) {
 }
 
 /// Full left from 0.1 s to `release_s`, then neutral.
-fn left_then_release(release_s: f64) -> impl FnMut(f64, &mut Toy) {
+/// The driver holds `lever` from `from_s` to `to_s`, neutral otherwise.
+fn press(lever: Lever, from_s: f64, to_s: f64) -> impl FnMut(f64, &mut Toy) {
     move |t, toy| {
-        toy.lever = if (0.1..release_s).contains(&t) {
-            Lever::Left
+        toy.lever = if (from_s..to_s).contains(&t) {
+            lever
         } else {
             Lever::Neutral
         }
     }
+}
+
+fn left_then_release(release_s: f64) -> impl FnMut(f64, &mut Toy) {
+    press(Lever::Left, 0.1, release_s)
 }
 
 fn codes(ecu: &Ecu) -> Vec<u16> {
@@ -1070,13 +1075,7 @@ fn a_coil_open_at_power_up_is_found_by_its_pulse_and_the_lever_steers_through_th
     let mut ecu = Ecu::default();
     let mut toy = Toy::new();
     toy.open[0] = true; // S-A
-    let rows = run(&mut ecu, &mut toy, 1.0, |t, toy| {
-        toy.lever = if (0.2..0.6).contains(&t) {
-            Lever::Left
-        } else {
-            Lever::Neutral
-        };
-    });
+    let rows = run(&mut ecu, &mut toy, 1.0, press(Lever::Left, 0.2, 0.6));
     assert_eq!(codes(&ecu), [11]);
     // judged at the end of its 3 ms pulse
     assert_eq!(
@@ -1152,13 +1151,7 @@ fn a_spool_stuck_at_centre_is_found_by_no_motion_and_the_aux_circuit_takes_over(
     let mut toy = Toy::new();
     toy.was = true;
     toy.spool_stuck = Some(0.0);
-    let rows = run(&mut ecu, &mut toy, 1.5, |t, toy| {
-        toy.lever = if (0.2..1.0).contains(&t) {
-            Lever::Left
-        } else {
-            Lever::Neutral
-        };
-    });
+    let rows = run(&mut ecu, &mut toy, 1.5, press(Lever::Left, 0.2, 1.0));
     let t88 = ecu.latched_at_s(DiagCode::SpoolStuck).unwrap();
     // S-A pulls ≈ 10 ms after the press (from the 0.5 A pre-excitation: less), then 0.15 s
     assert!(t88 > 0.35 && t88 < 0.38, "{t88}");
@@ -1177,13 +1170,7 @@ fn without_a_was_a_spool_stuck_at_centre_is_found_by_p3_and_the_aux_circuit_turn
     let mut ecu = Ecu::default();
     let mut toy = Toy::new();
     toy.spool_stuck = Some(0.0);
-    let rows = run(&mut ecu, &mut toy, 3.5, |t, toy| {
-        toy.lever = if (0.2..1.0).contains(&t) {
-            Lever::Left
-        } else {
-            Lever::Neutral
-        };
-    });
+    let rows = run(&mut ecu, &mut toy, 3.5, press(Lever::Left, 0.2, 1.0));
     let t88 = ecu.latched_at_s(DiagCode::SpoolStuck).unwrap();
     // the same time as with a WAS: S-A pulls ≈ 10 ms after the press, then 0.15 s
     assert!(t88 > 0.35 && t88 < 0.38, "{t88}");

@@ -7,7 +7,7 @@
 use sbs_config::registry;
 use sbs_config::schema::{Kind, Range};
 use sbs_config::Vehicle;
-use sbs_sim::trace::COLUMNS;
+use sbs_sim::trace::COLUMN_DOCS;
 
 /// The FMU's model identifier: the shared library is `binaries/linux64/sbs.so`.
 pub const MODEL_IDENTIFIER: &str = "sbs";
@@ -181,79 +181,6 @@ const NOT_OUTPUTS: [&str; 4] = ["t_s", "lever_travel_mm", "speed_kmh", "diag"];
 /// Trace columns that are Booleans.
 const BOOLEAN_COLUMNS: [&str; 4] = ["c1_on", "c2_on", "aux_motor_on", "warning_on"];
 
-/// Unit and description of each trace column (from `TraceRow`'s field docs; a test
-/// keeps this table equal to [`COLUMNS`]).
-pub const COLUMN_DOCS: &[(&str, &str, &str)] = &[
-    ("t_s", "s", "time"),
-    (
-        "lever_travel_mm",
-        "mm",
-        "lever travel used in the last tick, + = left",
-    ),
-    (
-        "wheel_angle_deg",
-        "deg",
-        "mean of the left and right wheel angles, + = left",
-    ),
-    ("wheel_left_deg", "deg", "left wheel angle"),
-    ("wheel_right_deg", "deg", "right wheel angle"),
-    (
-        "cylinder_position_mm",
-        "mm",
-        "cylinder rod position from centre, + = left",
-    ),
-    ("sa_a", "A", "main valve coil S-A current"),
-    ("sb_a", "A", "main valve coil S-B current"),
-    ("c1_on", "", "contactor C1 picked up"),
-    ("c2_on", "", "contactor C2 picked up"),
-    ("pump_pressure_bar", "bar", "main pump line pressure, gauge"),
-    ("chamber_a_bar", "bar", "cylinder chamber A pressure"),
-    ("chamber_b_bar", "bar", "cylinder chamber B pressure"),
-    ("aux_motor_on", "", "auxiliary motor-pump M energised"),
-    ("speed_kmh", "km/h", "vehicle speed"),
-    ("x_m", "m", "vehicle position X"),
-    ("y_m", "m", "vehicle position Y"),
-    ("heading_deg", "deg", "vehicle heading"),
-    (
-        "driver_power_w",
-        "W",
-        "driver's power on the lever (spring force times the lever's backward-difference rate)",
-    ),
-    ("aux_sa_a", "A", "auxiliary valve left coil current"),
-    ("aux_sb_a", "A", "auxiliary valve right coil current"),
-    ("aux_pressure_bar", "bar", "auxiliary pump line pressure"),
-    (
-        "v1_closure",
-        "",
-        "shut-off valve V1 (chamber A line) closure, 0 open .. 1 closed",
-    ),
-    (
-        "v2_closure",
-        "",
-        "shut-off valve V2 (chamber B line) closure, 0 open .. 1 closed",
-    ),
-    (
-        "main_spool",
-        "",
-        "main valve spool position, -1 .. 1, + = S-A side",
-    ),
-    ("single_track_deg", "deg", "single-track equivalent wheel angle"),
-    (
-        "supply_v",
-        "V",
-        "main supply voltage at the controller's terminals",
-    ),
-    ("aux_motor_a", "A", "auxiliary motor current"),
-    ("warning_on", "", "the controller's warning lamp"),
-    ("relief_power_w", "W", "heat over the main relief valve"),
-    (
-        "was_deg",
-        "deg",
-        "wheel-angle sensor reading as the controller reads it; NaN when the vehicle fits no WAS",
-    ),
-    ("diag", "", "latched diagnostic codes"),
-];
-
 /// The scenario key `engine_speed_rpm` (its unit, range, default and doc).
 fn engine_speed_key() -> &'static sbs_sim::scenario_keys::ScenarioKey {
     sbs_sim::scenario_keys::scenario_key("", "engine_speed_rpm")
@@ -293,15 +220,11 @@ pub fn variables_for(host_drives: bool) -> Vec<Var> {
             push(name, Type::Real, Role::Input(Input::Drive(i)), "", doc, None);
         }
     }
-    for (i, c) in COLUMNS.iter().enumerate() {
-        if NOT_OUTPUTS.contains(c) {
+    for (i, &(c, unit, doc)) in COLUMN_DOCS.iter().enumerate() {
+        if NOT_OUTPUTS.contains(&c) {
             continue;
         }
-        let (_, unit, doc) = COLUMN_DOCS
-            .iter()
-            .find(|d| d.0 == *c)
-            .expect("every trace column has a doc (tested)");
-        let ty = if BOOLEAN_COLUMNS.contains(c) {
+        let ty = if BOOLEAN_COLUMNS.contains(&c) {
             Type::Boolean
         } else {
             Type::Real
@@ -540,12 +463,7 @@ pub fn model_description(vehicle: &Vehicle, control: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_column_docs_name_every_trace_column_in_order() {
-        let names: Vec<&str> = COLUMN_DOCS.iter().map(|d| d.0).collect();
-        assert_eq!(names, COLUMNS.to_vec());
-    }
+    use sbs_sim::trace::COLUMNS;
 
     #[test]
     fn every_vehicle_number_is_a_parameter_and_every_output_column_an_output() {

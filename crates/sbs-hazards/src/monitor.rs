@@ -344,6 +344,14 @@ impl Monitor {
 mod tests {
     use super::*;
 
+    /// The commands with only the lever set.
+    fn lever(position: LeverPosition) -> Commands {
+        Commands {
+            lever: position,
+            ..Commands::default()
+        }
+    }
+
     fn th() -> Thresholds {
         Thresholds {
             pickup_current_a: 0.875,
@@ -410,13 +418,7 @@ mod tests {
         };
         // after a lever turn and neutral at 1 s: off centre is fine until 2.4 s
         let mut m = Monitor::new(th());
-        m.command(
-            0.5,
-            Commands {
-                lever: LeverPosition::Left,
-                ..Commands::default()
-            },
-        );
+        m.command(0.5, lever(LeverPosition::Left));
         m.command(1.0, Commands::default());
         assert!(feed(&mut m, 1000, 2400, off).is_empty());
         let v = feed(&mut m, 2400, 2500, off);
@@ -424,13 +426,7 @@ mod tests {
         assert!((v[0].t_s - 2.4).abs() < 1e-12);
         // the supply's return restarts the clock
         let mut m = Monitor::new(th());
-        m.command(
-            0.5,
-            Commands {
-                lever: LeverPosition::Left,
-                ..Commands::default()
-            },
-        );
+        m.command(0.5, lever(LeverPosition::Left));
         m.command(
             1.0,
             Commands {
@@ -452,22 +448,10 @@ mod tests {
             },
         );
         m.command(1.0, Commands::default());
-        m.command(
-            1.2,
-            Commands {
-                lever: LeverPosition::LeftHold,
-                ..Commands::default()
-            },
-        );
+        m.command(1.2, lever(LeverPosition::LeftHold));
         m.command(1.3, Commands::default());
         assert!(feed(&mut m, 1000, 5000, off).is_empty());
-        m.command(
-            5.0,
-            Commands {
-                lever: LeverPosition::Right,
-                ..Commands::default()
-            },
-        );
+        m.command(5.0, lever(LeverPosition::Right));
         m.command(5.5, Commands::default());
         assert_eq!(feed(&mut m, 5000, 7000, off).len(), 1);
     }
@@ -477,13 +461,7 @@ mod tests {
         // lever left at 1 s; the wheels run right (−60°/s) until 1.2 s, then stop
         let angle = |t: f64| if t < 1.2 { -60.0 * (t - 1.0) } else { -12.0 };
         let mut m = Monitor::new(th());
-        m.command(
-            1.0,
-            Commands {
-                lever: LeverPosition::Left,
-                ..Commands::default()
-            },
-        );
+        m.command(1.0, lever(LeverPosition::Left));
         let v = feed(&mut m, 1000, 1300, |t| TraceRow {
             wheel_angle_deg: angle(t),
             ..row(t)
@@ -494,26 +472,14 @@ mod tests {
         assert!((v[0].t_s - 1.159).abs() < 1e-9, "{:?}", v[0]);
         // the same motion within the grace time, or with the lever right, is no violation
         let mut m = Monitor::new(th());
-        m.command(
-            1.0,
-            Commands {
-                lever: LeverPosition::Left,
-                ..Commands::default()
-            },
-        );
+        m.command(1.0, lever(LeverPosition::Left));
         assert!(feed(&mut m, 1000, 1150, |t| TraceRow {
             wheel_angle_deg: angle(t),
             ..row(t)
         })
         .is_empty());
         let mut m = Monitor::new(th());
-        m.command(
-            1.0,
-            Commands {
-                lever: LeverPosition::Right,
-                ..Commands::default()
-            },
-        );
+        m.command(1.0, lever(LeverPosition::Right));
         assert!(feed(&mut m, 1000, 1300, |t| TraceRow {
             wheel_angle_deg: angle(t),
             ..row(t)
@@ -529,13 +495,7 @@ mod tests {
                 ..Commands::default()
             },
         );
-        m.command(
-            1.0,
-            Commands {
-                lever: LeverPosition::Left,
-                ..Commands::default()
-            },
-        );
+        m.command(1.0, lever(LeverPosition::Left));
         assert!(feed(&mut m, 1000, 1150, |t| TraceRow {
             wheel_angle_deg: angle(t),
             ..row(t)

@@ -26,38 +26,6 @@ pub fn is_ecu(control: &str) -> bool {
     control == ECU_CONTROL
 }
 
-/// The software ECU with its default parameters (the paper's tractor), as the
-/// co-simulation runs it for a vehicle without an `[ecu]` section.
-pub fn ecu_controller() -> Box<dyn sbs_control::Controller> {
-    ecu_controller_with(sbs_ecu::EcuParams::default())
-}
-
-/// The software ECU with `params` (a vehicle's [`Vehicle::ecu_params`]).
-pub fn ecu_controller_with(params: sbs_ecu::EcuParams) -> Box<dyn sbs_control::Controller> {
-    Box::new(sbs_ecu::Ecu::new(params))
-}
-
-/// The system of a scenario with the default-parameter ECU on the machine of `main`
-/// and `aux` ([`ecu_system_with`] takes a vehicle's `[ecu]` parameters).
-pub fn ecu_system(
-    scenario: &Scenario,
-    main: &Netlist,
-    aux: &Netlist,
-    plant: PlantParams,
-    spring_n_per_m: f64,
-    steps: Steps,
-) -> Result<System, SystemError> {
-    ecu_system_with(
-        scenario,
-        main,
-        aux,
-        plant,
-        sbs_ecu::EcuParams::default(),
-        spring_n_per_m,
-        steps,
-    )
-}
-
 /// The system of a scenario with the ECU of `params` on the machine of `main` and
 /// `aux`.
 pub fn ecu_system_with(

@@ -83,42 +83,93 @@ pub struct TraceRow {
     pub diag: Diagnostics,
 }
 
-/// Column names of the CSV: the numeric ones in [`TraceRow::values`] order, then the
-/// text column `diag`. The first 19 are the ones the issue lists; the rest are extra.
-pub const COLUMNS: [&str; 32] = [
-    "t_s",
-    "lever_travel_mm",
-    "wheel_angle_deg",
-    "wheel_left_deg",
-    "wheel_right_deg",
-    "cylinder_position_mm",
-    "sa_a",
-    "sb_a",
-    "c1_on",
-    "c2_on",
-    "pump_pressure_bar",
-    "chamber_a_bar",
-    "chamber_b_bar",
-    "aux_motor_on",
-    "speed_kmh",
-    "x_m",
-    "y_m",
-    "heading_deg",
-    "driver_power_w",
-    "aux_sa_a",
-    "aux_sb_a",
-    "aux_pressure_bar",
-    "v1_closure",
-    "v2_closure",
-    "main_spool",
-    "single_track_deg",
-    "supply_v",
-    "aux_motor_a",
-    "warning_on",
-    "relief_power_w",
-    "was_deg",
-    "diag",
+/// Each CSV column: name, unit and meaning (from [`TraceRow`]'s field docs), the
+/// numeric ones in [`TraceRow::values`] order, then the text column `diag`. The FMU's
+/// model description takes its outputs' units and descriptions from here.
+pub const COLUMN_DOCS: [(&str, &str, &str); 32] = [
+    ("t_s", "s", "time"),
+    (
+        "lever_travel_mm",
+        "mm",
+        "lever travel used in the last tick, + = left",
+    ),
+    (
+        "wheel_angle_deg",
+        "deg",
+        "mean of the left and right wheel angles, + = left",
+    ),
+    ("wheel_left_deg", "deg", "left wheel angle"),
+    ("wheel_right_deg", "deg", "right wheel angle"),
+    (
+        "cylinder_position_mm",
+        "mm",
+        "cylinder rod position from centre, + = left",
+    ),
+    ("sa_a", "A", "main valve coil S-A current"),
+    ("sb_a", "A", "main valve coil S-B current"),
+    ("c1_on", "", "contactor C1 picked up"),
+    ("c2_on", "", "contactor C2 picked up"),
+    ("pump_pressure_bar", "bar", "main pump line pressure, gauge"),
+    ("chamber_a_bar", "bar", "cylinder chamber A pressure"),
+    ("chamber_b_bar", "bar", "cylinder chamber B pressure"),
+    ("aux_motor_on", "", "auxiliary motor-pump M energised"),
+    ("speed_kmh", "km/h", "vehicle speed"),
+    ("x_m", "m", "vehicle position X"),
+    ("y_m", "m", "vehicle position Y"),
+    ("heading_deg", "deg", "vehicle heading"),
+    (
+        "driver_power_w",
+        "W",
+        "driver's power on the lever (spring force times the lever's backward-difference rate)",
+    ),
+    ("aux_sa_a", "A", "auxiliary valve left coil current"),
+    ("aux_sb_a", "A", "auxiliary valve right coil current"),
+    ("aux_pressure_bar", "bar", "auxiliary pump line pressure"),
+    (
+        "v1_closure",
+        "",
+        "shut-off valve V1 (chamber A line) closure, 0 open .. 1 closed",
+    ),
+    (
+        "v2_closure",
+        "",
+        "shut-off valve V2 (chamber B line) closure, 0 open .. 1 closed",
+    ),
+    (
+        "main_spool",
+        "",
+        "main valve spool position, -1 .. 1, + = S-A side",
+    ),
+    ("single_track_deg", "deg", "single-track equivalent wheel angle"),
+    (
+        "supply_v",
+        "V",
+        "main supply voltage at the controller's terminals",
+    ),
+    ("aux_motor_a", "A", "auxiliary motor current"),
+    ("warning_on", "", "the controller's warning lamp"),
+    ("relief_power_w", "W", "heat over the main relief valve"),
+    (
+        "was_deg",
+        "deg",
+        "wheel-angle sensor reading as the controller reads it; NaN when the vehicle fits no WAS",
+    ),
+    ("diag", "", "latched diagnostic codes"),
 ];
+
+/// Column names of the CSV ([`COLUMN_DOCS`]' names). The first 19 are the ones the
+/// issue lists; the rest are extra.
+pub const COLUMNS: [&str; 32] = column_names();
+
+const fn column_names() -> [&'static str; 32] {
+    let mut out = [""; 32];
+    let mut i = 0;
+    while i < out.len() {
+        out[i] = COLUMN_DOCS[i].0;
+        i += 1;
+    }
+    out
+}
 
 /// The diagnostic codes as the trace and the summary show them: `E<code>` each, in
 /// the order they were raised.
@@ -378,6 +429,28 @@ pub fn summarize(scenario: &Scenario, rows: &[TraceRow], wheelbase_m: f64) -> Su
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_column_has_a_meaning_and_the_unit_its_name_says() {
+        for (name, unit, doc) in COLUMN_DOCS {
+            assert!(!doc.is_empty(), "{name} has no description");
+            let by_suffix = [
+                ("_deg", "deg"),
+                ("_mm", "mm"),
+                ("_bar", "bar"),
+                ("_kmh", "km/h"),
+                ("_a", "A"),
+                ("_v", "V"),
+                ("_w", "W"),
+                ("_m", "m"),
+                ("_s", "s"),
+                ("_on", ""),
+            ];
+            if let Some((_, want)) = by_suffix.iter().find(|(s, _)| name.ends_with(s)) {
+                assert_eq!(unit, *want, "{name}");
+            }
+        }
+    }
 
     fn scenario(lever: &str) -> Scenario {
         let text =

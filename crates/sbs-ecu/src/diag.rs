@@ -278,6 +278,11 @@ impl Latch {
         }
     }
 
+    /// Whether any code is latched.
+    pub(crate) fn any(&self) -> bool {
+        self.at_s.iter().any(Option::is_some)
+    }
+
     /// When `code` was latched.
     pub(crate) fn at(&self, code: DiagCode) -> Option<f64> {
         self.at_s.get(code.slot()).copied().flatten()

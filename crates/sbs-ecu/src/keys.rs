@@ -167,6 +167,12 @@ pub const ECU_KEYS: &[EcuKey] = &[
     key!("ecu.guidance_deadband_deg", "deg", DEG, pos(10.0), guidance_deadband_rad, "guidance corrects when the wheels are further than this from the target"),
     key!("ecu.centre_band_deg", "deg", DEG, pos(10.0), centre_band_rad, "with a WAS the wheels are off centre beyond this"),
     key!("ecu.p3_plausible_deg", "deg", DEG, pos(45.0), p3_plausible_rad, "P3 seeing the ring with the WAS further than this from centre is implausible (E83)"),
+    key!("ecu.trim_threshold_deg", "deg", DEG, non_neg(10.0), trim_threshold_rad, "with a WAS a rest further than this from centre is trimmed by a short pulse (0 = no trim)"),
+    key!("ecu.trim_max_deg", "deg", DEG, pos(45.0), trim_max_rad, "a rest further than this from centre is not trimmed"),
+    key!("ecu.trim_tries", "", 1.0, closed(0.0, 100.0), trim_tries, "trim pulses in a row that may miss before the trim waits for the driver"),
+    key!("ecu.trim_gain_deg_per_s", "deg/s", DEG, pos(10000.0), trim_gain_rad_per_s, "wheel angle a trim pulse moves per second of its on-time after the pull (learned)"),
+    key!("ecu.trim_average_ms", "ms", MS, pos(10000.0), trim_average_s, "the rest angle a trim decides on is the WAS's mean over this long"),
+    key!("ecu.trim_aim", "", 1.0, closed(0.0, 1.0), trim_aim, "the fraction of the error a trim pulse aims to take out"),
 ];
 
 /// The boolean `[ecu]` keys.

@@ -146,6 +146,16 @@ enum Sw {
     Released,
 }
 
+/// `s` rounded to a whole number of ticks of `tick_s`, at least one (no float-to-int
+/// cast: the crate denies `as`; counted, up to 1 000 ticks).
+fn round_ticks(s: f64, tick_s: f64) -> f64 {
+    let mut n = 1.0;
+    while (n + 0.5) * tick_s < s && n < 1000.0 {
+        n += 1.0;
+    }
+    n * tick_s
+}
+
 fn ix(c: Coil) -> usize {
     match c {
         Coil::Sa => 0,
@@ -311,6 +321,35 @@ pub struct Ecu {
     diagnostics: Diagnostics,
     memory_full: bool,
     guidance: GuidanceState,
+    /// The centring trim (docs/ecu.md, "Centring trim").
+    trim: TrimState,
+}
+
+/// The centring trim's state: a short pulse of the main valve towards centre when the
+/// wheels have come to rest just outside it after a return.
+#[derive(Debug, Clone, Copy, Default)]
+struct TrimState {
+    /// The pulse under way: its direction, when it was asked for, its on-time after
+    /// the pull, s, and when the coil pulled.
+    pulse: Option<TrimPulse>,
+    /// The last pulse, to be judged once the wheels are at rest: the angle it started
+    /// from, rad, its direction and its on-time, s.
+    judge: Option<(f64, Dir, f64)>,
+    /// Pulses in a row that ended outside the threshold.
+    misses: f64,
+    /// The raw WAS readings at rest summed, rad, and their count.
+    mean: (f64, f64),
+    /// The pulse gain in use, rad per s of on-time (the parameter's, then learned).
+    gain_rad_per_s: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct TrimPulse {
+    dir: Dir,
+    from_rad: f64,
+    asked_s: f64,
+    on_s: f64,
+    pulled_s: Option<f64>,
 }
 
 /// The guidance channel's state.
@@ -405,6 +444,10 @@ impl Ecu {
             diagnostics: Diagnostics::default(),
             memory_full: false,
             guidance: GuidanceState::default(),
+            trim: TrimState {
+                gain_rad_per_s: params.trim_gain_rad_per_s,
+                ..TrimState::default()
+            },
         }
     }
 
@@ -983,11 +1026,21 @@ impl Ecu {
                 Demand::Release if self.guidance.active => self
                     .guidance_drive(now_s, was)
                     .and_then(|d| circuit.map(|c| (c, d))),
-                Demand::Release => self
-                    .return_due(now_s, inputs, was)
-                    .and_then(|d| circuit.map(|c| (c, d))),
+                Demand::Release => match self.return_due(now_s, inputs, was) {
+                    Some(d) => circuit.map(|c| (c, d)),
+                    None if circuit == Some(Circuit::Main) => {
+                        self.trim_due(now_s, inputs, was).map(|d| (Circuit::Main, d))
+                    }
+                    None => None,
+                },
             }
         };
+        if !matches!(demand, Demand::Release) || aux_press.is_some() || self.guidance.active {
+            // the driver (or guidance) steers: a trim ends, and its misses are forgotten
+            self.trim.pulse = None;
+            self.trim.judge = None;
+            self.trim.misses = 0.0;
+        }
         let asked = aux_press.is_some()
             || matches!(demand, Demand::Turn(_))
             || (demand == Demand::Release && self.return_due_quiet());
@@ -1114,6 +1167,93 @@ impl Ecu {
         next
     }
 
+    /// The centring trim's drive, with a trusted WAS, the lever released and no return
+    /// due: when the wheels have come to rest (`coast_s` after the last drive) further
+    /// than `trim_threshold_rad` and less than `trim_max_rad` from centre, a pulse of
+    /// the main valve towards centre, on after the coil has pulled for `trim_aim` of
+    /// the error over the learned gain (`trim_gain_rad_per_s`), in whole ticks. Each
+    /// pulse is judged at the next rest: its step teaches the gain, and `trim_tries` pulses in a
+    /// row that miss end the trim until the driver steers. Never with a diagnostic
+    /// latched (a fault's safe state is not the trim's to change) or the main circuit
+    /// given up.
+    fn trim_due(&mut self, now_s: f64, inputs: &ControllerInputs, was: Option<(f64, f64)>) -> Option<Dir> {
+        let p = &self.p;
+        let raw = match (was, wheel_angle_rad(inputs)) {
+            (Some(_), Some(raw)) if p.trim_threshold_rad > 0.0 && !self.main_lost && !self.latch.any() => raw,
+            _ => {
+                self.trim.pulse = None;
+                self.trim.mean = (0.0, 0.0);
+                return None;
+            }
+        };
+        if let Some(mut pulse) = self.trim.pulse {
+            let driven = self.drive == Some((Circuit::Main, pulse.dir));
+            if driven && self.pulled && pulse.pulled_s.is_none() {
+                pulse.pulled_s = Some(now_s);
+            }
+            let done = pulse
+                .pulled_s
+                .is_some_and(|t| now_s - t >= pulse.on_s - 0.5 * p.tick_s);
+            // a coil that does not pull within the peak's longest time plus the coil's
+            // rise is not the trim's to diagnose (the coil supervision does): give up
+            let stale = pulse.pulled_s.is_none() && now_s - pulse.asked_s > p.peak_max_s + p.coil_settle_s;
+            if done || stale {
+                self.trim.pulse = None;
+                self.trim.judge = done.then_some((pulse.from_rad, pulse.dir, pulse.on_s));
+                return None;
+            }
+            self.trim.pulse = Some(pulse);
+            return Some(pulse.dir);
+        }
+        if self.drive.is_some() || now_s - self.released_at_s < p.coast_s - 1e-9 {
+            self.trim.mean = (0.0, 0.0);
+            return None;
+        }
+        // the rest angle: the mean of the raw readings over `trim_average_s` (the
+        // tracker's estimate keeps too much of the sensor's noise for a 0.2° decision)
+        let (sum, n) = self.trim.mean;
+        let (sum, n) = (sum + raw, n + 1.0);
+        if n * p.tick_s < p.trim_average_s - 1e-9 {
+            self.trim.mean = (sum, n);
+            return None;
+        }
+        self.trim.mean = (0.0, 0.0);
+        let theta = sum / n;
+        let err = libm::fabs(theta);
+        if let Some((from, dir, on_s)) = self.trim.judge.take() {
+            let toward = match dir {
+                Dir::Left => 1.0,
+                Dir::Right => -1.0,
+            };
+            let step = (theta - from) * toward;
+            // a step clear of the WAS's noise teaches the gain (averaged in); a pulse
+            // that moved nothing leaves it, and the next error asks again
+            if step > 0.25 * p.trim_threshold_rad && on_s >= p.tick_s - 1e-9 {
+                let gain = (step / on_s).clamp(0.1 * p.trim_gain_rad_per_s, 10.0 * p.trim_gain_rad_per_s);
+                self.trim.gain_rad_per_s = 0.5 * (self.trim.gain_rad_per_s + gain);
+            }
+            if err <= p.trim_threshold_rad {
+                self.trim.misses = 0.0;
+            } else {
+                self.trim.misses += 1.0;
+            }
+        }
+        if err <= p.trim_threshold_rad || err >= p.trim_max_rad || self.trim.misses >= p.trim_tries {
+            return None;
+        }
+        let dir = if theta > 0.0 { Dir::Right } else { Dir::Left };
+        let pulse = TrimPulse {
+            dir,
+            from_rad: theta,
+            asked_s: now_s,
+            // whole ticks, at least one
+            on_s: round_ticks(p.trim_aim * err / self.trim.gain_rad_per_s, p.tick_s),
+            pulled_s: None,
+        };
+        self.trim.pulse = Some(pulse);
+        Some(dir)
+    }
+
     fn return_due_quiet(&self) -> bool {
         matches!(self.position, Position::Off(_)) && self.return_armed && !self.return_blocked
     }
@@ -1165,18 +1305,20 @@ impl Ecu {
     ) -> ControllerOutputs {
         if want != self.drive {
             if let Some((c, d)) = self.drive.take() {
-                self.stop_watch =
-                    was.filter(|(_, rate)| libm::fabs(*rate) > MOVING_RAD_S)
-                        .map(|(theta, rate)| {
-                            let kind = if theta * rate < 0.0 {
-                                StopKind::Toward
-                            } else if libm::fabs(theta) > self.p.limit_angle_rad - LIMIT_ZONE_RAD {
-                                StopKind::Limit
-                            } else {
-                                StopKind::Away
-                            };
-                            (theta, rate, now_s, kind)
-                        });
+                // a trim pulse's stop says nothing about a return's (its rate is low)
+                let trimmed = self.trim.judge.is_some() || self.trim.pulse.is_some();
+                self.stop_watch = was
+                    .filter(|(_, rate)| !trimmed && libm::fabs(*rate) > MOVING_RAD_S)
+                    .map(|(theta, rate)| {
+                        let kind = if theta * rate < 0.0 {
+                            StopKind::Toward
+                        } else if libm::fabs(theta) > self.p.limit_angle_rad - LIMIT_ZONE_RAD {
+                            StopKind::Limit
+                        } else {
+                            StopKind::Away
+                        };
+                        (theta, rate, now_s, kind)
+                    });
                 self.releasing.set(coil_of(c, d), true);
                 self.released_at_s = now_s;
                 self.released_dir = Some(d);
@@ -1269,7 +1411,13 @@ impl Ecu {
         }
         let boost = !self.peak_done && now_s - self.drive_since_s < self.p.peak_max_s - 1e-9;
         let level = if boost {
-            self.p.peak_duty
+            // a trim pulse is not boosted: the current then rises slowly through the
+            // pick-up and the pulse's length after the pull is what sizes its step
+            if self.trim.pulse.is_some() {
+                1.0
+            } else {
+                self.p.peak_duty
+            }
         } else if self.peak_done && self.p.hold_current_a > 0.0 {
             self.duty_for(inputs, coil, self.p.hold_current_a)
         } else {

@@ -292,6 +292,44 @@ pub struct EcuParams {
     /// implausible, rad: 3° (P3's ±2.5 mm window is ±0.93° at r_K = 0.155 m,
     /// mf135.toml; margin for the sensor's tolerance, assumed).
     pub p3_plausible_rad: f64,
+
+    // ---- centring trim with a WAS ---------------------------------------------------
+    /// With a WAS, the lever released and the wheels at rest after a drive (`coast_s`
+    /// past), a rest further than this from centre is trimmed by a short pulse of the
+    /// valve towards centre, rad: 0.2° (issue 10's 0.3° centring target less a margin;
+    /// three times the WAS tracker's ≈ 0.064° steady noise, so a centred stop does not
+    /// trigger it). A return's anticipated stop lands within ≈ 1° after a short or
+    /// interrupted return (the tracked rate lags a drive of a few tens of ms), which
+    /// the trim removes (docs/ecu.md, "Centring trim"). 0 = no trim.
+    pub trim_threshold_rad: f64,
+    /// A rest further than this from centre is not trimmed, rad: 3° (a return ends
+    /// within ≈ 1° of centre; further out the wheels were stopped on purpose, by a
+    /// timeout or a fault, and a pulse on a guess is not the ECU's to give; P3's
+    /// plausibility window, `p3_plausible_rad`).
+    pub trim_max_rad: f64,
+    /// Trim pulses in a row that may end outside `trim_threshold_rad` before the trim
+    /// gives up until the driver steers again: 3 (assumed: the first pulse learns the
+    /// valve's gain, the second lands; a third for a disturbed stop; a noisy or
+    /// offset WAS cannot make the valve hunt).
+    pub trim_tries: f64,
+    /// The wheel angle a trim pulse moves per second of its on-time after the coil has
+    /// pulled, rad/s, which sizes the pulse: 200 °/s at first (measured on `mf135-was`:
+    /// pulses of 1, 2 and 3 ms after the pull move the wheels 0.14°, 0.37° and 0.63°;
+    /// far more than the open valve's 60 °/s because the spool runs on after the
+    /// release and each millisecond of drive carries it further past its overlap).
+    /// Learned from each trim's measured step. The pulse is whole ticks: the smallest,
+    /// one tick, moves ≈ 0.14° on the default tractor.
+    pub trim_gain_rad_per_s: f64,
+    /// The rest angle a trim is decided on is the mean of the WAS's raw readings over
+    /// this long after the coast, s: 0.1 s (ten samples of the 100 Hz sensor of
+    /// `mf135-was`, whose 0.1° noise the mean cuts to ≈ 0.03°, a seventh of the
+    /// threshold; the tracker's estimate keeps ≈ 0.064° and single readings reach
+    /// 0.2° off).
+    pub trim_average_s: f64,
+    /// The fraction of the error a trim pulse aims to take out: 0.7 (assumed: a pulse
+    /// that undershoots lands on the same side and the next one finishes; one that
+    /// overshoots would have to come back).
+    pub trim_aim: f64,
 }
 
 impl EcuParams {
@@ -318,7 +356,7 @@ impl Default for EcuParams {
             fast_decay: true,
             preexcite_current_a: 0.5,
             preexcite_max_s: 0.1,
-            peak_duty: 1.0,
+            peak_duty: 2.0,
             peak_max_s: 0.01,
             peak_current_a: 1.0,
             hold_current_a: 0.625,
@@ -356,6 +394,12 @@ impl Default for EcuParams {
             guidance_deadband_rad: 0.5_f64.to_radians(),
             centre_band_rad: 0.3_f64.to_radians(),
             p3_plausible_rad: 3.0_f64.to_radians(),
+            trim_threshold_rad: 0.2_f64.to_radians(),
+            trim_max_rad: 3.0_f64.to_radians(),
+            trim_tries: 3.0,
+            trim_gain_rad_per_s: 200.0_f64.to_radians(),
+            trim_average_s: 0.1,
+            trim_aim: 0.7,
         }
     }
 }

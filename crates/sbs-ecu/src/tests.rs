@@ -317,7 +317,7 @@ fn an_opposite_press_during_a_return_wins_and_the_release_returns_from_the_new_s
     let first_sa = rows
         .iter()
         .filter(|r| r.0 >= 0.8)
-        .find(|r| r.2.coil(Coil::Sa) == Drive::On)
+        .find(|r| r.2.coil(Coil::Sa).level() > 0.0)
         .unwrap();
     let last_sb = rows
         .iter()
@@ -431,8 +431,10 @@ fn coil_open_short_and_stuck_driver_are_found_after_the_settling_time() {
         }
     }
     assert_eq!(codes(&ecu), [11]);
+    // the boost's peak (at most `peak_max_s`, 10 ms: an open coil never reaches the
+    // peak current), then the settling time of the steady drive, 50 ms
     let t = at.unwrap() - t0;
-    assert!((t - 0.050).abs() < 1.5e-3, "{t}");
+    assert!((t - 0.060).abs() < 1.5e-3, "{t}");
     assert!(ecu.main_lost());
     assert_eq!(ecu.drive(), Some((Circuit::Aux, Dir::Left)));
 
@@ -524,8 +526,8 @@ fn with_a_was_the_return_and_the_limit_are_anticipated_and_the_stop_learned() {
             Lever::Neutral
         }
     };
-    let centre_error = |was: bool| {
-        let mut ecu = Ecu::default();
+    let centre_error = |was: bool, params: EcuParams| {
+        let mut ecu = Ecu::new(params);
         let mut toy = Toy::new();
         toy.was = was;
         let rows = run(&mut ecu, &mut toy, 8.0, twice);
@@ -539,8 +541,13 @@ fn with_a_was_the_return_and_the_limit_are_anticipated_and_the_stop_learned() {
             ecu.stop_delay_s(),
         )
     };
-    let (_, photo_end, photo_max, _, _) = centre_error(false);
-    let (was_first, was_end, was_max, was_codes, learned_s) = centre_error(true);
+    // the anticipation alone, without the centring trim
+    let no_trim = EcuParams {
+        trim_threshold_rad: 0.0,
+        ..EcuParams::default()
+    };
+    let (_, photo_end, photo_max, _, _) = centre_error(false, EcuParams::default());
+    let (was_first, was_end, was_max, was_codes, learned_s) = centre_error(true, no_trim);
     assert!(photo_end.abs() > 0.3, "the toy's photo error: {photo_end}");
     // the toy's flow stops sooner than the tractor's 19 ms: the first return stops short
     // of centre (≈ 0.6°), the learned delay is shorter, and the second return centres
@@ -556,6 +563,16 @@ fn with_a_was_the_return_and_the_limit_are_anticipated_and_the_stop_learned() {
         "{was_max} vs {photo_max}"
     );
     assert!(was_codes.is_empty(), "{was_codes:?}");
+    // with the trim (the default) the first return's short stop is trimmed to within
+    // its 0.2° threshold before the second turn
+    let (trimmed_first, trimmed_end, _, trimmed_codes, _) = centre_error(true, EcuParams::default());
+    let threshold = EcuParams::default().trim_threshold_rad.to_degrees();
+    assert!(
+        trimmed_first.abs() <= threshold,
+        "trimmed first return: {trimmed_first}"
+    );
+    assert!(trimmed_end.abs() <= threshold, "{trimmed_end}");
+    assert!(trimmed_codes.is_empty(), "{trimmed_codes:?}");
 }
 
 #[test]
@@ -673,7 +690,9 @@ fn never_both_directions_over_random_input_sequences() {
             let out = ecu.step(t, &inp);
             assert_interlock(&out);
             for d in out.coils {
-                assert!(d.level().is_finite() && d.level().abs() <= 1.0, "case {case}");
+                // at most the boost rail's peak level (2× the supply)
+                let peak = EcuParams::default().peak_duty;
+                assert!(d.level().is_finite() && d.level().abs() <= peak, "case {case}");
             }
             toy.step(&out, 1e-3);
         }
@@ -1007,8 +1026,15 @@ fn a_rate_target_moves_the_target_angle_at_that_rate() {
     });
     let target = ecu.guidance_target_rad().to_degrees();
     assert!((target - 10.0).abs() < 0.05, "{target}");
+    // half way the wheels lag the moving target by at most the deadband plus what the
+    // target moves while a correction waits for the coast (10 °/s × 0.1 s)
     let mid = rows.iter().find(|r| r.0 >= 0.6).unwrap().1;
-    assert!((mid - 5.0).abs() < 1.0, "half way: {mid}");
+    let p = EcuParams::default();
+    let lag_deg = (p.guidance_deadband_rad + deg(10.0) * p.coast_s).to_degrees();
+    assert!(
+        mid < 5.0 + 0.5 && mid > 5.0 - lag_deg,
+        "half way: {mid}, lag bound {lag_deg}"
+    );
     assert!(
         (rows.last().unwrap().1 - 10.0).abs() < 0.6,
         "{}",
@@ -1338,20 +1364,20 @@ mod props {
         })]
 
         /// With the lever neutral for 3 s and no fault (main supply dropouts ridden
-        /// through), the wheels end within 1° of centre (toy with a WAS). Issue 10 asks
-        /// 0.3°: the property finds sequences that end at 0.33° and 0.58° (a return of
-        /// about 1° after a hold, `a_return_cut_short_by_a_hold_resumes_after_the_hold`):
-        /// a short return's stop lands within the valve's smallest step (≈ 0.8°), not
-        /// within 0.3°, so the bound asserted is 1°; docs/ecu.md says so.
+        /// through), the wheels end within 0.3° of centre (toy with a WAS), issue 10's
+        /// bound. Without the centring trim the property found sequences ending 0.33°
+        /// and 0.58° out (a return of about 1° after a hold,
+        /// `a_return_cut_short_by_a_hold_resumes_after_the_hold`); the trim finishes
+        /// them.
         #[test]
-        fn with_the_lever_neutral_for_3_s_and_no_fault_the_wheels_end_within_1_deg_of_centre(
+        fn with_the_lever_neutral_for_3_s_and_no_fault_the_wheels_end_within_0_3_deg_of_centre(
             segs in proptest::collection::vec(lever_seg(), 1..6),
         ) {
             let mut toy = Toy::new();
             toy.was = true;
             run_segments(toy_params(), &mut toy, &segs, 3.0);
             let end = toy.theta.to_degrees();
-            prop_assert!(end.abs() <= 1.0, "ended at {end}°");
+            prop_assert!(end.abs() <= 0.3, "ended at {end}°");
         }
     }
 
@@ -1359,12 +1385,10 @@ mod props {
     /// short by a hold at the third step, then neutral. The anticipated stop used to
     /// read "centre" while the wheels coasted after the hold had cut the drive, and the
     /// return was disarmed with the wheels 1° out; now only the ECU's own release (or
-    /// the centre band) centres the position, and the return resumes. What is left
-    /// (known, docs/ecu.md "Property tests"): the resumed return is a 1° move, released
-    /// on its anticipated stop, and comes to rest 0.33° out, outside the 0.3° target; a
-    /// correction after the coast was tried and dropped (on the tractor the WAS's 0.1°
-    /// noise set it off at a centred stop and the valve's smallest step, ≈ 0.8°, then
-    /// hunted). Pinned here at its present value, under 0.5°.
+    /// the centre band) centres the position, and the return resumes. The resumed
+    /// return is a 1° move, released on its anticipated stop, and comes to rest 0.33°
+    /// out (with the trim off); the centring trim then brings it within its 0.2°
+    /// threshold (docs/ecu.md, "Centring trim").
     #[test]
     fn a_return_cut_short_by_a_hold_resumes_after_the_hold() {
         let seg = |lever, ms| Seg {
@@ -1377,12 +1401,30 @@ mod props {
         };
         let mut toy = Toy::new();
         toy.was = true;
-        let ecu = run_segments(toy_params(), &mut toy, &[seg(1, 95), seg(0, 23), seg(3, 36)], 3.0);
+        let segs = [seg(1, 95), seg(0, 23), seg(3, 36)];
+        // as found: no trim, and the coils switched on the 24 V bus (no boost rail)
+        let no_trim = EcuParams {
+            trim_threshold_rad: 0.0,
+            peak_duty: 1.0,
+            ..toy_params()
+        };
+        let ecu = run_segments(no_trim, &mut toy, &segs, 3.0);
         let end = toy.theta.to_degrees();
         // the return resumed after the hold (the wheels were 0.98° out when it was cut)
-        // and its own stop, released on its anticipation, came to rest at 0.33°: the
-        // ECU reads the wheels off centre again but the return is spent
+        // and its own stop, released on its anticipation, came to rest 0.3–0.5° out:
+        // the ECU reads the wheels off centre again but the return is spent
         assert_eq!(ecu.position(), Position::Off(Dir::Left));
-        assert!(end > 0.3 && end < 0.5, "ended at {end}°");
+        assert!(end > 0.3 && end < 0.5, "ended at {end}° without the trim");
+        // the trim finishes it
+        let mut toy = Toy::new();
+        toy.was = true;
+        let with_trim = EcuParams {
+            peak_duty: 1.0,
+            ..toy_params()
+        };
+        let ecu = run_segments(with_trim, &mut toy, &segs, 3.0);
+        let end = toy.theta.to_degrees();
+        assert!(end.abs() <= 0.2, "ended at {end}° with the trim");
+        assert!(ecu.diagnostics().codes().is_empty());
     }
 }

@@ -370,11 +370,11 @@ fn response_split(rows: &[TraceRow], command_s: f64, side: f64) -> (f64, f64, f6
 
 /// Issue 10's targets on the tractor with a wheel-angle sensor (`mf135-was`: 100 Hz,
 /// 12 bit, 0.1° noise): centring within 0.3°, the limit within 0.5° of 60°, hold drift
-/// under 0.2° in 5 s. The response target of 50 ms is not reachable on this lever and
-/// valve: the plunger needs 30 ms to close the start tongue (6 mm at 0.2 mm/ms) and the
-/// valve and cylinder 18 ms from the armature's pick-up to 0.5°, so even an instant coil
-/// leaves 48 ms; the test pins the ECU's share (pre-excitation and peak drive: ≤ 6 ms,
-/// against the full drive's 11 ms from rest).
+/// under 0.2° in 5 s, response (lever command → 0.5°) within 50 ms. Of the response,
+/// the plunger needs 30 ms to close the start tongue (6 mm at 0.2 mm/ms) and the valve
+/// and cylinder 18 ms from the armature's pick-up to 0.5°, which leaves the ECU 2 ms:
+/// the pre-excitation (0.5 A) and the 2× boost rail's peak (48 V) take the coil to the
+/// pick-up in τ·ln(2.17/1.79) = 1.9 ms, against 6.0 ms at 24 V and 10.7 ms from rest.
 #[test]
 fn was_centring_on_the_tractor_meets_issue_10s_targets() {
     for (name, side) in [("turn-and-return", 1.0), ("right-turn-and-return", -1.0)] {
@@ -397,15 +397,16 @@ fn was_centring_on_the_tractor_meets_issue_10s_targets() {
         let photo_reach = photo.limit_overshoot_deg.unwrap();
         assert!(photo_reach > 2.0, "{name}: photo overshoot {photo_reach}");
         // response, lever at 0.5 s: plunger 30 ms (6 mm at 0.2 mm/ms), the ECU's share
-        // with pre-excitation ≤ 6 ms (a coil from rest needs τ·ln(1.33/0.46) = 10.7 ms
-        // to the 0.875 A pick-up; from the 0.5 A pre-excitation τ·ln(0.83/0.46) = 6.0 ms
-        // less the tick it gains), the valve's and cylinder's ≤ 20 ms
+        // with pre-excitation and boost ≤ 3 ms (the 1.9 ms rise and up to a tick to
+        // see the tongue), the valve's and cylinder's ≤ 20 ms; the whole within 50 ms
+        // (the trace's 1 ms rows: the first row at 0.5° is at most 50 ms after the
+        // command, so the crossing is too)
         let (plunger, ecu, hydraulics) = response_split(&was.rows, 0.5, side);
         assert!((plunger - 0.030).abs() <= 1.5e-3, "{name}: plunger {plunger}");
-        assert!(ecu <= 0.006, "{name}: ECU's share {ecu}");
+        assert!(ecu <= 0.003, "{name}: ECU's share {ecu}");
         assert!(hydraulics <= 0.020, "{name}: valve and cylinder {hydraulics}");
         let response = s.response_delay_s.unwrap();
-        assert!(response <= 0.055, "{name}: response {response}");
+        assert!(response <= 0.050 + 1e-9, "{name}: response {response}");
         assert!(s.diagnostics.is_empty(), "{:?}", s.diagnostics);
         assert!(was.rows.iter().all(|r| !r.warning_on));
     }
@@ -438,10 +439,11 @@ fn was_vehicle_with_ecu(dir: &str, ecu: &str) -> String {
     path.to_str().unwrap().to_string()
 }
 
-/// The vehicle file's `[ecu]` keys reach the controller: a 2× boost rail
-/// (`peak_duty = 2`) cuts the ECU's share of the response (the coil from 0.5 A to the
-/// 0.875 A pick-up at 48 V: τ·ln(2.17/1.79) = 1.9 ms), and no hold phase
-/// (`hold_current_a = 0`) keeps the coil at the full 1.33 A instead of 0.625 A.
+/// The vehicle file's `[ecu]` keys reach the controller: a board without the default
+/// 2× boost rail (`peak_duty = 1`) lengthens the ECU's share of the response (the coil
+/// from 0.5 A to the 0.875 A pick-up at 48 V: τ·ln(2.17/1.79) = 1.9 ms; at 24 V
+/// τ·ln(0.83/0.46) = 6.0 ms), and no hold phase (`hold_current_a = 0`) keeps the coil
+/// at the full 1.33 A instead of 0.625 A.
 #[test]
 fn the_vehicle_files_ecu_section_changes_the_coil_drive() {
     let s = Scenario::load("turn-and-return").unwrap();
@@ -451,8 +453,8 @@ fn the_vehicle_files_ecu_section_changes_the_coil_drive() {
             .run(Steps::default(), |_| {})
             .unwrap()
     };
-    let base = run_with("mf135-was");
-    let boosted = run_with(&was_vehicle_with_ecu("boost", "peak_duty = 2.0"));
+    let boosted = run_with("mf135-was");
+    let base = run_with(&was_vehicle_with_ecu("no-boost", "peak_duty = 1.0"));
     let (_, ecu0, _) = response_split(&base.rows, 0.5, 1.0);
     let (_, ecu2, _) = response_split(&boosted.rows, 0.5, 1.0);
     assert!(ecu2 <= 0.0035 && ecu2 < ecu0 - 0.002, "boost {ecu2}, 24 V {ecu0}");
@@ -467,7 +469,7 @@ fn the_vehicle_files_ecu_section_changes_the_coil_drive() {
     // holding at 0.625 A: mid-turn the S-A current is the hold's, V/R without it
     let full = run_with(&was_vehicle_with_ecu("nohold", "hold_current_a = 0"));
     let at = |r: &RunResult, t: f64| r.rows.iter().find(|x| x.t_s >= t).unwrap().sa_a;
-    assert!((at(&base, 1.0) - 0.625).abs() < 0.02, "{}", at(&base, 1.0));
+    assert!((at(&boosted, 1.0) - 0.625).abs() < 0.02, "{}", at(&boosted, 1.0));
     assert!((at(&full, 1.0) - 24.0 / 18.0).abs() < 0.02, "{}", at(&full, 1.0));
 }
 
@@ -846,16 +848,16 @@ mod props {
 
     proptest! {
         #![proptest_config(ProptestConfig {
-            cases: 60,
+            cases: 200,
             rng_seed: proptest::test_runner::RngSeed::Fixed(0xec0_0003),
             ..ProptestConfig::default()
         })]
 
         /// Through the whole simulation (`mf135-was`): random lever sequences (up to
         /// five positions, 50–400 ms apart, after the 60 ms self-test), then the lever
-        /// neutral for 3 s: never S-A and S-B together, and the wheels end within 1° of
-        /// centre (the bound of the toy plant's property, crates/sbs-ecu/src/tests.rs;
-        /// issue 10's 0.3° is not met after short interrupted returns, docs/ecu.md).
+        /// neutral for 3 s: never S-A and S-B together, and the wheels end within 0.3° of
+        /// centre (issue 10's bound; short and interrupted returns that stop up to 1°
+        /// out are finished by the centring trim, docs/ecu.md).
         #[test]
         fn random_lever_sequences_on_the_tractor_end_centred_and_never_drive_both_coils(
             steps in proptest::collection::vec((0..5usize, 50..400u32), 1..6),
@@ -880,7 +882,7 @@ mod props {
             let rows = sys.run(|_| {}).unwrap();
             assert_never_both(&rows, &log.borrow(), &text);
             let end = rows.last().unwrap().wheel_angle_deg;
-            prop_assert!(end.abs() <= 1.0, "ended at {end}°:\n{text}");
+            prop_assert!(end.abs() <= 0.3, "ended at {end}°:\n{text}");
         }
     }
 }

@@ -8,8 +8,11 @@
 //! WAS and the pressure transducer; each coil is driven through a
 //! [`embedded_hal::pwm::SetDutyCycle`] channel (the low-side or H-bridge driver's PWM
 //! input) and an [`embedded_hal::digital::OutputPin`] for the reverse (fast-decay)
-//! direction; the motor relay, lamp and buzzer are output pins. The pins of one kind
-//! share one type: a HAL's type-erased pins (`ErasedPin`, `AnyPin`) give that.
+//! direction; the motor relay, lamp and buzzer are output pins. A board with a boost
+//! rail ([`BoostRail`]) has one more output pin that puts the rail on the coil drivers,
+//! for the levels above 1 (the ECU's overexcited peak phase, `EcuParams::peak_duty`).
+//! The pins of one kind share one type: a HAL's type-erased pins (`ErasedPin`,
+//! `AnyPin`) give that.
 //!
 //! [`Calibration`] scales the analogue readings to the interface's SI units in this
 //! one place: the WAS's 0.5–4.5 V over ±range (ratiometric, mf135-was), the
@@ -19,8 +22,7 @@
 use embedded_hal::digital::{InputPin, OutputPin};
 use embedded_hal::pwm::SetDutyCycle;
 use sbs_control::{
-    Coil, ControllerInputs, ControllerOutputs, Drive, PressureSignal, SwitchContacts, Tongue, COILS,
-    PHOTO_SENSORS,
+    Coil, ControllerInputs, ControllerOutputs, PressureSignal, SwitchContacts, Tongue, COILS, PHOTO_SENSORS,
 };
 
 /// An analogue input: the voltage at the pin, V.
@@ -109,12 +111,73 @@ pub struct BoardInputs<D, A> {
     pub pressure: Option<A>,
 }
 
+/// The boost ratio of the default board: a 48 V boost rail over the 24 V bus.
+pub const BOOST_RATIO: f64 = 2.0;
+
+/// A boost rail shared by the coil drivers: while its enable pin is high, every coil
+/// driver switches the rail's voltage (`ratio` × the supply) instead of the supply.
+///
+/// The board must put the supply back on the drivers as soon as the enable falls (a
+/// rail selector, not only a converter switched off with its output capacitor still
+/// charged), and a duty written to a channel must act before the next pin write
+/// (a timer with preloaded compare registers applies it only at its next update event,
+/// up to a PWM period later: turn the preload off, as `firmware/` does).
+///
+/// Coil limits: the rail is only asked for by a level above 1, which the ECU sends only
+/// in the peak phase of peak-and-hold (`EcuParams::peak_duty`); the ECU ends that phase
+/// when the measured current reaches `peak_current_a` (1.0 A, under the coils' rated
+/// 1.25 A) or after `peak_max_s` (10 ms, one L/R time constant of the 18 Ω / 0.18 H
+/// coil), whichever is first, so the rail is across a coil for at most 10 ms at a time
+/// and never drives it past its rated current. The adapter adds its own bound: a level
+/// beyond the ratio is clamped to it (the rail itself at full duty).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoostRail<O> {
+    /// High = the rail on the coil drivers, low = the supply.
+    pub enable: O,
+    /// The rail's voltage over the supply's: [`BOOST_RATIO`] (2.0) on the default board.
+    /// A ratio that is not a number above 1 is treated as no rail.
+    pub ratio: f64,
+}
+
+impl<O> BoostRail<O> {
+    /// The default board's rail ([`BOOST_RATIO`]) switched by `enable`.
+    pub fn new(enable: O) -> Self {
+        Self {
+            enable,
+            ratio: BOOST_RATIO,
+        }
+    }
+
+    /// The ratio if the rail can boost at all (a number above 1).
+    fn usable_ratio(&self) -> Option<f64> {
+        (self.ratio.is_finite() && self.ratio > 1.0).then_some(self.ratio)
+    }
+}
+
 /// The board's outputs.
+///
+/// A coil's drive level ([`sbs_control::Drive::level`], × the supply) becomes a PWM duty and the
+/// reverse pin's state: |level| is the duty, a negative level drives the reverse
+/// (fast-decay) direction. Levels above 1 need the boost rail: when any coil's |level|
+/// exceeds 1 in a write, the rail is switched on and *every* coil's duty is its
+/// |level| / ratio (the drivers share the rail, so each coil still gets the
+/// volt-seconds the ECU asked for), levels beyond the ratio clamped to it; otherwise
+/// the rail is off and the duties are the levels. Without a rail (`boost: None`)
+/// levels are clamped to ±1.
+///
+/// Order of the pin writes, so that the rail is never across a coil at a duty computed
+/// for the plain supply: when the rail is to be on, all the coils' duties (for the
+/// rail, so no higher than the supply's would be) are written first and the rail is
+/// switched on last; when it is to be off, the rail is switched off first and the
+/// duties (for the supply) written after. In between, every coil sees at most the
+/// larger of the voltages asked for in the last write and this one.
 pub struct BoardOutputs<P, O> {
     /// Each coil's PWM channel, in `Coil::ALL` order.
     pub coil_pwm: [P; COILS],
     /// Each coil's reverse-direction pin (the H-bridge's, for fast decay).
     pub coil_reverse: [O; COILS],
+    /// The coil drivers' boost rail; `None` on a board without one.
+    pub boost: Option<BoostRail<O>>,
     /// The auxiliary motor's relay, the warning lamp, the buzzer.
     pub motor: O,
     /// The warning lamp.
@@ -196,12 +259,11 @@ impl<D: InputPin, A: AnalogIn> BoardInputs<D, A> {
     }
 }
 
-/// A drive level as a PWM duty in per mille and the reverse pin's state.
-fn duty_per_mille(d: Drive) -> (u16, bool) {
-    let level = d.level().clamp(-1.0, 1.0);
+/// A fraction 0..=1 as a PWM duty in per mille, rounded to the nearest step.
+fn per_mille(fraction: f64) -> u16 {
     // no float-to-int cast (the crate denies `as`): the largest per-mille step at or
-    // below the level, by bisection (ten comparisons)
-    let x = libm::fabs(level) * 1000.0 + 0.5;
+    // below fraction × 1000 + ½, by bisection (ten comparisons); NaN gives 0
+    let x = fraction * 1000.0 + 0.5;
     let (mut lo, mut hi) = (0u16, 1000u16);
     while lo < hi {
         let mid = (lo + hi).div_ceil(2);
@@ -211,33 +273,62 @@ fn duty_per_mille(d: Drive) -> (u16, bool) {
             hi = mid - 1;
         }
     }
-    let per_mille = lo;
-    (per_mille, level < 0.0)
+    lo
+}
+
+/// A drive level as a PWM duty in per mille and the reverse pin's state, for drivers
+/// whose voltage is `scale` × the supply (1 = the supply, the ratio = the boost rail):
+/// the level is clamped to ±scale and divided by it.
+fn duty_per_mille(level: f64, scale: f64) -> (u16, bool) {
+    let level = level.clamp(-scale, scale);
+    (per_mille(libm::fabs(level) / scale), level < 0.0)
 }
 
 impl<P: SetDutyCycle, O: OutputPin> BoardOutputs<P, O> {
-    /// Drive every output from the controller's outputs.
+    /// Drive every output from the controller's outputs (the order of the writes: see
+    /// [`BoardOutputs`]). On an error the remaining writes of this call are not made;
+    /// the rail is then never left on at duties computed for the supply.
     pub fn write(&mut self, out: &ControllerOutputs) -> Result<(), HalError> {
-        for ((c, pwm), rev) in Coil::ALL
+        let levels = Coil::ALL.map(|c| out.coil(c).level());
+        let rail = self
+            .boost
+            .as_ref()
+            .and_then(BoostRail::usable_ratio)
+            .filter(|_| levels.iter().any(|l| libm::fabs(*l) > 1.0));
+        let digital = |r: Result<(), O::Error>| r.map_err(|_| HalError::Digital);
+        if rail.is_none() {
+            // rail off before any duty rises to the supply's
+            if let Some(b) = &mut self.boost {
+                digital(b.enable.set_low())?;
+            }
+        }
+        let scale = rail.unwrap_or(1.0);
+        for ((level, pwm), rev) in levels
             .iter()
             .zip(self.coil_pwm.iter_mut())
             .zip(self.coil_reverse.iter_mut())
         {
-            let (per_mille, reverse) = duty_per_mille(out.coil(*c));
+            let (per_mille, reverse) = duty_per_mille(*level, scale);
             // the direction first, so a reversal never drives forward at the new duty
             if per_mille == 0 || !reverse {
-                rev.set_low().map_err(|_| HalError::Digital)?;
+                digital(rev.set_low())?;
             }
             pwm.set_duty_cycle_fraction(per_mille, 1000)
                 .map_err(|_| HalError::Pwm)?;
             if reverse && per_mille > 0 {
-                rev.set_high().map_err(|_| HalError::Digital)?;
+                digital(rev.set_high())?;
+            }
+        }
+        if rail.is_some() {
+            // rail on once every duty is the rail's
+            if let Some(b) = &mut self.boost {
+                digital(b.enable.set_high())?;
             }
         }
         let set = |pin: &mut O, on: bool| if on { pin.set_high() } else { pin.set_low() };
-        set(&mut self.motor, out.aux_motor.level() > 0.5).map_err(|_| HalError::Digital)?;
-        set(&mut self.lamp, out.warning_lamp).map_err(|_| HalError::Digital)?;
-        set(&mut self.buzzer, out.buzzer).map_err(|_| HalError::Digital)?;
+        digital(set(&mut self.motor, out.aux_motor.level() > 0.5))?;
+        digital(set(&mut self.lamp, out.warning_lamp))?;
+        digital(set(&mut self.buzzer, out.buzzer))?;
         Ok(())
     }
 }
@@ -246,8 +337,10 @@ impl<P: SetDutyCycle, O: OutputPin> BoardOutputs<P, O> {
 mod tests {
     use super::*;
     use core::convert::Infallible;
-    use std::cell::Cell;
+    use sbs_control::Drive;
+    use std::cell::{Cell, RefCell};
     use std::rc::Rc;
+    use std::vec::Vec;
 
     /// A pin whose level a test sets (or reads back).
     #[derive(Clone, Default)]
@@ -344,6 +437,7 @@ mod tests {
         let mut board = BoardOutputs {
             coil_pwm: pwm.clone(),
             coil_reverse: rev.clone(),
+            boost: None,
             motor: misc[0].clone(),
             lamp: misc[1].clone(),
             buzzer: misc[2].clone(),
@@ -362,5 +456,206 @@ mod tests {
         assert!(!misc[0].0.get() && misc[1].0.get() && !misc[2].0.get());
         board.write(&ControllerOutputs::default()).unwrap();
         assert!(pwm.iter().all(|p| p.0.get() == 0) && rev.iter().all(|p| !p.0.get()));
+    }
+    /// One pin write, as a recording board logs it.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    enum Write {
+        /// Coil k's PWM channel set to this many of 2000 counts.
+        Duty(usize, u16),
+        /// Coil k's reverse pin.
+        Reverse(usize, bool),
+        /// The boost rail's enable.
+        Rail(bool),
+        /// The motor relay, lamp or buzzer.
+        Other,
+    }
+
+    type Log = Rc<RefCell<Vec<Write>>>;
+
+    /// A PWM channel (2000 counts) that logs its writes.
+    struct RecPwm(usize, Log);
+    impl embedded_hal::pwm::ErrorType for RecPwm {
+        type Error = Infallible;
+    }
+    impl SetDutyCycle for RecPwm {
+        fn max_duty_cycle(&self) -> u16 {
+            2000
+        }
+        fn set_duty_cycle(&mut self, duty: u16) -> Result<(), Infallible> {
+            self.1.borrow_mut().push(Write::Duty(self.0, duty));
+            Ok(())
+        }
+    }
+
+    /// An output pin that logs its writes as `what(level)`.
+    struct RecPin(fn(bool) -> Write, Log);
+    impl embedded_hal::digital::ErrorType for RecPin {
+        type Error = Infallible;
+    }
+    impl OutputPin for RecPin {
+        fn set_high(&mut self) -> Result<(), Infallible> {
+            self.1.borrow_mut().push((self.0)(true));
+            Ok(())
+        }
+        fn set_low(&mut self) -> Result<(), Infallible> {
+            self.1.borrow_mut().push((self.0)(false));
+            Ok(())
+        }
+    }
+
+    /// A board of recording pins, with the default 2× rail or none.
+    fn recording_board(rail: bool) -> (BoardOutputs<RecPwm, RecPin>, Log) {
+        let log = Log::default();
+        let rev: [fn(bool) -> Write; COILS] = [
+            |h| Write::Reverse(0, h),
+            |h| Write::Reverse(1, h),
+            |h| Write::Reverse(2, h),
+            |h| Write::Reverse(3, h),
+            |h| Write::Reverse(4, h),
+            |h| Write::Reverse(5, h),
+        ];
+        let board = BoardOutputs {
+            coil_pwm: core::array::from_fn(|k| RecPwm(k, log.clone())),
+            coil_reverse: rev.map(|f| RecPin(f, log.clone())),
+            boost: rail.then(|| BoostRail::new(RecPin(Write::Rail, log.clone()))),
+            motor: RecPin(|_| Write::Other, log.clone()),
+            lamp: RecPin(|_| Write::Other, log.clone()),
+            buzzer: RecPin(|_| Write::Other, log.clone()),
+        };
+        (board, log)
+    }
+
+    /// The board's state after the log's writes: each coil's counts and reverse pin,
+    /// and the rail.
+    #[derive(Debug, Clone, Copy, Default, PartialEq)]
+    struct State {
+        duty: [u16; COILS],
+        reverse: [bool; COILS],
+        rail: bool,
+    }
+
+    impl State {
+        fn apply(&mut self, w: Write) {
+            match w {
+                Write::Duty(k, d) => self.duty[k] = d,
+                Write::Reverse(k, h) => self.reverse[k] = h,
+                Write::Rail(h) => self.rail = h,
+                Write::Other => {}
+            }
+        }
+        /// Coil k's voltage, × the supply, with the default 2× rail.
+        fn volts(&self, k: usize) -> f64 {
+            let v = f64::from(self.duty[k]) / 2000.0 * if self.rail { 2.0 } else { 1.0 };
+            if self.reverse[k] {
+                -v
+            } else {
+                v
+            }
+        }
+    }
+
+    /// Write `levels` and return the board's state after it.
+    fn write_levels(board: &mut BoardOutputs<RecPwm, RecPin>, log: &Log, levels: [f64; COILS]) -> State {
+        let mut out = ControllerOutputs::default();
+        for (c, l) in Coil::ALL.iter().zip(levels) {
+            out.set_coil(*c, Drive::Duty(l));
+        }
+        board.write(&out).unwrap();
+        let mut s = State::default();
+        for w in log.borrow().iter() {
+            s.apply(*w);
+        }
+        s
+    }
+
+    #[test]
+    fn a_boost_level_switches_the_rail_on_and_every_coil_is_scaled_by_the_ratio() {
+        let (mut board, log) = recording_board(true);
+        let s = write_levels(&mut board, &log, [2.0, 0.0, 1.0, 0.47, -1.0, 3.0]);
+        assert!(s.rail);
+        // 2.0 at ratio 2 is the whole period (1000 ‰ = 2000 counts); 1.0 while another
+        // coil boosts is half (500 ‰); 0.47 is 235 ‰
+        assert_eq!(s.duty, [2000, 0, 1000, 470, 1000, 2000]);
+        // fast decay through the rail: −1 is 500 ‰ reverse
+        assert_eq!(s.reverse, [false, false, false, false, true, false]);
+        // 3.0 is beyond the rail: clamped to it (the rail at full duty)
+        assert_eq!(s.volts(5), 2.0);
+        for k in 0..5 {
+            let asked = [2.0, 0.0, 1.0, 0.47, -1.0][k];
+            assert!((s.volts(k) - asked).abs() < 1e-3, "coil {k}: {}", s.volts(k));
+        }
+    }
+
+    #[test]
+    fn without_a_level_over_one_the_rail_is_off_and_duties_are_the_levels() {
+        let (mut board, log) = recording_board(true);
+        write_levels(&mut board, &log, [2.0; COILS]);
+        let s = write_levels(&mut board, &log, [1.0, 0.47, 0.375, -1.0, 0.0, 1.0]);
+        assert!(!s.rail);
+        assert_eq!(s.duty, [2000, 940, 750, 2000, 0, 2000]);
+        assert_eq!(s.reverse, [false, false, false, true, false, false]);
+        // and a board at rest never touches the rail but to hold it off
+        let (mut board, log) = recording_board(true);
+        let s = write_levels(&mut board, &log, [0.0; COILS]);
+        assert!(!s.rail && log.borrow().first() == Some(&Write::Rail(false)));
+    }
+
+    #[test]
+    fn a_board_without_a_rail_clamps_a_boost_level_to_full_duty() {
+        let (mut board, log) = recording_board(false);
+        let s = write_levels(&mut board, &log, [2.0, 1.0, 0.5, -2.0, 0.0, 0.0]);
+        assert_eq!(s.duty, [2000, 2000, 1000, 2000, 0, 0]);
+        assert!(s.reverse[3]);
+        assert!(!log.borrow().iter().any(|w| matches!(w, Write::Rail(_))));
+        // a rail whose ratio is not above 1 is no rail
+        let (mut board, log) = recording_board(true);
+        if let Some(b) = &mut board.boost {
+            b.ratio = f64::NAN;
+        }
+        let s = write_levels(&mut board, &log, [2.0, 1.0, 0.5, -2.0, 0.0, 0.0]);
+        assert!(!s.rail);
+        assert_eq!(s.duty, [2000, 2000, 1000, 2000, 0, 0]);
+    }
+
+    #[test]
+    fn pin_writes_never_put_the_rail_on_a_coil_at_a_duty_for_the_supply() {
+        // rail off → on → on → off → on, with coils rising, falling and reversing
+        let ticks: [[f64; COILS]; 6] = [
+            [1.0, 0.47, 0.0, 0.0, 1.0, 0.0],
+            [2.0, 1.0, 0.0, 0.0, 1.0, 0.375],
+            [2.0, -1.0, 1.5, 0.0, 1.0, 0.375],
+            [1.0, 0.47, 0.2, 0.0, 1.0, 0.0],
+            [0.47, -1.0, 2.0, 1.0, 1.0, 0.0],
+            [0.0; COILS],
+        ];
+        let (mut board, log) = recording_board(true);
+        let mut state = State::default();
+        let mut before = [0.0_f64; COILS];
+        for levels in ticks {
+            log.borrow_mut().clear();
+            write_levels(&mut board, &log, levels);
+            let writes = log.borrow().clone();
+            let rail_at = writes.iter().position(|w| matches!(w, Write::Rail(_)));
+            let last_duty = writes.iter().rposition(|w| matches!(w, Write::Duty(..)));
+            let first_duty = writes.iter().position(|w| matches!(w, Write::Duty(..)));
+            if state.rail != levels.iter().any(|l| l.abs() > 1.0) {
+                // the switch of the rail is on the safe side of every duty write
+                if state.rail {
+                    assert!(rail_at < first_duty, "rail off before the duties rise");
+                } else {
+                    assert!(rail_at > last_duty, "rail on after the duties fall");
+                }
+            }
+            // after every single write, no coil has more voltage than the larger of
+            // the levels asked for in the last tick and this one
+            for w in writes {
+                state.apply(w);
+                for k in 0..COILS {
+                    let most = before[k].abs().max(levels[k].abs()) + 1e-3;
+                    assert!(state.volts(k).abs() <= most, "coil {k} after {w:?}: {state:?}");
+                }
+            }
+            before = levels;
+        }
     }
 }

@@ -127,8 +127,10 @@ pub const BOOST_RATIO: f64 = 2.0;
 /// in the peak phase of peak-and-hold (`EcuParams::peak_duty`); the ECU ends that phase
 /// when the measured current reaches `peak_current_a` (1.0 A, under the coils' rated
 /// 1.25 A) or after `peak_max_s` (10 ms, one L/R time constant of the 18 Ω / 0.18 H
-/// coil), whichever is first, so the rail is across a coil for at most 10 ms at a time
-/// and never drives it past its rated current. The adapter adds its own bound: a level
+/// coil), whichever is first, so a coil's own boost lasts at most 10 ms and never drives
+/// it past its rated current. The rail is on only while some coil is in its peak; a
+/// coil held meanwhile gets pulses of the rail's voltage at its duty / ratio, the same
+/// mean voltage and current as from the supply. The adapter adds its own bound: a level
 /// beyond the ratio is clamped to it (the rail itself at full duty).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoostRail<O> {

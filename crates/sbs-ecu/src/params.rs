@@ -75,11 +75,13 @@ pub struct EcuParams {
     /// (circuits/fig5-dc.toml, 0.2 mm/ms); a driver who rests at the third step (hold)
     /// for longer ends it, so a hold does not heat the coil (assumed: 6× the crossing).
     pub preexcite_max_s: f64,
-    /// Drive level of the peak phase, × the coil's supply: 1.0, the supply itself. A
-    /// board with a boost rail (as solenoid and injector drivers use) can overexcite
-    /// the coil at 2–3× for the peak; the default board has none (the example firmware's
-    /// drivers switch the 24 V bus), so the default does not assume one. Issue 10's
-    /// 50 ms response with a 2× boost: docs/ecu.md, "Response".
+    /// Drive level of the peak phase, × the coil's supply: 2.0, the board's boost rail
+    /// (48 V from the 24 V bus, as solenoid and injector drivers overexcite their coils;
+    /// `sbs_ecu::hal::BoostRail`, the example firmware's PD15). It takes the coil from
+    /// the 0.5 A pre-excitation to the 0.875 A pick-up in τ·ln(2.17/1.79) = 1.9 ms
+    /// instead of 6.0 ms at 24 V, which brings the response to issue 10's 50 ms
+    /// (docs/ecu.md, "Response"); the peak ends at `peak_current_a` (under the rated
+    /// 1.25 A) and after `peak_max_s`. 1.0 = a board without a boost rail.
     pub peak_duty: f64,
     /// Longest peak phase at `peak_duty`, s: 10 ms (one L/R time constant of the 10 ms
     /// coil, fig5-dc.toml; with a 2× boost the current reaches `peak_current_a` in

@@ -146,6 +146,10 @@ enum Sw {
     Released,
 }
 
+/// Trim pulses at most between two of the driver's commands, whatever they achieve: a
+/// bound on the valve's work at rest (assumed: a trim lands in two or three).
+const TRIM_MAX_PULSES: f64 = 8.0;
+
 /// `s` rounded to a whole number of ticks of `tick_s`, at least one (no float-to-int
 /// cast: the crate denies `as`; counted, up to 1 000 ticks).
 fn round_ticks(s: f64, tick_s: f64) -> f64 {
@@ -335,8 +339,10 @@ struct TrimState {
     /// The last pulse, to be judged once the wheels are at rest: the angle it started
     /// from, rad, its direction and its on-time, s.
     judge: Option<(f64, Dir, f64)>,
-    /// Pulses in a row that ended outside the threshold.
+    /// Pulses since the driver last steered that missed (took less than a quarter of
+    /// the error out), and all pulses since then.
     misses: f64,
+    pulses: f64,
     /// The raw WAS readings at rest summed, rad, and their count.
     mean: (f64, f64),
     /// The pulse gain in use, rad per s of on-time (the parameter's, then learned).
@@ -1040,6 +1046,7 @@ impl Ecu {
             self.trim.pulse = None;
             self.trim.judge = None;
             self.trim.misses = 0.0;
+            self.trim.pulses = 0.0;
         }
         let asked = aux_press.is_some()
             || matches!(demand, Demand::Turn(_))
@@ -1172,10 +1179,10 @@ impl Ecu {
     /// than `trim_threshold_rad` and less than `trim_max_rad` from centre, a pulse of
     /// the main valve towards centre, on after the coil has pulled for `trim_aim` of
     /// the error over the learned gain (`trim_gain_rad_per_s`), in whole ticks. Each
-    /// pulse is judged at the next rest: its step teaches the gain, and `trim_tries` pulses in a
-    /// row that miss end the trim until the driver steers. Never with a diagnostic
-    /// latched (a fault's safe state is not the trim's to change) or the main circuit
-    /// given up.
+    /// pulse is judged at the next rest: its step teaches the gain, and `trim_tries`
+    /// pulses in a row that miss end the trim until the driver steers. Only after a
+    /// drive (never at power-up); never with a diagnostic latched (a fault's safe state
+    /// is not the trim's to change) or the main circuit given up.
     fn trim_due(&mut self, now_s: f64, inputs: &ControllerInputs, was: Option<(f64, f64)>) -> Option<Dir> {
         let p = &self.p;
         let raw = match (was, wheel_angle_rad(inputs)) {
@@ -1200,12 +1207,19 @@ impl Ecu {
             if done || stale {
                 self.trim.pulse = None;
                 self.trim.judge = done.then_some((pulse.from_rad, pulse.dir, pulse.on_s));
+                if stale {
+                    // counted as a miss, so a coil that never pulls is not asked forever
+                    self.trim.misses += 1.0;
+                }
                 return None;
             }
             self.trim.pulse = Some(pulse);
             return Some(pulse.dir);
         }
-        if self.drive.is_some() || now_s - self.released_at_s < p.coast_s - 1e-9 {
+        // only after a drive (a return, a turn): never at power-up, so the ECU does not
+        // move wheels that nobody has steered
+        let after_drive = self.released_at_s.is_finite();
+        if self.drive.is_some() || !after_drive || now_s - self.released_at_s < p.coast_s - 1e-9 {
             self.trim.mean = (0.0, 0.0);
             return None;
         }
@@ -1226,21 +1240,30 @@ impl Ecu {
                 Dir::Right => -1.0,
             };
             let step = (theta - from) * toward;
-            // a step clear of the WAS's noise teaches the gain (averaged in); a pulse
-            // that moved nothing leaves it, and the next error asks again
+            // a step clear of the WAS's noise measures the gain: the newest measurement
+            // is used (the pulse-to-step curve is convex, so the gain of a pulse near
+            // the next one's length is the best guess), moved at most threefold a
+            // time so that one disturbed stop cannot throw it far
             if step > 0.25 * p.trim_threshold_rad && on_s >= p.tick_s - 1e-9 {
-                let gain = (step / on_s).clamp(0.1 * p.trim_gain_rad_per_s, 10.0 * p.trim_gain_rad_per_s);
-                self.trim.gain_rad_per_s = 0.5 * (self.trim.gain_rad_per_s + gain);
+                let g = self.trim.gain_rad_per_s;
+                self.trim.gain_rad_per_s = (step / on_s).clamp(g / 3.0, 3.0 * g);
+            } else if step <= 0.25 * p.trim_threshold_rad {
+                // too short to move the wheels clear of the noise: twice as long next
+                self.trim.gain_rad_per_s *= 0.5;
             }
+            // a pulse that did not take a quarter of the error out (no motion, or an
+            // overshoot) is a miss; one that landed inside the threshold clears them
             if err <= p.trim_threshold_rad {
                 self.trim.misses = 0.0;
-            } else {
+            } else if err > 0.75 * libm::fabs(from) {
                 self.trim.misses += 1.0;
             }
         }
-        if err <= p.trim_threshold_rad || err >= p.trim_max_rad || self.trim.misses >= p.trim_tries {
+        let spent = self.trim.misses >= p.trim_tries || self.trim.pulses >= TRIM_MAX_PULSES;
+        if err <= p.trim_threshold_rad || err >= p.trim_max_rad || spent {
             return None;
         }
+        self.trim.pulses += 1.0;
         let dir = if theta > 0.0 { Dir::Right } else { Dir::Left };
         let pulse = TrimPulse {
             dir,
@@ -1305,7 +1328,8 @@ impl Ecu {
     ) -> ControllerOutputs {
         if want != self.drive {
             if let Some((c, d)) = self.drive.take() {
-                // a trim pulse's stop says nothing about a return's (its rate is low)
+                // a trim pulse's run-on after a few ms of drive says nothing about a
+                // return's stop, whose delay the stop watch learns
                 let trimmed = self.trim.judge.is_some() || self.trim.pulse.is_some();
                 self.stop_watch = was
                     .filter(|(_, rate)| !trimmed && libm::fabs(*rate) > MOVING_RAD_S)

@@ -309,18 +309,19 @@ pub struct EcuParams {
     /// timeout or a fault, and a pulse on a guess is not the ECU's to give; P3's
     /// plausibility window, `p3_plausible_rad`).
     pub trim_max_rad: f64,
-    /// Trim pulses in a row that may end outside `trim_threshold_rad` before the trim
-    /// gives up until the driver steers again: 3 (assumed: the first pulse learns the
-    /// valve's gain, the second lands; a third for a disturbed stop; a noisy or
-    /// offset WAS cannot make the valve hunt).
+    /// Trim pulses that may miss (take less than a quarter of the error out: no motion,
+    /// or an overshoot past centre) before the trim gives up until the driver steers
+    /// again: 3 (assumed: a noisy or offset WAS, or a valve that does not move, cannot
+    /// make the valve hunt; pulses that make progress do not count, and at most eight
+    /// pulses follow one command whatever they achieve).
     pub trim_tries: f64,
     /// The wheel angle a trim pulse moves per second of its on-time after the coil has
-    /// pulled, rad/s, which sizes the pulse: 200 °/s at first (measured on `mf135-was`:
+    /// pulled, rad/s, which sizes the first pulse: 200 °/s (measured on `mf135-was`:
     /// pulses of 1, 2 and 3 ms after the pull move the wheels 0.14°, 0.37° and 0.63°;
     /// far more than the open valve's 60 °/s because the spool runs on after the
     /// release and each millisecond of drive carries it further past its overlap).
-    /// Learned from each trim's measured step. The pulse is whole ticks: the smallest,
-    /// one tick, moves ≈ 0.14° on the default tractor.
+    /// Each trim's measured step replaces it (at most threefold a time). The pulse is
+    /// whole ticks: the smallest, one tick, moves ≈ 0.14° on the default tractor.
     pub trim_gain_rad_per_s: f64,
     /// The rest angle a trim is decided on is the mean of the WAS's raw readings over
     /// this long after the coast, s: 0.1 s (ten samples of the 100 Hz sensor of

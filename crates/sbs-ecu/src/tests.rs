@@ -1042,6 +1042,55 @@ fn a_rate_target_moves_the_target_angle_at_that_rate() {
     );
 }
 
+/// The rising edges of a coil's drive after `from_s`: the pulses it was given.
+fn pulses(rows: &[(f64, f64, ControllerOutputs)], c: Coil, from_s: f64) -> usize {
+    rows.windows(2)
+        .filter(|w| w[1].0 >= from_s && w[0].2.coil(c).level() <= 0.0 && w[1].2.coil(c).level() > 0.0)
+        .count()
+}
+
+#[test]
+fn the_centring_trim_never_moves_wheels_nobody_has_steered() {
+    // powered up 1° left of centre, lever neutral: no return (nothing armed it) and no
+    // trim (no drive yet), whatever the WAS reads
+    let mut ecu = Ecu::default();
+    let mut toy = Toy::new();
+    toy.was = true;
+    toy.theta = deg(1.0);
+    let rows = run(&mut ecu, &mut toy, 2.0, |_, _| {});
+    assert_eq!(pulses(&rows, Coil::Sb, 0.07), 0);
+    assert!(
+        (toy.theta.to_degrees() - 1.0).abs() < 1e-12,
+        "{}",
+        toy.theta.to_degrees()
+    );
+}
+
+#[test]
+fn a_trim_that_moves_nothing_gives_up_after_its_tries() {
+    // a turn and its return, then the spool jams at centre and the wheels are knocked
+    // 0.8° left (under the 1° of unintended steering, E87): the trim pulses S-B, sees no step, and
+    // stops after `trim_tries` misses; no pulse is long enough to look like a stuck
+    // spool (E88) and nothing is latched
+    let mut ecu = Ecu::default();
+    let mut toy = Toy::new();
+    toy.was = true;
+    let mut script = press(Lever::Left, 0.1, 0.4);
+    let rows = run(&mut ecu, &mut toy, 4.0, |t, toy| {
+        script(t, toy);
+        if (t - 1.5).abs() < 5e-4 {
+            toy.spool_stuck = Some(0.0);
+            toy.theta = deg(0.8);
+        }
+    });
+    let tries = EcuParams::default().trim_tries;
+    let n = pulses(&rows, Coil::Sb, 1.5);
+    assert!(n >= 1 && n as f64 <= tries, "{n} pulses, {:?}", codes(&ecu));
+    let last = rows.iter().rfind(|r| r.2.coil(Coil::Sb).level() > 0.0).unwrap().0;
+    assert!(last < 3.0, "still pulsing at {last} s");
+    assert!(codes(&ecu).is_empty(), "{:?}", codes(&ecu));
+}
+
 #[test]
 fn the_whole_ecu_state_fits_in_two_kilobytes_of_ram() {
     // the firmware keeps it on the stack (docs/ecu.md, "On hardware"): parameters,

@@ -88,6 +88,21 @@ fn fault_number(f: CoilFault) -> u16 {
 }
 
 impl DiagCode {
+    /// A code that says what happened, not that a part of the machine is faulty: a
+    /// main supply dip ridden through (E91), the auxiliary circuit steering with the
+    /// engine off (E93), guidance ended (E95), a guidance message rejected (E96). Once
+    /// the condition has passed the machine is as sound as before, so these do not stop
+    /// the centring trim.
+    pub fn is_transient(self) -> bool {
+        matches!(
+            self,
+            DiagCode::SupplyUnderVoltage
+                | DiagCode::AuxiliarySteering
+                | DiagCode::GuidanceLost
+                | DiagCode::GuidanceRejected
+        )
+    }
+
     /// The code's number (shown as `E<number>` in trace.csv and summary.json).
     pub fn code(self) -> u16 {
         match self {
@@ -278,9 +293,18 @@ impl Latch {
         }
     }
 
-    /// Whether any code is latched.
-    pub(crate) fn any(&self) -> bool {
-        self.at_s.iter().any(Option::is_some)
+    /// Whether a code that is not [`DiagCode::is_transient`] is latched.
+    pub(crate) fn any_fault(&self) -> bool {
+        const TRANSIENT: [DiagCode; 4] = [
+            DiagCode::SupplyUnderVoltage,
+            DiagCode::AuxiliarySteering,
+            DiagCode::GuidanceLost,
+            DiagCode::GuidanceRejected,
+        ];
+        self.at_s
+            .iter()
+            .enumerate()
+            .any(|(slot, at)| at.is_some() && !TRANSIENT.iter().any(|c| c.slot() == slot))
     }
 
     /// When `code` was latched.
@@ -313,6 +337,18 @@ mod tests {
             assert!(!d.description().is_empty() && !d.reaction().is_empty());
         }
         assert_eq!(DiagCode::Coil(Coil::Sb, CoilFault::Short).code(), 22);
+        // the transient codes, and only they, leave the latch without a fault
+        for d in &all {
+            let mut latch = Latch::default();
+            latch.set(*d, 1.0);
+            assert_eq!(latch.any_fault(), !d.is_transient(), "{d:?}");
+        }
+        let transient: std::vec::Vec<u16> = all
+            .iter()
+            .filter(|d| d.is_transient())
+            .map(|d| d.code())
+            .collect();
+        assert_eq!(transient, [91, 93, 95, 96]);
         assert_eq!(DiagCode::from_code(70), None);
         assert_eq!(DiagCode::from_code(14), None);
     }

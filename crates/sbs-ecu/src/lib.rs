@@ -1181,12 +1181,17 @@ impl Ecu {
     /// the error over the learned gain (`trim_gain_rad_per_s`), in whole ticks. Each
     /// pulse is judged at the next rest: its step teaches the gain, and `trim_tries`
     /// pulses in a row that miss end the trim until the driver steers. Only after a
-    /// drive (never at power-up); never with a diagnostic latched (a fault's safe state
-    /// is not the trim's to change) or the main circuit given up.
+    /// drive (never at power-up); never with a fault's code latched (a fault's safe
+    /// state is not the trim's to change; [`DiagCode::is_transient`] codes do not
+    /// count) or the main circuit given up.
     fn trim_due(&mut self, now_s: f64, inputs: &ControllerInputs, was: Option<(f64, f64)>) -> Option<Dir> {
         let p = &self.p;
         let raw = match (was, wheel_angle_rad(inputs)) {
-            (Some(_), Some(raw)) if p.trim_threshold_rad > 0.0 && !self.main_lost && !self.latch.any() => raw,
+            (Some(_), Some(raw))
+                if p.trim_threshold_rad > 0.0 && !self.main_lost && !self.latch.any_fault() =>
+            {
+                raw
+            }
             _ => {
                 self.trim.pulse = None;
                 self.trim.mean = (0.0, 0.0);

@@ -1109,6 +1109,90 @@ impl Circuit {
         self.settle();
     }
 
+    /// True when the circuit is at rest: a [`Circuit::step`] with its inputs as they
+    /// are (contacts, supplies, faults, motor EMF unchanged) changes no state but the
+    /// clock ([`Circuit::time_s`]), so its solution, its currents and its contacts
+    /// stay as they are for any number of further steps. Exactly when all of these
+    /// hold:
+    /// - the network is solved for the present contacts (nothing pending a re-solve);
+    /// - every contactor's timer is idle (0) and its coil voltage keeps it where it
+    ///   is (released: below pick-up; held: at or above drop-out), or a fault blocks
+    ///   it (welded, won't pick up / drop out);
+    /// - no photo sensor of the circuit's own model has a response pending;
+    /// - every intact fuse is cold (heat 0) and carries at most its rating, so it
+    ///   stays cold (above the rating it heats; warm below it, it cools: both change
+    ///   the state a later overload starts from);
+    /// - with the coil lag on ([`Circuit::set_coil_lag`]), every lagged load's current
+    ///   equals its steady state exactly (off, as in the co-simulation, there is no
+    ///   lag state).
+    ///
+    /// This is what the controller interface's skip rule (`sbs_control::Controller::quiet`)
+    /// needs of the relay circuits: the relay controller in `sbs-sim` is quiet when both
+    /// its circuits are at rest.
+    pub fn at_rest(&self) -> bool {
+        if self.dirty {
+            return false;
+        }
+        self.rt.iter().all(|r| match r {
+            ElemRt::Fuse {
+                sw,
+                rating_a,
+                heat_a2s,
+                blown,
+                ..
+            } => {
+                let cur = self.branch_current(self.switches[*sw].br);
+                *blown || (*heat_a2s == 0.0 && cur * cur <= *rating_a * *rating_a)
+            }
+            ElemRt::Load {
+                st,
+                tau_s,
+                current_a,
+                emf_v,
+                ..
+            } => {
+                if !(*tau_s > 0.0 && self.coil_lag) {
+                    return true;
+                }
+                let b = self.statics[*st];
+                let target = b.g * (volt(&self.v, b.a) - volt(&self.v, b.b) - *emf_v);
+                *current_a == target
+            }
+            ElemRt::Contactor {
+                coil,
+                pickup_v,
+                dropout_v,
+                on,
+                timer_s,
+                fault,
+                ..
+            } => {
+                let blocked = match fault {
+                    ContactorFault::Welded => true,
+                    ContactorFault::WontPickUp => !*on,
+                    ContactorFault::WontDropOut => *on,
+                    _ => false,
+                };
+                if *timer_s != 0.0 {
+                    return false;
+                }
+                if blocked {
+                    return true;
+                }
+                let b = self.statics[*coil];
+                let u = match fault {
+                    ContactorFault::CoilOpen | ContactorFault::CoilShort => 0.0,
+                    _ => (volt(&self.v, b.a) - volt(&self.v, b.b)).abs(),
+                };
+                // the condition that would run the timer (`step`)
+                let moving = if *on { u < *dropout_v } else { u >= *pickup_v };
+                !moving
+            }
+            ElemRt::Sensor { pending, .. } => pending.is_none(),
+            _ => true,
+        })
+    }
+
     fn solve(&mut self) {
         let max_iter = 2 * self.diodes.len() + 4;
         let mut converged = false;
@@ -1451,6 +1535,51 @@ mod tests {
         assert!(!direct.set_sensor_output(sa, false), "SA is not a sensor");
         direct.settle();
         assert!(direct.element_voltage_v(sa).unwrap().abs() < 1e-6);
+    }
+
+    /// Every observable of the circuit: each element's voltage and current, each
+    /// contactor's state.
+    fn observables(c: &Circuit) -> Vec<(Option<f64>, Option<f64>, bool)> {
+        c.element_ids()
+            .map(|id| (c.element_voltage_v(id), c.current_a(id), c.contactor_on_by_id(id)))
+            .collect()
+    }
+
+    #[test]
+    fn a_circuit_at_rest_keeps_every_voltage_current_and_contact_and_one_in_transition_is_not_at_rest() {
+        let mut c = fig5();
+        c.set_coil_lag(false);
+        assert!(c.at_rest(), "built at rest: nothing pressed, C1 released");
+        // b1 pressed: C1's coil sees the supply, its pick-up timer runs
+        let b1 = c.actuator("b1").unwrap();
+        c.set_actuator_travel(b1, 10.0);
+        assert!(!c.at_rest(), "a contact changed: the network is not solved yet");
+        c.settle();
+        assert!(!c.at_rest(), "C1's pick-up is pending");
+        let mut ticks = 0;
+        while !c.at_rest() {
+            c.step(1e-3);
+            ticks += 1;
+            assert!(ticks < 100, "never at rest");
+        }
+        // at rest only once C1 has picked up (its 10–20 ms delay), with S-A fed
+        assert!(c.contactor_on("C1").unwrap());
+        assert!(ticks > 5, "{ticks}");
+        let sa = c.element("SA").unwrap();
+        assert!(c.element_voltage_v(sa).unwrap() > 20.0);
+        // held at rest: 1000 further ticks change nothing a reader sees
+        let before = observables(&c);
+        for _ in 0..1000 {
+            c.step(1e-3);
+            assert!(c.at_rest());
+        }
+        assert_eq!(observables(&c), before);
+        // with the coil lag on, the lagged S-A current is still rising: not at rest
+        let mut lagged = fig5();
+        lagged.set_actuator_travel(b1, 10.0);
+        until_sa_fed(&mut lagged);
+        lagged.step(1e-3);
+        assert!(!lagged.at_rest(), "S-A's current still follows its L/R lag");
     }
 
     #[test]

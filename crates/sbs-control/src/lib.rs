@@ -441,6 +441,29 @@ pub trait Controller {
     /// must see the inrush and the running current). A controller that switches the
     /// motor through a relay of the machine ignores it, which the default does.
     fn motor_terminals(&mut self, _armature_resistance_ohm: f64, _back_emf_v: f64) {}
+
+    /// The skip rule (issue 17): asked right after a [`Controller::step`], true is the
+    /// controller's promise that, as long as each further call gets inputs equal to
+    /// those of that step (`ControllerInputs == ` the last ones, the guidance frame
+    /// included, and [`Controller::motor_terminals`] the same two values as before
+    /// it), every further `step` returns outputs equal to the last step's and leaves
+    /// the controller in a state from which this promise still holds. A caller may
+    /// then skip those calls (and the `motor_terminals` calls before them) and hold
+    /// the outputs: nothing the controller drives, now or after its inputs next
+    /// change, differs from stepping it tick by tick. Two allowances: values compare
+    /// with `==` (0.0 equals −0.0; a controller that tells them apart must not
+    /// promise), and a counter that only counts elapsed time and that no output
+    /// depends on may lag by the skipped ticks.
+    ///
+    /// What the promise excludes: anything that runs on the controller's own time
+    /// while its inputs stand still — a timer or delay running (a contactor's
+    /// pick-up, a return timeout, a diagnostic window), a transition pending, a state
+    /// still converging (a lagged current, a filter), a step that reads `now_s`.
+    /// The default is no promise (false), which is always correct: every controller
+    /// that does not implement it is stepped every tick, as before.
+    fn quiet(&self) -> bool {
+        false
+    }
 }
 
 impl<C: Controller + ?Sized> Controller for &mut C {
@@ -452,6 +475,9 @@ impl<C: Controller + ?Sized> Controller for &mut C {
     }
     fn motor_terminals(&mut self, armature_resistance_ohm: f64, back_emf_v: f64) {
         (**self).motor_terminals(armature_resistance_ohm, back_emf_v)
+    }
+    fn quiet(&self) -> bool {
+        (**self).quiet()
     }
 }
 

@@ -193,6 +193,19 @@ impl Controller for RelayController {
         }
     }
 
+    /// Quiet when both circuits are at rest ([`Circuit::at_rest`]: solved, no
+    /// contactor timer running or about to run, no fuse warm or above its rating, no
+    /// sensor response pending). Then the same inputs set no contact and no supply
+    /// (each setter changes only what differs), so nothing is re-solved, the held
+    /// solution gives the same coil and motor drives, and the tick's `Circuit::step`
+    /// changes only the circuits' clocks ([`Circuit::time_s`], which nothing in the
+    /// co-simulation reads; it lags by the skipped ticks). The same motor terminals
+    /// set nothing either ([`Circuit::set_motor_armature`] changes only what differs).
+    /// `now_s` is not read.
+    fn quiet(&self) -> bool {
+        self.main.at_rest() && self.aux.at_rest()
+    }
+
     fn step(&mut self, _now_s: f64, inputs: &ControllerInputs) -> ControllerOutputs {
         // inputs → contacts
         set_buttons(&mut self.main, self.main_buttons, [&inputs.b1, &inputs.b2]);

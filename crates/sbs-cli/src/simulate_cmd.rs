@@ -176,6 +176,10 @@ pub fn summary_json(run: &TimedRun) -> Json {
         "rejected_steps": run.result.integration.rejected,
         "plant_evaluations": run.result.integration.plant_evaluations,
         "events": run.result.integration.events,
+        "skip_quiet": run.steps.skip_quiet,
+        "ticks_skipped": run.result.integration.ticks_skipped,
+        "quiet_stretches": run.result.integration.stretches,
+        "quiet_stretches_rolled_back": run.result.integration.stretches_rolled_back,
     })
 }
 
@@ -258,10 +262,10 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     if let Some(p) = prepared.first() {
         crate::feasibility::warn(&p.vehicle, &p.scenario.vehicle);
     }
+    // quiet stretches fast-forwarded with the adaptive solver, not with the fixed one
     let steps = Steps {
         output_every: args.output_ms,
-        solver: args.plant_solver()?,
-        ..Steps::default()
+        ..Steps::with_solver(args.plant_solver()?)
     };
     let runs: Vec<TimedRun> = prepared
         .into_iter()

@@ -131,6 +131,20 @@ impl Adaptive {
     /// Advance `plant` by `duration_s` with `u` held, in error-controlled steps;
     /// returns the steps accepted. A non-positive or non-finite duration does nothing.
     pub fn advance(&mut self, plant: &mut Plant, duration_s: f64, u: &PlantInputs) -> u32 {
+        self.advance_observed(plant, duration_s, u, |_| {})
+    }
+
+    /// [`Adaptive::advance`], calling `on_step` with the plant after each accepted
+    /// step (its state and [`Plant::outputs`] at the step's end): the integrator's
+    /// states, from which a caller interpolates output samples between steps that
+    /// span many of its ticks (the co-simulation's quiet stretches, issue 17 item 4).
+    pub fn advance_observed(
+        &mut self,
+        plant: &mut Plant,
+        duration_s: f64,
+        u: &PlantInputs,
+        mut on_step: impl FnMut(&Plant),
+    ) -> u32 {
         if !(duration_s > 0.0 && duration_s.is_finite()) {
             return 0;
         }
@@ -154,6 +168,7 @@ impl Adaptive {
                 true => {
                     accepted += 1;
                     self.stats.steps += 1;
+                    on_step(plant);
                     // A step cut to the interval's end does not shrink the next.
                     self.h_next_s = if last { h_new.max(self.h_next_s) } else { h_new };
                     if last {

@@ -96,6 +96,14 @@ pub struct IntegrationCounts {
     /// (what a lever command, a sensor edge or a contactor does to the plant), or a
     /// scenario aux-switch, set or fault event was applied.
     pub events: u64,
+    /// Logic ticks inside quiet stretches whose controller step was skipped
+    /// ([`Steps::skip_quiet`]); ticks of a stretch that was rolled back are not counted.
+    pub ticks_skipped: u64,
+    /// Quiet stretches taken to their end.
+    pub stretches: u64,
+    /// Quiet stretches rolled back because an input of the controller (or of the
+    /// plant) changed inside them, and redone tick by tick.
+    pub stretches_rolled_back: u64,
 }
 
 /// Step sizes of the co-simulation.
@@ -110,6 +118,16 @@ pub struct Steps {
     pub output_every: u32,
     /// How the plant is integrated. Default [`PlantSolver::Fixed`].
     pub solver: PlantSolver,
+    /// Fast-forward through quiet stretches in [`System::run`] (issue 17): while the
+    /// controller promises quiet ([`Controller::quiet`]) and nothing it reads changes,
+    /// its steps are skipped; with [`PlantSolver::Adaptive`] the plant then takes
+    /// steps across many ticks and the skipped ticks' rows are interpolated from the
+    /// integrator's states (with [`PlantSolver::Fixed`] it keeps its sub-steps, so the
+    /// run is the same bit for bit: what the tests use to check the rule). Default
+    /// false, so the fixed solver stays the reference; [`Steps::with_solver`] turns
+    /// it on with the adaptive solver. The rule and its checks: docs/performance.md,
+    /// "Quiet stretches".
+    pub skip_quiet: bool,
 }
 
 impl Default for Steps {
@@ -119,9 +137,50 @@ impl Default for Steps {
             plant_substeps: 10,
             output_every: 1,
             solver: PlantSolver::Fixed,
+            skip_quiet: false,
         }
     }
 }
+
+impl Steps {
+    /// The default steps with `solver`, fast-forwarding through quiet stretches with
+    /// the adaptive solver ([`Steps::skip_quiet`]) and not with the fixed one.
+    pub fn with_solver(solver: PlantSolver) -> Self {
+        Self {
+            solver,
+            skip_quiet: matches!(solver, PlantSolver::Adaptive(_)),
+            ..Self::default()
+        }
+    }
+}
+
+/// Longest quiet stretch taken at once, logic ticks (1 s at 1 ms): a rolled-back
+/// stretch is redone tick by tick up to the tick where the change was seen, so a
+/// longer one costs more only when it fails late; 1 s keeps that bounded.
+const MAX_STRETCH_TICKS: u64 = 1000;
+
+/// Shortest quiet stretch worth taking, logic ticks: below it the copy of the system
+/// taken for a rollback costs more than the plant steps saved.
+const MIN_STRETCH_TICKS: u64 = 20;
+
+/// When the plant counts as settled for a stretch (checked over the last logic tick
+/// before it): the rod slower than this, m/s. 1 mm/s is 1/140 of the rod's full speed
+/// (0.137 m/s) and 1 µm per tick; it admits the slow creep left after a stop (on the
+/// benchmark turn ≤ 0.3 mm/s at the limit, ≤ 0.06 mm/s after the return) and
+/// excludes every steering motion. Only a prediction (see [`System::settled`]).
+const SETTLED_ROD_SPEED_M_PER_S: f64 = 1e-3;
+
+/// Settled: no pressure (pump, auxiliary, chambers A and B) changed by more than this
+/// over the last tick, Pa (0.1 bar per ms). A valve switching moves the pump line by
+/// 10–20 bar in its first tick; the leakage settling left after it (chambers and
+/// auxiliary line, ≤ 2–10 kPa per ms on the benchmark turn, decaying over seconds)
+/// is smooth, and what the long steps are for.
+const SETTLED_PRESSURE_STEP_PA: f64 = 1e4;
+
+/// Settled: neither spool nor shut-off closure moved by more than this over the last
+/// tick (fraction of travel): the valves at rest, 1e-3 of the adaptive solver's
+/// absolute tolerance on them (1e-4).
+const SETTLED_SPOOL_STEP: f64 = 1e-7;
 
 /// A problem building the system from its parts.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -462,6 +521,15 @@ impl Control {
         }
     }
 
+    /// The controller's skip promise after its last step ([`Controller::quiet`]).
+    fn quiet(&self) -> bool {
+        match self {
+            Control::Relay(r) => r.quiet(),
+            Control::Ecu(e) => e.quiet(),
+            Control::Other(c) => c.quiet(),
+        }
+    }
+
     /// A copy, when the controller's type is known (the relay circuits, the ECU).
     fn try_clone(&self) -> Option<Control> {
         match self {
@@ -516,6 +584,18 @@ pub struct System {
     adaptive: Option<Adaptive>,
     /// What the integration did so far.
     counts: IntegrationCounts,
+    /// The controller's inputs at its last step and the motor terminals set before it
+    /// (what the skip rule compares against); `None` before the first step.
+    last_step: Option<(ControllerInputs, (f64, f64))>,
+    /// The plant's inputs over the last logic step.
+    last_plant_inputs: PlantInputs,
+    /// The plant's outputs one logic step before `out` (the settled check).
+    prev_out: PlantOutputs,
+    /// No quiet stretch is tried before this tick (after a rollback).
+    skip_retry_at: u64,
+    /// Ticks to wait after the next rollback (doubles on each, back to the minimum
+    /// after a stretch that held).
+    skip_backoff_ticks: u64,
 }
 
 impl System {
@@ -685,6 +765,11 @@ impl System {
                 PlantSolver::Adaptive(tol) => Some(Adaptive::new(tol)),
             },
             counts: IntegrationCounts::default(),
+            last_step: None,
+            last_plant_inputs: PlantInputs::default(),
+            prev_out: out,
+            skip_retry_at: 0,
+            skip_backoff_ticks: MIN_STRETCH_TICKS,
         })
     }
 
@@ -756,6 +841,11 @@ impl System {
             guidance: self.guidance.clone(),
             adaptive: self.adaptive,
             counts: self.counts,
+            last_step: self.last_step,
+            last_plant_inputs: self.last_plant_inputs,
+            prev_out: self.prev_out,
+            skip_retry_at: self.skip_retry_at,
+            skip_backoff_ticks: self.skip_backoff_ticks,
         })
     }
 
@@ -1067,8 +1157,56 @@ impl System {
 
     /// Advance one logic step.
     pub fn step(&mut self) {
+        let events_before = self.events_applied();
+        let t = self.sense();
+        // controller
+        let terminals = self.motor_terminals_now();
+        self.control
+            .controller()
+            .motor_terminals(terminals.0, terminals.1);
+        if self.tick.is_multiple_of(self.control_every) {
+            let mut inputs = self.inputs();
+            inputs.guidance = self.guidance.at(t);
+            self.outputs = self.control.controller().step(t, &inputs);
+            self.last_step = Some((inputs, terminals));
+        }
+        let inputs = self.drive_machine(t);
+        let dt = self.steps.logic_s;
+        let armatures = *self.plant.armatures();
+        match &mut self.adaptive {
+            None => {
+                let h = dt / self.steps.plant_substeps as f64;
+                for _ in 0..self.steps.plant_substeps {
+                    self.plant.step(h, &inputs);
+                }
+                self.counts.steps += u64::from(self.steps.plant_substeps);
+                self.counts.plant_evaluations += u64::from(self.steps.plant_substeps);
+            }
+            Some(a) => {
+                a.advance(&mut self.plant, dt, &inputs);
+                let s = a.stats();
+                self.counts.steps = s.steps;
+                self.counts.rejected = s.rejected;
+                self.counts.plant_evaluations = s.plant_steps;
+            }
+        }
+        if *self.plant.armatures() != armatures || events_before != self.events_applied() {
+            self.counts.events += 1;
+        }
+        self.prev_out = self.out;
+        self.out = self.plant.outputs();
+        self.tick += 1;
+    }
+
+    /// Scenario events applied so far (aux, set, fault entries).
+    fn events_applied(&self) -> usize {
+        self.next_aux + self.next_set + self.next_fault
+    }
+
+    /// The first part of a logic step: the scenario's events and a host's inputs, the
+    /// lever into the switch box, the sensors see the plant. Returns the step's time.
+    fn sense(&mut self) -> f64 {
         let t = self.time_s();
-        let events_before = self.next_aux + self.next_set + self.next_fault;
         self.apply_events(t);
         let x = self.external;
         if let Some(p) = x.aux_press {
@@ -1089,9 +1227,12 @@ impl System {
         let o = &self.out;
         let wheel_rad = 0.5 * (o.wheel_angle_left_rad + o.wheel_angle_right_rad);
         self.machine.sense_signals(t, wheel_rad, o.pump_pressure_pa);
+        t
+    }
 
-        // controller
-        let dt = self.steps.logic_s;
+    /// The auxiliary motor at the controller's terminals now: armature resistance, Ω,
+    /// and back-EMF, V ([`Controller::motor_terminals`]).
+    fn motor_terminals_now(&self) -> (f64, f64) {
         // a controller whose wiring carries the motor's current sees its terminals
         let emf_v = self.motor_emf_constant_v_s * self.out.aux_motor_speed_rad_per_s;
         // an open winding (a fault) draws nothing
@@ -1100,14 +1241,13 @@ impl System {
         } else {
             self.plant.params().hydraulics.aux_motor_resistance_ohm
         };
-        self.control.controller().motor_terminals(armature_ohm, emf_v);
-        if self.tick.is_multiple_of(self.control_every) {
-            let mut inputs = self.inputs();
-            inputs.guidance = self.guidance.at(t);
-            self.outputs = self.control.controller().step(t, &inputs);
-        }
+        (armature_ohm, emf_v)
+    }
 
-        // sensors' response timers; coil windings
+    /// The part of a logic step after the controller: the sensors' response timers,
+    /// the coil windings driven over the step; returns the plant's inputs for it.
+    fn drive_machine(&mut self, t: f64) -> PlantInputs {
+        let dt = self.steps.logic_s;
         self.machine.advance_sensors(dt);
         let (bus, aux_bus) = (self.bus_v(), self.aux_bus_v());
         self.machine.drive(&self.outputs, bus, aux_bus, dt);
@@ -1143,31 +1283,8 @@ impl System {
             },
             vehicle_speed_m_per_s: self.speed_kmh(t) / 3.6,
         };
-        let armatures = *self.plant.armatures();
-        match &mut self.adaptive {
-            None => {
-                let h = dt / self.steps.plant_substeps as f64;
-                for _ in 0..self.steps.plant_substeps {
-                    self.plant.step(h, &inputs);
-                }
-                self.counts.steps += u64::from(self.steps.plant_substeps);
-                self.counts.plant_evaluations += u64::from(self.steps.plant_substeps);
-            }
-            Some(a) => {
-                a.advance(&mut self.plant, dt, &inputs);
-                let s = a.stats();
-                self.counts.steps = s.steps;
-                self.counts.rejected = s.rejected;
-                self.counts.plant_evaluations = s.plant_steps;
-            }
-        }
-        if *self.plant.armatures() != armatures
-            || events_before != self.next_aux + self.next_set + self.next_fault
-        {
-            self.counts.events += 1;
-        }
-        self.out = self.plant.outputs();
-        self.tick += 1;
+        self.last_plant_inputs = inputs;
+        inputs
     }
 
     /// What the plant's integration did so far.
@@ -1346,6 +1463,8 @@ impl System {
     /// Run the scenario to its end, recording a row at t = 0 and after every logic
     /// step. `progress` is called with the simulated time every simulated second.
     /// Stops at the first logic step whose state fails [`System::check_sane`].
+    /// With [`Steps::skip_quiet`], quiet stretches are fast-forwarded
+    /// ([`System::quiet_ticks`]; a row for every tick all the same).
     pub fn run(&mut self, mut progress: impl FnMut(f64)) -> Result<Vec<TraceRow>, Divergence> {
         let n = (self.scenario.duration_s / self.steps.logic_s).round() as u64;
         let mut rows = Vec::with_capacity(n as usize + 1);
@@ -1353,14 +1472,258 @@ impl System {
         rows.push(self.row());
         let per_second = (1.0 / self.steps.logic_s).round().max(1.0) as u64;
         while self.tick < n {
-            self.step();
-            self.check_sane()?;
-            rows.push(self.row());
-            if self.tick.is_multiple_of(per_second) {
-                progress(self.time_s());
+            let from = self.tick;
+            let quiet = self.quiet_ticks(n);
+            if quiet > 0 {
+                self.fast_forward(quiet, &mut rows)?;
+            } else {
+                self.step();
+                self.check_sane()?;
+                rows.push(self.row());
+            }
+            if self.tick / per_second > from / per_second {
+                progress((self.tick / per_second * per_second) as f64 * self.steps.logic_s);
             }
         }
         Ok(rows)
+    }
+
+    /// The plant has settled over the last logic tick: the rod slower than
+    /// [`SETTLED_ROD_SPEED_M_PER_S`], no pressure changed by more than
+    /// [`SETTLED_PRESSURE_STEP_PA`], no spool or shut-off closure by more than
+    /// [`SETTLED_SPOOL_STEP`]. A prediction that a stretch will hold (nothing the
+    /// controller sees is about to change) and that its rows, interpolated between
+    /// long plant steps, are as good as the tick-by-tick ones; the exactness of the
+    /// skip rests on the checks in [`System::fast_forward`], not on this.
+    fn settled(&self) -> bool {
+        let (o, p) = (&self.out, &self.prev_out);
+        let pressures = [
+            (o.pump_pressure_pa, p.pump_pressure_pa),
+            (o.aux_pressure_pa, p.aux_pressure_pa),
+            (o.chamber_a_pa, p.chamber_a_pa),
+            (o.chamber_b_pa, p.chamber_b_pa),
+        ];
+        let travels = [
+            (o.main_spool, p.main_spool),
+            (o.aux_spool, p.aux_spool),
+            (o.v1_closure, p.v1_closure),
+            (o.v2_closure, p.v2_closure),
+        ];
+        o.cylinder_velocity_m_per_s.abs() <= SETTLED_ROD_SPEED_M_PER_S
+            && pressures
+                .iter()
+                .all(|(a, b)| (a - b).abs() <= SETTLED_PRESSURE_STEP_PA)
+            && travels.iter().all(|(a, b)| (a - b).abs() <= SETTLED_SPOOL_STEP)
+    }
+
+    /// How many logic ticks from now a quiet stretch may span (0: none starts now),
+    /// `n_end` being the run's last tick. A stretch starts only when
+    /// [`Steps::skip_quiet`] is on, the controller can be copied (for a rollback) and
+    /// promised quiet after its last step ([`Controller::quiet`]), no host input is
+    /// set ([`System::set_external`]), the scenario sends no guidance stream, the
+    /// plant has settled ([`System::settled`]) and no rollback happened within the
+    /// back-off. It ends before the first tick at which a scenario event falls due
+    /// (aux switch, set, fault, the end of a supply drop), the lever is not where it
+    /// stood over the last tick (a lever command moves it), or the vehicle speed
+    /// differs from the last tick's; at most [`MAX_STRETCH_TICKS`], and none shorter
+    /// than [`MIN_STRETCH_TICKS`].
+    fn quiet_ticks(&self, n_end: u64) -> u64 {
+        if !self.steps.skip_quiet
+            || self.tick < self.skip_retry_at
+            || self.last_step.is_none()
+            || matches!(self.control, Control::Other(_))
+            || self.external != ExternalInputs::default()
+            || !self.scenario.guidance.is_empty()
+            || !self.control.quiet()
+            || !self.settled()
+        {
+            return 0;
+        }
+        let dt = self.steps.logic_s;
+        let next_event_s = [
+            self.scenario.aux.get(self.next_aux).map(|e| e.t_s),
+            self.scenario.set.get(self.next_set).map(|e| e.t_s),
+            self.faults.get(self.next_fault).map(|f| f.0),
+            self.supply_back_at_s,
+            self.aux_supply_back_at_s,
+        ]
+        .into_iter()
+        .flatten()
+        .fold(f64::INFINITY, f64::min);
+        let lever = (self.lever_mm, self.lever_rate_mm_s);
+        let speed = self.last_plant_inputs.vehicle_speed_m_per_s;
+        let max = MAX_STRETCH_TICKS.min(n_end.saturating_sub(self.tick));
+        let mut n = 0;
+        while n < max {
+            let t = (self.tick + n) as f64 * dt;
+            // as `apply_events` takes them: due within half a tick
+            if next_event_s < t + 0.5 * dt || self.lever.at(t) != lever || self.speed_kmh(t) / 3.6 != speed {
+                break;
+            }
+            n += 1;
+        }
+        if n < MIN_STRETCH_TICKS {
+            0
+        } else {
+            n
+        }
+    }
+
+    /// Fast-forward `ticks` logic ticks of a quiet stretch ([`System::quiet_ticks`]),
+    /// pushing a row for each. Each tick runs as [`System::step`] does (events, lever,
+    /// sensors, the machine's windings and sensor timers) but for the controller: its
+    /// step is skipped and its outputs held, which the skip rule allows while its
+    /// inputs and the motor terminals equal those of its last step (checked at every
+    /// tick). The plant's inputs must equal the last tick's (checked), so it is
+    /// advanced with them held: the fixed solver in its sub-steps per tick (the same
+    /// run bit for bit), the adaptive one in steps across ticks, 0.1 s of ticks at a
+    /// time, each tick's outputs interpolated linearly between the integrator's
+    /// accepted states (the stretch's last tick is the integrator's own state). When a
+    /// check fails at a tick (an input changed: a sensor edge, a WAS or pressure
+    /// sample, a coil current, the motor's EMF), when an armature changes or a state
+    /// fails [`System::check_sane`], the whole stretch is rolled back to its start
+    /// ([`System::try_clone`]) and redone tick by tick through that tick, so every
+    /// controller step the run keeps had the inputs it would have had.
+    fn fast_forward(&mut self, ticks: u64, rows: &mut Vec<TraceRow>) -> Result<(), Divergence> {
+        /// Plant ticks advanced at once by the adaptive solver: 0.1 s, five of its
+        /// longest steps (20 ms), so a chunk ends on a step of full length.
+        const CHUNK_TICKS: u64 = 100;
+        let Some(backup) = self.try_clone() else {
+            // only a bare controller cannot be copied, and `quiet_ticks` excludes it
+            for _ in 0..ticks {
+                self.step();
+                self.check_sane()?;
+                rows.push(self.row());
+            }
+            return Ok(());
+        };
+        let Some((last_inputs, last_terminals)) = self.last_step else {
+            return Ok(());
+        };
+        let rows_at = rows.len();
+        let held = self.last_plant_inputs;
+        let armatures = *self.plant.armatures();
+        let dt = self.steps.logic_s;
+        // the adaptive solver's accepted states over the present chunk: (plant time, outputs)
+        let mut samples: Vec<(f64, PlantOutputs)> = Vec::new();
+        let (mut chunk_from, mut chunk_to, mut chunk_t0) = (0u64, 0u64, 0.0);
+        for j in 0..ticks {
+            let events_before = self.events_applied();
+            let t = self.sense();
+            let mut same =
+                events_before == self.events_applied() && self.motor_terminals_now() == last_terminals;
+            if same && self.tick.is_multiple_of(self.control_every) {
+                same = self.inputs() == last_inputs;
+            }
+            same = same && self.drive_machine(t) == held;
+            if same {
+                match &mut self.adaptive {
+                    None => {
+                        let h = dt / self.steps.plant_substeps as f64;
+                        for _ in 0..self.steps.plant_substeps {
+                            self.plant.step(h, &held);
+                        }
+                        self.counts.steps += u64::from(self.steps.plant_substeps);
+                        self.counts.plant_evaluations += u64::from(self.steps.plant_substeps);
+                        self.prev_out = self.out;
+                        self.out = self.plant.outputs();
+                    }
+                    Some(a) => {
+                        if j == chunk_to {
+                            let len = CHUNK_TICKS.min(ticks - j);
+                            samples.clear();
+                            samples.push((self.plant.time_s(), self.plant.outputs()));
+                            chunk_t0 = self.plant.time_s();
+                            a.advance_observed(&mut self.plant, len as f64 * dt, &held, |p| {
+                                samples.push((p.time_s(), p.outputs()))
+                            });
+                            let s = a.stats();
+                            self.counts.steps = s.steps;
+                            self.counts.rejected = s.rejected;
+                            self.counts.plant_evaluations = s.plant_steps;
+                            (chunk_from, chunk_to) = (j, j + len);
+                        }
+                        self.prev_out = self.out;
+                        self.out = if j + 1 == chunk_to {
+                            self.plant.outputs()
+                        } else {
+                            let t_plant = chunk_t0 + (j + 1 - chunk_from) as f64 * dt;
+                            interpolate(&samples, t_plant, self.plant.outputs())
+                        };
+                    }
+                }
+                self.tick += 1;
+                same = *self.plant.armatures() == armatures && self.check_sane().is_ok();
+            }
+            if !same {
+                // roll back, redo tick by tick through tick j
+                *self = backup;
+                self.counts.stretches_rolled_back += 1;
+                rows.truncate(rows_at);
+                for _ in 0..=j {
+                    self.step();
+                    self.check_sane()?;
+                    rows.push(self.row());
+                }
+                self.skip_retry_at = self.tick + self.skip_backoff_ticks;
+                self.skip_backoff_ticks = (2 * self.skip_backoff_ticks).min(MAX_STRETCH_TICKS);
+                return Ok(());
+            }
+            rows.push(self.row());
+        }
+        self.counts.ticks_skipped += ticks;
+        self.counts.stretches += 1;
+        self.skip_backoff_ticks = MIN_STRETCH_TICKS;
+        Ok(())
+    }
+}
+
+/// The plant's outputs at plant time `t_s`, interpolated linearly between the two
+/// accepted states `samples` (time, outputs; in time order) that bracket it; a
+/// quantity equal at both ends is taken as it is (an infinite turning radius stays
+/// infinite), the ring's in-front flags are the earlier state's.
+/// `beyond` when `t_s` is past the last state (or there are fewer than two).
+fn interpolate(samples: &[(f64, PlantOutputs)], t_s: f64, beyond: PlantOutputs) -> PlantOutputs {
+    let i = samples.partition_point(|(t, _)| *t <= t_s).max(1);
+    let (Some((ta, a)), Some((tb, b))) = (samples.get(i - 1), samples.get(i)) else {
+        return beyond;
+    };
+    let w = ((t_s - ta) / (tb - ta)).clamp(0.0, 1.0);
+    let l = |x: f64, y: f64| if x == y { x } else { x + (y - x) * w };
+    PlantOutputs {
+        time_s: t_s,
+        cylinder_position_m: l(a.cylinder_position_m, b.cylinder_position_m),
+        cylinder_velocity_m_per_s: l(a.cylinder_velocity_m_per_s, b.cylinder_velocity_m_per_s),
+        ring_position_m: l(a.ring_position_m, b.ring_position_m),
+        target_in_front: a.target_in_front,
+        wheel_angle_left_rad: l(a.wheel_angle_left_rad, b.wheel_angle_left_rad),
+        wheel_angle_right_rad: l(a.wheel_angle_right_rad, b.wheel_angle_right_rad),
+        wheel_angle_mean_rad: l(a.wheel_angle_mean_rad, b.wheel_angle_mean_rad),
+        pump_pressure_pa: l(a.pump_pressure_pa, b.pump_pressure_pa),
+        aux_pressure_pa: l(a.aux_pressure_pa, b.aux_pressure_pa),
+        chamber_a_pa: l(a.chamber_a_pa, b.chamber_a_pa),
+        chamber_b_pa: l(a.chamber_b_pa, b.chamber_b_pa),
+        pump_flow_m3_per_s: l(a.pump_flow_m3_per_s, b.pump_flow_m3_per_s),
+        relief_flow_m3_per_s: l(a.relief_flow_m3_per_s, b.relief_flow_m3_per_s),
+        pump_power_w: l(a.pump_power_w, b.pump_power_w),
+        relief_power_w: l(a.relief_power_w, b.relief_power_w),
+        flow_into_a_m3_per_s: l(a.flow_into_a_m3_per_s, b.flow_into_a_m3_per_s),
+        flow_into_b_m3_per_s: l(a.flow_into_b_m3_per_s, b.flow_into_b_m3_per_s),
+        tank_return_m3_per_s: l(a.tank_return_m3_per_s, b.tank_return_m3_per_s),
+        unloading_flow_m3_per_s: l(a.unloading_flow_m3_per_s, b.unloading_flow_m3_per_s),
+        leak_flow_m3_per_s: l(a.leak_flow_m3_per_s, b.leak_flow_m3_per_s),
+        aux_pump_flow_m3_per_s: l(a.aux_pump_flow_m3_per_s, b.aux_pump_flow_m3_per_s),
+        aux_motor_current_a: l(a.aux_motor_current_a, b.aux_motor_current_a),
+        aux_motor_speed_rad_per_s: l(a.aux_motor_speed_rad_per_s, b.aux_motor_speed_rad_per_s),
+        main_spool: l(a.main_spool, b.main_spool),
+        aux_spool: l(a.aux_spool, b.aux_spool),
+        v1_closure: l(a.v1_closure, b.v1_closure),
+        v2_closure: l(a.v2_closure, b.v2_closure),
+        secondary_reservoir_m3: l(a.secondary_reservoir_m3, b.secondary_reservoir_m3),
+        vehicle_x_m: l(a.vehicle_x_m, b.vehicle_x_m),
+        vehicle_y_m: l(a.vehicle_y_m, b.vehicle_y_m),
+        heading_rad: l(a.heading_rad, b.heading_rad),
+        turning_radius_m: l(a.turning_radius_m, b.turning_radius_m),
     }
 }
 

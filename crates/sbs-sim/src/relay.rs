@@ -94,6 +94,9 @@ pub struct RelayController {
     motor: Option<ElementId>,
     c1: Option<ElementId>,
     c2: Option<ElementId>,
+    /// The last tick's transitions (contactors, fuses) changed nothing: the outputs it
+    /// returned come from the solution the circuits hold now.
+    unchanged_by_last_tick: bool,
 }
 
 impl RelayController {
@@ -122,6 +125,7 @@ impl RelayController {
             main: lagless(main),
             aux: lagless(aux),
             tick_s,
+            unchanged_by_last_tick: false,
         })
     }
 
@@ -193,9 +197,11 @@ impl Controller for RelayController {
         }
     }
 
-    /// Quiet when both circuits are at rest ([`Circuit::at_rest`]: solved, no
-    /// contactor timer running or about to run, no fuse warm or above its rating, no
-    /// sensor response pending). Then the same inputs set no contact and no supply
+    /// Quiet when the last tick's transitions changed nothing (its outputs, taken
+    /// before them, are those of the solution held now: no re-solve in
+    /// [`Circuit::step`]) and both circuits are at rest ([`Circuit::at_rest`]:
+    /// solved, no contactor timer running or about to run, no fuse warm or above its
+    /// rating, no sensor response pending). Then the same inputs set no contact and no supply
     /// (each setter changes only what differs), so nothing is re-solved, the held
     /// solution gives the same coil and motor drives, and the tick's `Circuit::step`
     /// changes only the circuits' clocks ([`Circuit::time_s`], which nothing in the
@@ -203,7 +209,7 @@ impl Controller for RelayController {
     /// set nothing either ([`Circuit::set_motor_armature`] changes only what differs).
     /// `now_s` is not read.
     fn quiet(&self) -> bool {
-        self.main.at_rest() && self.aux.at_rest()
+        self.unchanged_by_last_tick && self.main.at_rest() && self.aux.at_rest()
     }
 
     fn step(&mut self, _now_s: f64, inputs: &ControllerInputs) -> ControllerOutputs {
@@ -233,9 +239,12 @@ impl Controller for RelayController {
         }
         out.aux_motor = level(&self.aux, self.motor, inputs.aux_supply_voltage_v);
 
-        // contactor timers, fuses: transitions at the end of the tick
+        // contactor timers, fuses: transitions at the end of the tick (a transition
+        // re-solves the network: the solve count tells)
+        let solves = self.main.solve_count() + self.aux.solve_count();
         self.main.step(self.tick_s);
         self.aux.step(self.tick_s);
+        self.unchanged_by_last_tick = solves == self.main.solve_count() + self.aux.solve_count();
         out
     }
 }
@@ -440,5 +449,77 @@ impl Hardware {
             supply_v,
             aux_supply_v,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::runner::prepare;
+    use crate::system::{Steps, System};
+    use crate::Scenario;
+
+    /// The built-in turn-and-return (lever left at 0.5 s, held to P1, neutral at 3 s)
+    /// stepped tick by tick to `t_s`.
+    fn turn_and_return_at(t_s: f64) -> System {
+        let s = Scenario::load("turn-and-return").unwrap();
+        let mut sys = prepare(&s, None, None).unwrap().system(Steps::default()).unwrap();
+        while sys.time_s() < t_s - 1e-9 {
+            sys.step();
+        }
+        sys
+    }
+
+    #[test]
+    fn a_quiet_relay_controller_stepped_with_unchanged_inputs_returns_the_same_outputs() {
+        // at rest before the lever moves (0.4 s), and held at the left limit (2.5 s:
+        // C1 held, P1 sees the ring, S-A cut)
+        for t in [0.4, 2.5] {
+            let sys = turn_and_return_at(t);
+            let mut r = sys.relay().unwrap().clone();
+            assert!(r.quiet(), "{t} s: quiet");
+            let inputs = sys.controller_inputs();
+            let (c1, c2) = r.c1_c2_on();
+            assert_eq!((c1, c2), (t > 1.0, false), "{t} s");
+            let first = r.step(t, &inputs);
+            for k in 1..=2000 {
+                assert_eq!(r.step(t + k as f64 * 1e-3, &inputs), first, "{t} s, tick {k}");
+                assert!(r.quiet(), "{t} s, tick {k}: the promise holds on");
+            }
+            assert_eq!(r.c1_c2_on(), (c1, c2), "{t} s");
+            // the same for a controller that was not stepped at all: the skip
+            let mut skipped = sys.relay().unwrap().clone();
+            assert_eq!(skipped.step(t + 2.001, &inputs), first, "{t} s");
+        }
+    }
+
+    #[test]
+    fn a_relay_controller_is_not_quiet_until_its_outputs_stop_changing_after_a_pick_up() {
+        // b1 pressed from rest: C1's coil is fed, its pick-up delay runs; the same
+        // inputs then change the outputs (S-A fed once C1 has picked up), which is
+        // what the promise must not cover. Regression: C1 picks up at the end of a
+        // tick whose outputs were taken before it, and the circuits are at rest
+        // after it; quiet then promised the stale outputs (S-A off) until the
+        // relay controller also required that the tick's transitions changed nothing.
+        let sys = turn_and_return_at(0.4);
+        let mut r = sys.relay().unwrap().clone();
+        let mut inputs = sys.controller_inputs();
+        inputs.b1 = sys.machine().switch_box.contacts(10.0).0;
+        let first = r.step(0.4, &inputs);
+        assert!(!r.quiet());
+        assert!(first.coil(Coil::Sa).level() < 0.1, "S-A not yet fed: {first:?}");
+        let mut changed_at = None;
+        for k in 1..100 {
+            let out = r.step(0.4 + k as f64 * 1e-3, &inputs);
+            if out != first {
+                changed_at = Some(k);
+                break;
+            }
+            assert!(!r.quiet(), "tick {k}: quiet before its outputs changed");
+        }
+        let k = changed_at.expect("the outputs change");
+        assert!(k > 3, "after C1's pick-up delay: tick {k}");
+        assert!(r.c1_c2_on().0);
+        assert!(r.quiet(), "quiet once S-A is fed and nothing is pending");
     }
 }

@@ -1869,6 +1869,55 @@ mod tests {
     }
 
     #[test]
+    fn a_stretch_with_a_photo_sensor_edge_inside_it_is_rolled_back_and_redone_tick_by_tick() {
+        // turn-and-return at 5 s: returned and at rest, the relay quiet. A P3 whose
+        // output reads clear (as built for a ring at the centre) while the ring sits
+        // 1 mm inside its window, with a 50 ms response: its output opens 50 ms later,
+        // inside the quiet stretch that starts now
+        let s = Scenario::load("turn-and-return").unwrap();
+        let mut sys = fig5_system(&s, PlantParams::default());
+        while sys.time_s() < 5.0 - 1e-9 {
+            sys.step();
+        }
+        let ring = sys.out.ring_position_m;
+        let p3 = sbs_machine::PhotoSensorParams {
+            position_m: ring + 1e-3 * ring.signum(),
+            window_m: 4e-3,
+            response_s: 0.05,
+        };
+        assert!(p3.position_m.abs() > 2e-3, "built clear: ring at {ring} m");
+        sys.machine.photo[PhotoSensor::P3 as usize] = Some(sbs_machine::PhotoSensorModel::new(p3));
+        assert!(sys.machine.photo_outputs()[PhotoSensor::P3 as usize]);
+        // one tick for the controller to see it (the vehicle's own P3 read open)
+        sys.step();
+        // tick by tick: the controller sees P3 open 50 ticks on
+        let mut by_tick = sys.try_clone().unwrap();
+        let start = by_tick.tick;
+        let mut probe = sys.try_clone().unwrap();
+        let edge = (0..200)
+            .find(|_| {
+                probe.step();
+                !probe.controller_inputs().photo(PhotoSensor::P3)
+            })
+            .expect("P3 opens");
+        assert!((40..=55).contains(&edge), "{edge}");
+        let rows_by_tick = by_tick.run(|_| {}).unwrap();
+        sys.steps.skip_quiet = true;
+        assert!(sys.quiet_ticks(6000) > edge as u64, "the stretch spans the edge");
+        let rows = sys.run(|_| {}).unwrap();
+        assert_eq!(rows.len(), rows_by_tick.len());
+        assert_eq!(rows, rows_by_tick, "the same run bit for bit (fixed solver)");
+        let c = sys.integration_counts();
+        assert_eq!(c.stretches_rolled_back, 1, "{c:?}");
+        assert!(
+            c.stretches >= 1 && c.ticks_skipped > 500,
+            "a stretch after the edge: {c:?}"
+        );
+        assert_eq!(by_tick.integration_counts().ticks_skipped, 0);
+        assert_eq!(start, 5001);
+    }
+
+    #[test]
     fn pressure_beyond_ten_times_the_relief_stops_the_run() {
         // A dead-headed pump settles where its internal leakage g_L·p and the relief
         // g_R·(p − p_crack), g_R = Q_rated/Δp_override, take its flow Q:

@@ -1,6 +1,7 @@
 //! The whole system (Fig 5 circuit, Fig 8 auxiliary circuit, plant, vehicle) on a 10 s
-//! turn-and-return, with the fixed 0.1 ms plant step and with the adaptive solver; the
-//! issue's target is at least 1,000× real time on one core.
+//! turn-and-return, with the fixed 0.1 ms plant step, with the adaptive solver, and
+//! with the adaptive solver fast-forwarding the quiet stretches; the target
+//! is at least 1,000× real time on one core.
 //!
 //! Run: `cargo bench -p sbs-sim --bench system`
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -16,12 +17,16 @@ fn bench(c: &mut Criterion) {
     let prepared = prepare(&scenario, None, None).unwrap();
     let mut g = c.benchmark_group("system");
     g.sample_size(20);
-    for (name, solver) in [
-        ("turn_and_return_10s", PlantSolver::Fixed),
-        ("turn_and_return_10s_adaptive", PlantSolver::adaptive(1e-3)),
+    let adaptive = PlantSolver::adaptive(1e-3);
+    for (name, solver, skip_quiet) in [
+        ("turn_and_return_10s", PlantSolver::Fixed, false),
+        ("turn_and_return_10s_adaptive", adaptive, false),
+        // quiet stretches fast-forwarded (Steps::skip_quiet, docs/performance.md)
+        ("turn_and_return_10s_adaptive_skip", adaptive, true),
     ] {
         let steps = Steps {
             solver,
+            skip_quiet,
             ..Steps::default()
         };
         g.bench_function(name, |b| {

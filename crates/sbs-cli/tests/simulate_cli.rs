@@ -721,9 +721,17 @@ fn solver_flag_selects_the_plant_integration_and_the_summary_records_it() {
     assert_eq!(adaptive["solver"], "adaptive");
     assert_eq!(adaptive["solver_rtol"].as_f64(), Some(1e-3));
     assert!(adaptive["plant_step_s"].is_null());
-    // steps of at most the 1 ms logic step: at least 6 000, fewer than the fixed step's
+    // the quiet stretches fast-forwarded with the adaptive solver (not with the fixed
+    // one): steps across ticks there, so fewer steps than the 6 000 logic ticks
+    assert_eq!(fixed["skip_quiet"], false);
+    assert_eq!(fixed["ticks_skipped"].as_u64(), Some(0));
+    assert_eq!(adaptive["skip_quiet"], true);
+    let skipped = adaptive["ticks_skipped"].as_u64().unwrap();
+    assert!((1_000..6_000).contains(&skipped), "{skipped}");
+    assert!(adaptive["quiet_stretches"].as_u64().unwrap() > 0);
+    assert_eq!(adaptive["quiet_stretches_rolled_back"].as_u64(), Some(0));
     let n = adaptive["steps"].as_u64().unwrap();
-    assert!((6_000..60_000).contains(&n), "{n}");
+    assert!((1_000..6_000).contains(&n), "{n}");
     // the four armature changes (SA in, out; SB in, out) in both
     assert_eq!(fixed["events"].as_u64(), Some(4));
     assert_eq!(adaptive["events"].as_u64(), Some(4));

@@ -1463,8 +1463,9 @@ impl System {
     /// Run the scenario to its end, recording a row at t = 0 and after every logic
     /// step. `progress` is called with the simulated time every simulated second.
     /// Stops at the first logic step whose state fails [`System::check_sane`].
-    /// With [`Steps::skip_quiet`], quiet stretches are fast-forwarded
-    /// ([`System::quiet_ticks`]; a row for every tick all the same).
+    /// With [`Steps::skip_quiet`], quiet stretches are fast-forwarded (the controller's
+    /// steps skipped under its promise, [`Controller::quiet`]; a row for every tick all
+    /// the same; docs/performance.md, "Quiet stretches").
     pub fn run(&mut self, mut progress: impl FnMut(f64)) -> Result<Vec<TraceRow>, Divergence> {
         let n = (self.scenario.duration_s / self.steps.logic_s).round() as u64;
         let mut rows = Vec::with_capacity(n as usize + 1);

@@ -27,6 +27,12 @@
 //! plant 0.1 ms (docs/plant.md), output every 1 ms by default. An event takes effect
 //! at the logic tick nearest to its time. Nothing reads a clock: the same inputs give the
 //! same trace bit for bit.
+//!
+//! Quiet stretches ([`Steps::skip_quiet`], issue 17): while the controller promises
+//! quiet ([`Controller::quiet`]) and nothing it reads changes, [`System::run`] skips its
+//! steps, and with the adaptive solver steps the plant across many ticks, the rows in
+//! between interpolated; a change inside a stretch rolls it back and redoes it tick by
+//! tick (docs/performance.md, "Quiet stretches").
 
 use crate::fault::{CircuitFaultKind, Fault, MachineFault};
 use crate::lever::{LeverGeometry, LeverTimeline};

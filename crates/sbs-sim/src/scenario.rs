@@ -452,6 +452,7 @@ pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
         "engine-stall-mid-turn",
         include_str!("../../../scenarios/engine-stall-mid-turn.toml"),
     ),
+    ("mixed-60s", include_str!("../../../scenarios/mixed-60s.toml")),
 ];
 
 /// Names of the built-in scenarios.

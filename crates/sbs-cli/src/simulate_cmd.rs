@@ -5,6 +5,7 @@ use crate::exit::input_error;
 use crate::sim_figures;
 use anyhow::Context;
 use sbs_sim::runner::{prepare, Prepared, RunResult};
+use sbs_sim::scenario::{SolverKind, SolverSetting, MAX_SOLVER_RTOL};
 use sbs_sim::system::{PlantSolver, Steps};
 use sbs_sim::Scenario;
 use serde_json::{json, Value as Json};
@@ -37,13 +38,15 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "MS", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub output_ms: u32,
     /// Plant integration: `fixed` (0.1 ms steps, the reference the golden figures
-    /// pin) or `adaptive` (error-controlled steps, docs/performance.md).
-    #[arg(long, value_enum, default_value_t = SolverArg::Fixed)]
-    pub solver: SolverArg,
+    /// pin) or `adaptive` (error-controlled steps, docs/performance.md). Overrides the
+    /// scenario's `solver`; without either, `fixed`.
+    #[arg(long, value_enum)]
+    pub solver: Option<SolverArg>,
     /// Relative tolerance of the adaptive solver (its absolute tolerances scale with
     /// it, `atol_scale` = rtol / 1e-3; steps of at most the 1 ms logic step).
-    #[arg(long, value_name = "RTOL", default_value_t = 1e-3)]
-    pub solver_rtol: f64,
+    /// Overrides the scenario's `solver_rtol`; without either, 1e-3.
+    #[arg(long, value_name = "RTOL")]
+    pub solver_rtol: Option<f64>,
 }
 
 /// `--solver`.
@@ -56,21 +59,26 @@ pub enum SolverArg {
 }
 
 impl SimulateArgs {
-    /// The plant solver the flags ask for; a tolerance that is not a positive finite
-    /// number is refused (exit 2).
-    pub fn plant_solver(&self) -> anyhow::Result<PlantSolver> {
-        Ok(match self.solver {
-            SolverArg::Fixed => PlantSolver::Fixed,
-            SolverArg::Adaptive => {
-                let rtol = self.solver_rtol;
-                if !(rtol.is_finite() && rtol > 0.0 && rtol <= 0.1) {
-                    return Err(input_error(format!(
-                        "--solver-rtol: {rtol} is not a tolerance; expected a number > 0 and ≤ 0.1"
-                    )));
-                }
-                PlantSolver::adaptive(rtol)
+    /// The plant solver of a run of `scenario`: the flags where given, else the
+    /// scenario file's `solver` and `solver_rtol`, else fixed (rtol 1e-3 for
+    /// adaptive). A `--solver-rtol` that is not a tolerance is refused (exit 2),
+    /// whichever solver runs.
+    pub fn plant_solver(&self, scenario: &Scenario) -> anyhow::Result<PlantSolver> {
+        if let Some(rtol) = self.solver_rtol {
+            if !(rtol.is_finite() && rtol > 0.0 && rtol <= MAX_SOLVER_RTOL) {
+                return Err(input_error(format!(
+                    "--solver-rtol: {rtol} is not a tolerance; expected a number > 0 and ≤ {MAX_SOLVER_RTOL}"
+                )));
             }
-        })
+        }
+        let flags = SolverSetting {
+            kind: self.solver.map(|s| match s {
+                SolverArg::Fixed => SolverKind::Fixed,
+                SolverArg::Adaptive => SolverKind::Adaptive,
+            }),
+            rtol: self.solver_rtol,
+        };
+        Ok(scenario.solver.or(flags).plant_solver())
     }
 }
 
@@ -260,7 +268,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     }
     let steps = Steps {
         output_every: args.output_ms,
-        solver: args.plant_solver()?,
+        solver: args.plant_solver(&scenario)?,
         ..Steps::default()
     };
     let runs: Vec<TimedRun> = prepared

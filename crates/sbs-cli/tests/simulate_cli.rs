@@ -734,6 +734,89 @@ fn solver_flag_selects_the_plant_integration_and_the_summary_records_it() {
     assert!((f - a).abs() < 0.02, "{f} vs {a}");
 }
 
+/// The turn-and-return scenario with `lines` added to its header, written to a file in
+/// a fresh directory.
+fn turn_with_header(lines: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let text = sbs_sim::scenario::BUILTIN_SCENARIOS
+        .iter()
+        .find(|(n, _)| *n == "turn-and-return")
+        .unwrap()
+        .1
+        .replace("engine = true\n", &format!("engine = true\n{lines}"));
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("s.toml");
+    std::fs::write(&f, text).unwrap();
+    (dir, f)
+}
+
+#[test]
+fn the_scenario_files_solver_reaches_the_run_and_the_flags_win_over_it() {
+    let (_f, file) = turn_with_header("solver = \"adaptive\"\nsolver_rtol = 2e-4\n");
+    let path = file.to_str().unwrap();
+    let (_d, from_file) = simulate(&[path]);
+    assert_eq!(from_file["solver"], "adaptive");
+    assert_eq!(from_file["solver_rtol"].as_f64(), Some(2e-4));
+    assert!(from_file["plant_step_s"].is_null());
+    // what the integration did is the adaptive solver's, not a label: fewer steps than
+    // the fixed solver's 60 000, at least one per 1 ms tick
+    let n = from_file["steps"].as_u64().unwrap();
+    assert!((6_000..60_000).contains(&n), "{n}");
+    // --solver wins over the file's `solver`
+    let (_d, fixed) = simulate(&[path, "--solver", "fixed"]);
+    assert_eq!(fixed["solver"], "fixed");
+    assert_eq!(fixed["steps"].as_u64(), Some(60_000));
+    assert!(fixed["solver_rtol"].is_null());
+    // --solver-rtol wins over the file's `solver_rtol`; the file's `solver` still holds,
+    // and a looser tolerance takes fewer steps
+    let (_d, loose) = simulate(&[path, "--solver-rtol", "1e-2"]);
+    assert_eq!(loose["solver"], "adaptive");
+    assert_eq!(loose["solver_rtol"].as_f64(), Some(1e-2));
+    assert!(loose["steps"].as_u64().unwrap() < n, "{loose:#} against {n}");
+    // a file with only a tolerance runs fixed; `--solver adaptive` takes its tolerance
+    let (_f2, rtol_only) = turn_with_header("solver_rtol = 2e-4\n");
+    let rtol_path = rtol_only.to_str().unwrap();
+    let (_d, plain) = simulate(&[rtol_path]);
+    assert_eq!(plain["solver"], "fixed");
+    let (_d, chosen) = simulate(&[rtol_path, "--solver", "adaptive"]);
+    assert_eq!(chosen["solver"], "adaptive");
+    assert_eq!(chosen["solver_rtol"].as_f64(), Some(2e-4));
+    assert_eq!(
+        chosen["steps"], from_file["steps"],
+        "the same run as the file's own"
+    );
+}
+
+#[test]
+fn a_bad_solver_in_the_scenario_file_is_located_exit_2_and_nothing_written() {
+    for (lines, line, column, key, expected) in [
+        ("solver = \"bdf\"\n", 10, 10, "solver", "one of fixed, adaptive"),
+        (
+            "solver = \"adaptive\"\nsolver_rtol = 0.0\n",
+            11,
+            15,
+            "solver_rtol",
+            "0 < x ≤ 0.1",
+        ),
+        ("solver_rtol = \"tight\"\n", 10, 15, "solver_rtol", "0 < x ≤ 0.1"),
+    ] {
+        let (dir, f) = turn_with_header(lines);
+        let out = dir.path().join("o");
+        let o = sbs(
+            &["simulate", f.to_str().unwrap(), "--out", out.to_str().unwrap()],
+            dir.path(),
+        );
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(
+            e.contains(&format!("s.toml:{line}:{column}: key `{key}`")),
+            "{lines}: {e}"
+        );
+        assert!(e.contains(expected), "{expected}: {e}");
+        assert!(!e.contains("panicked"), "{e}");
+        assert!(!out.exists(), "nothing written");
+    }
+}
+
 #[test]
 fn solver_rtol_that_is_not_a_tolerance_is_refused() {
     let dir = tempfile::tempdir().unwrap();

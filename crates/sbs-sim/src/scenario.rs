@@ -8,6 +8,8 @@
 //! speed_kmh = 0.0               # or a [[speed]] timeline (t_s, speed_kmh)
 //! engine = true                 # main pump driven
 //! lever_move_time_s = 0.05      # how long one lever move takes (optional)
+//! solver = "adaptive"           # plant integration: fixed (default) | adaptive (optional)
+//! solver_rtol = 1e-3            # the adaptive solver's relative tolerance (optional)
 //! [[lever]]
 //! t_s = 0.5
 //! position = "left"             # left | left-hold | neutral | right-hold | right, or travel_mm = 7.5
@@ -28,6 +30,7 @@
 
 use crate::fault::{Fault, FaultValues};
 use crate::scenario_keys::{scenario_key, ScenarioKey};
+use crate::system::{AdaptiveTolerances, PlantSolver};
 use sbs_config::error::{line_column, nearest};
 use sbs_config::schema::Kind;
 use sbs_config::ConfigError;
@@ -110,6 +113,60 @@ pub enum GuidanceStream {
 impl GuidanceStream {
     /// The names a scenario file uses, in the order of the variants.
     pub const NAMES: [&'static str; 4] = ["send", "stop", "corrupt", "replay"];
+}
+
+/// How the plant is integrated (`solver` in a scenario file; the front end's
+/// `--solver` overrides it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverKind {
+    /// [`PlantSolver::Fixed`]: 0.1 ms steps, the reference.
+    Fixed,
+    /// [`PlantSolver::Adaptive`]: error-controlled steps.
+    Adaptive,
+}
+
+impl SolverKind {
+    /// The names a scenario file uses, in the order of the variants (also
+    /// [`PlantSolver::name`]'s).
+    pub const NAMES: [&'static str; 2] = ["fixed", "adaptive"];
+}
+
+/// Largest accepted `solver_rtol` (and `--solver-rtol`): 0.1. Above it the error
+/// control accepts steps that are 10 % off and means nothing.
+pub const MAX_SOLVER_RTOL: f64 = 0.1;
+
+/// The plant integration a scenario asks for, each part `None` where the file leaves
+/// the key out; [`SolverSetting::or`] puts command-line flags over it, and
+/// [`SolverSetting::plant_solver`] fills the defaults (fixed; rtol 1e-3).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SolverSetting {
+    /// `solver`.
+    pub kind: Option<SolverKind>,
+    /// `solver_rtol`, the adaptive solver's relative tolerance (used whenever the
+    /// adaptive solver runs, whoever chose it).
+    pub rtol: Option<f64>,
+}
+
+impl SolverSetting {
+    /// `over`'s parts where it has them, else this setting's: a flag given on the
+    /// command line wins over the file, as `--control` and `--vehicle` do.
+    pub fn or(self, over: SolverSetting) -> SolverSetting {
+        SolverSetting {
+            kind: over.kind.or(self.kind),
+            rtol: over.rtol.or(self.rtol),
+        }
+    }
+
+    /// The solver to run: [`PlantSolver::Fixed`] unless the setting says adaptive,
+    /// whose tolerance defaults to [`AdaptiveTolerances::default`]'s rtol (1e-3).
+    pub fn plant_solver(self) -> PlantSolver {
+        match self.kind {
+            None | Some(SolverKind::Fixed) => PlantSolver::Fixed,
+            Some(SolverKind::Adaptive) => {
+                PlantSolver::adaptive(self.rtol.unwrap_or(AdaptiveTolerances::default().rtol))
+            }
+        }
+    }
 }
 
 /// Default message rate of a guidance stream, Hz: 50 (a message every 20 ms, issue 10).
@@ -233,6 +290,9 @@ pub struct Scenario {
     /// few tens of milliseconds; the move is never instant, so the staggered contacts
     /// are passed in order.
     pub lever_move_time_s: f64,
+    /// The plant integration the file asks for (`solver`, `solver_rtol`); parts left
+    /// out are `None`.
+    pub solver: SolverSetting,
     /// Lever commands in time order.
     pub lever: Vec<LeverEvent>,
     /// Auxiliary-switch commands in time order.
@@ -329,6 +389,10 @@ struct RawScenario {
     aux_control: Option<Spanned<String>>,
     #[serde(default)]
     lever_move_time_s: Option<Spanned<f64>>,
+    #[serde(default)]
+    solver: Option<Spanned<String>>,
+    #[serde(default)]
+    solver_rtol: Option<Spanned<f64>>,
     #[serde(default)]
     lever: Vec<Spanned<RawLever>>,
     #[serde(default)]
@@ -511,6 +575,7 @@ impl Scenario {
             None => DEFAULT_ENGINE_SPEED_RPM,
             Some(v) => p.number(v, "engine_speed_rpm", "", "engine_speed_rpm")?,
         };
+        let solver = p.solver(&raw)?;
         Ok(Scenario {
             name,
             description: raw.description.clone().unwrap_or_default(),
@@ -530,6 +595,7 @@ impl Scenario {
                 .map(|a| a.into_inner().trim().to_string())
                 .unwrap_or_else(|| crate::runner::DEFAULT_AUX_CIRCUIT.to_string()),
             lever_move_time_s,
+            solver,
             file: file.to_string(),
             at: at_names,
         })
@@ -621,6 +687,33 @@ impl Parser<'_> {
             }
         }
         Ok(name)
+    }
+
+    /// `solver` and `solver_rtol`.
+    fn solver(&self, raw: &RawScenario) -> Result<SolverSetting, ConfigError> {
+        let kind = match &raw.solver {
+            None => None,
+            Some(v) => Some(match v.get_ref().as_str() {
+                "fixed" => SolverKind::Fixed,
+                "adaptive" => SolverKind::Adaptive,
+                other => {
+                    let hint = nearest(other, SolverKind::NAMES)
+                        .map(|n| format!(" (did you mean `{n}`?)"))
+                        .unwrap_or_default();
+                    return Err(self.at(
+                        format!("unknown solver `{other}`"),
+                        "solver",
+                        v.span(),
+                        format!("{}{hint}", expected_of("", "solver")),
+                    ));
+                }
+            }),
+        };
+        let rtol = match &raw.solver_rtol {
+            None => None,
+            Some(v) => Some(self.number(v, "solver_rtol", "", "solver_rtol")?),
+        };
+        Ok(SolverSetting { kind, rtol })
     }
 
     /// `speed_kmh` or the `[[speed]]` timeline.
@@ -1180,6 +1273,98 @@ engine = false
         assert_eq!(e.key.as_deref(), Some("guidance[1].rate_hz"), "{e}");
         let e = err(&ok.replace("t_s = 3.0", "t_s = 1.5"));
         assert_eq!(e.key.as_deref(), Some("guidance.t_s"), "{e}");
+    }
+
+    #[test]
+    fn the_solver_keys_parse_and_default_to_the_fixed_solver() {
+        let s = Scenario::parse(BASE, "t.toml").unwrap();
+        assert_eq!(s.solver, SolverSetting::default());
+        assert_eq!(s.solver.plant_solver(), PlantSolver::Fixed);
+        let text = BASE.replace(
+            "engine = true\n",
+            "engine = true\nsolver = \"adaptive\"\nsolver_rtol = 2e-4\n",
+        );
+        let s = Scenario::parse(&text, "t.toml").unwrap();
+        assert_eq!(s.solver.kind, Some(SolverKind::Adaptive));
+        assert_eq!(s.solver.rtol, Some(2e-4));
+        match s.solver.plant_solver() {
+            PlantSolver::Adaptive(t) => {
+                assert_eq!(t.rtol, 2e-4);
+                // the absolute tolerances scale with it, as with `--solver-rtol`
+                assert!((t.atol_scale - 0.2).abs() < 1e-12, "{}", t.atol_scale);
+            }
+            other => panic!("{other:?}"),
+        }
+        // adaptive without a tolerance: the default's
+        let text = BASE.replace("engine = true\n", "engine = true\nsolver = \"adaptive\"\n");
+        let s = Scenario::parse(&text, "t.toml").unwrap();
+        assert_eq!(s.solver.plant_solver(), PlantSolver::adaptive(1e-3));
+    }
+
+    /// What a flag gives wins over the file, part by part; what it leaves out the file
+    /// still sets.
+    #[test]
+    fn a_solver_flag_wins_over_the_file() {
+        let file = SolverSetting {
+            kind: Some(SolverKind::Adaptive),
+            rtol: Some(1e-4),
+        };
+        let fixed_flag = SolverSetting {
+            kind: Some(SolverKind::Fixed),
+            rtol: None,
+        };
+        assert_eq!(file.or(fixed_flag).plant_solver(), PlantSolver::Fixed);
+        let rtol_flag = SolverSetting {
+            kind: None,
+            rtol: Some(1e-2),
+        };
+        assert_eq!(file.or(rtol_flag).plant_solver(), PlantSolver::adaptive(1e-2));
+        assert_eq!(file.or(SolverSetting::default()), file);
+        // the file's tolerance serves `--solver adaptive` on a file that says nothing else
+        let file_rtol = SolverSetting {
+            kind: None,
+            rtol: Some(1e-4),
+        };
+        let adaptive_flag = SolverSetting {
+            kind: Some(SolverKind::Adaptive),
+            rtol: None,
+        };
+        assert_eq!(
+            file_rtol.or(adaptive_flag).plant_solver(),
+            PlantSolver::adaptive(1e-4)
+        );
+    }
+
+    #[test]
+    fn a_bad_solver_or_tolerance_is_located_with_what_it_takes() {
+        let with = |lines: &str| BASE.replace("engine = true\n", &format!("engine = true\n{lines}"));
+        let e = err(&with("solver = \"adaptiv\"\n"));
+        assert_eq!(e.key.as_deref(), Some("solver"), "{e}");
+        assert_eq!((e.line, e.column), (Some(8), Some(10)), "{e}");
+        assert_eq!(
+            e.expected.as_deref(),
+            Some("one of fixed, adaptive (did you mean `adaptive`?)"),
+            "{e}"
+        );
+        assert!(
+            e.to_string()
+                .starts_with("s.toml:8:10: key `solver`: unknown solver `adaptiv`"),
+            "{e}"
+        );
+        for bad in ["0.0", "-1e-3", "0.5", "nan", "inf"] {
+            let e = err(&with(&format!("solver = \"adaptive\"\nsolver_rtol = {bad}\n")));
+            assert_eq!(e.key.as_deref(), Some("solver_rtol"), "{bad}: {e}");
+            assert_eq!((e.line, e.column), (Some(9), Some(15)), "{bad}: {e}");
+            assert_eq!(
+                e.expected.as_deref(),
+                Some("a finite number 0 < x ≤ 0.1"),
+                "{bad}: {e}"
+            );
+        }
+        let e = err(&with("solver_rtol = \"1e-3\"\n"));
+        assert_eq!(e.key.as_deref(), Some("solver_rtol"), "{e}");
+        assert_eq!(e.line, Some(8), "{e}");
+        assert_eq!(e.expected.as_deref(), Some("a finite number 0 < x ≤ 0.1"), "{e}");
     }
 
     #[test]

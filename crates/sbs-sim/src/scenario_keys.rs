@@ -4,7 +4,9 @@
 //! for `docs/scenarios.md` (a test keeps the two equal), so the documented format is
 //! the one that is parsed.
 
-use crate::scenario::{GuidanceStream, LeverPosition, MAX_DURATION_S, MAX_SPEED_KMH};
+use crate::scenario::{
+    GuidanceStream, LeverPosition, SolverKind, MAX_DURATION_S, MAX_SOLVER_RTOL, MAX_SPEED_KMH,
+};
 use sbs_config::schema::{Kind, Range};
 
 /// One key of a scenario file.
@@ -135,6 +137,22 @@ pub const SCENARIO_KEYS: &[ScenarioKey] = &[
         Kind::Number(Range::up_to(5.0)),
         "0.05",
         "time one lever move takes; a hand moves the 10 mm lever in a few tens of milliseconds, and a move is never instant, so the staggered contacts are crossed in order",
+    ),
+    key(
+        "",
+        "solver",
+        "",
+        Kind::Choice(&SolverKind::NAMES),
+        "`fixed`",
+        "how the plant is integrated (docs/performance.md, issue 17): `fixed`, 0.1 ms steps, the reference the golden figures pin; `adaptive`, error-controlled steps; `sbs simulate --solver` overrides it",
+    ),
+    key(
+        "",
+        "solver_rtol",
+        "",
+        Kind::Number(Range::up_to(MAX_SOLVER_RTOL)),
+        "0.001",
+        "relative tolerance of the adaptive solver, whenever it runs (this file's `solver` or `--solver adaptive`); its absolute tolerances scale with it; 1e-3 keeps every built-in run within 1 % of a 10 µs reference (test `adaptive_solver_matches_fixed_and_a_fine_reference_on_every_builtin_scenario`), above 0.1 the error control means nothing; `sbs simulate --solver-rtol` overrides it",
     ),
     key("speed", "t_s", "s", TIME, "", TIME_DOC),
     key("speed", "speed_kmh", "km/h", SPEED, "", "speed at `t_s`, + = forward"),
@@ -288,6 +306,10 @@ mod tests {
             scenario_key("", "aux_control").unwrap().default,
             format!("`{}`", crate::runner::DEFAULT_AUX_CIRCUIT)
         );
+        assert_eq!(scenario_key("", "solver").unwrap().default, "`fixed`");
+        assert_eq!(crate::system::PlantSolver::default().name(), "fixed");
+        assert_eq!(scenario_key("", "solver_rtol").unwrap().default, "0.001");
+        assert_eq!(crate::system::AdaptiveTolerances::default().rtol, 0.001);
     }
 
     #[test]
@@ -306,6 +328,9 @@ mod tests {
     fn every_documented_choice_is_accepted_by_the_parser() {
         let base = "name = \"t\"\nduration_s = 5.0\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\n";
         let entry = |table: &str, name: &str, value: &str| {
+            if table.is_empty() {
+                return format!("{base}{name} = \"{value}\"\n");
+            }
             let rest = match table {
                 "lever" => "",
                 "aux" => "",

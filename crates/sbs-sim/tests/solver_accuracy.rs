@@ -1,107 +1,202 @@
-//! The adaptive plant solver against the fixed 0.1 ms one (issue 17), on every
-//! built-in scenario with its own relay circuits and on the scenarios the software ECU
-//! is documented on (docs/ecu.md): the wheel-angle trace within 1 % of its peak, the
-//! centring error and the limit angles within 0.02°, and every discrete event (C1, C2,
-//! the auxiliary motor, the warning lamp, the diagnostics) on a tick within 1 ms of
-//! the fixed run's. The fixed solver is the reference here because the golden figures
-//! pin it and it is itself within 0.11 % of a stiff BDF reference (docs/plant.md).
+//! The adaptive plant solver against the fixed 0.1 ms one and against a tight
+//! reference (issue 17 item 3), on every built-in scenario with its own relay circuits
+//! (the 60 s `mixed-60s` included) and on the scenarios the software ECU is documented
+//! on (docs/ecu.md): the wheel-angle trace within 1 % of its peak (max |Δ| over the
+//! run / max |angle|), the centring error and the limit angles (largest and smallest
+//! wheel angle) within 0.02°, and every discrete event within 1 ms — C1, C2, the
+//! auxiliary motor, the warning lamp and the diagnostics from the trace, each photo
+//! sensor's output (P1, P2, P3, P3b) and each coil's drive from the controller.
+//!
+//! **The reference** is the same system with the plant at a fixed 10 µs step (100 per
+//! 1 ms logic step), run on every scenario: the plant's own convergence puts a 10 µs
+//! step within 0.013 % of a tight stiff reference in the wheel angle (LSODA at rtol
+//! 1e-9 on the plant benchmark's turn; docs/performance.md "Peer: SciPy") and the fixed
+//! step converges to the diffsol BDF reference at rtol 1e-8 (sbs-hydraulics
+//! tests/reference.rs). The BDF itself is not run on the whole system: its inputs (the
+//! coil currents of the machine's windings, the controller's drives) change at every
+//! 1 ms tick, so its continuous segments are 1 ms long, and each would be a fresh BDF
+//! start (a new history and a finite-difference Jacobian from h0 = 1e-7 s) — 1.9
+//! million of them here, far beyond a test's budget — and it would need a third plant
+//! path inside `System::step`.
+//!
+//! **Verdicts.** The adaptive run must be within every bound of the reference. Against
+//! the fixed run it must be too, unless the fixed run is itself outside a bound of the
+//! reference where the adaptive run is not: a sensor edge that falls within a few µs
+//! of a logic tick is taken one tick apart by two solvers that are both within their
+//! error, and on two ECU runs the 0.1 ms step takes the limit stop a tick late (the
+//! run prints which).
+//!
 //! The test fails when it should: before the adaptive step was cut where a spool enters
 //! or leaves its overlap (test `spool_leaving_its_overlap_inside_a_step_does_not_delay_the_valve`,
 //! sbs-hydraulics) it found four runs (turn-and-return and its mirror, turn-and-return
 //! and opposite-press-in-return on the ECU) whose centring error or limit angle had
-//! moved by one logic step's rod travel, 0.05–0.1°.
+//! moved by one logic step's rod travel, 0.05–0.1°; at rtol 3e-2 (test
+//! `a_loose_adaptive_tolerance_is_caught_by_the_reference`, ignored) it finds
+//! fault-p3-stuck-closed's limit and centring error 0.021° off and the auxiliary motor's
+//! stop on engine-stall-mid-turn+ecu 3 ms late.
+//!
+//! Run time: the reference is 10× a fixed run; the 18 runs take about 8 s on two
+//! threads in the debug build of `cargo test` on the 2-core sandbox.
+//! `cargo test -p sbs-sim --test solver_accuracy -- --nocapture` prints the figures of
+//! each run.
 
-use sbs_sim::runner::{prepare, RunResult};
-use sbs_sim::system::{AdaptiveTolerances, PlantSolver, Steps};
-use sbs_sim::trace::TraceRow;
+use sbs_control::Drive;
+use sbs_sim::runner::prepare;
+use sbs_sim::system::{AdaptiveTolerances, IntegrationCounts, PlantSolver, Steps};
+use sbs_sim::trace::{summarize, Summary, TraceRow};
 use sbs_sim::Scenario;
 
-fn run(scenario: &str, control: Option<&str>, solver: PlantSolver) -> RunResult {
-    run_with(scenario, control, solver, Steps::default().plant_substeps)
+/// Fixed plant steps per 1 ms logic step of the reference run: 10 µs.
+const REFERENCE_SUBSTEPS: u32 = 100;
+
+/// What the discrete-event comparison reads beside the trace, once per logic step.
+#[derive(Clone, Copy, PartialEq)]
+struct Discrete {
+    /// Each photo sensor's output (true = conducting).
+    photo: [bool; sbs_control::PHOTO_SENSORS],
+    /// Each coil driven (more than a tenth of its supply: relay circuits put a few
+    /// percent on a released coil through the network, the ECU holds at 0.375–0.47).
+    coils: [bool; sbs_control::COILS],
 }
 
-/// The run with `plant_substeps` fixed steps per 1 ms logic step (the reference:
-/// 100, 10 µs).
-fn run_with(scenario: &str, control: Option<&str>, solver: PlantSolver, plant_substeps: u32) -> RunResult {
+/// One run: the trace at every logic step, its summary, the integration counts and the
+/// discrete signals at every logic step (row for row with the trace).
+struct Run {
+    rows: Vec<TraceRow>,
+    summary: Summary,
+    integration: IntegrationCounts,
+    discrete: Vec<Discrete>,
+}
+
+fn driven(d: Drive) -> bool {
+    match d {
+        Drive::Off => false,
+        Drive::On => true,
+        Drive::Duty(x) => x > 0.1,
+    }
+}
+
+/// Run `scenario` (with `control` instead of its own) stepping the system as
+/// `System::run` does, reading the photo sensors and the controller's drives after
+/// every logic step.
+fn run(scenario: &str, control: Option<&str>, solver: PlantSolver, plant_substeps: u32) -> Run {
     let sc = Scenario::load(scenario).expect("built-in scenario");
     let p = prepare(&sc, None, control).expect("prepares");
-    p.run(
-        Steps {
-            solver,
-            plant_substeps,
-            ..Steps::default()
-        },
-        |_| {},
-    )
-    .unwrap_or_else(|e| panic!("{scenario}: {e}"))
+    let steps = Steps {
+        solver,
+        plant_substeps,
+        ..Steps::default()
+    };
+    let mut sys = p.system(steps).expect("builds");
+    let n = (sc.duration_s / steps.logic_s).round() as usize;
+    let mut rows = Vec::with_capacity(n + 1);
+    let mut discrete = Vec::with_capacity(n + 1);
+    let mut record = |sys: &sbs_sim::system::System| {
+        rows.push(sys.row());
+        discrete.push(Discrete {
+            photo: sys.machine().photo_outputs(),
+            coils: sys.controller_outputs().coils.map(driven),
+        });
+    };
+    record(&sys);
+    for _ in 0..n {
+        sys.step();
+        sys.check_sane().unwrap_or_else(|e| panic!("{scenario}: {e}"));
+        record(&sys);
+    }
+    let summary = summarize(&p.scenario, &rows, p.plant.vehicle.wheelbase_m);
+    Run {
+        rows,
+        summary,
+        integration: sys.integration_counts(),
+        discrete,
+    }
 }
 
-/// A discrete signal of the trace, as text.
-type Signal = fn(&TraceRow) -> String;
-
-/// Times at which a discrete signal of the trace changes, s.
-fn edges(rows: &[TraceRow], signal: Signal) -> Vec<f64> {
-    rows.windows(2)
-        .filter(|w| signal(&w[0]) != signal(&w[1]))
-        .map(|w| w[1].t_s)
-        .collect()
+/// Times at which a discrete signal changes, s.
+fn edges<T: PartialEq>(t: &[f64], v: &[T]) -> Vec<f64> {
+    (1..v.len()).filter(|&i| v[i] != v[i - 1]).map(|i| t[i]).collect()
 }
 
-/// What differs between the fixed and the adaptive run beyond the bounds (none: empty).
-fn compare(label: &str, fixed: &RunResult, adaptive: &RunResult) -> Vec<String> {
-    let mut bad = vec![];
-    let (a, b) = (&fixed.rows, &adaptive.rows);
-    assert_eq!(a.len(), b.len(), "{label}: rows");
-    let peak = a.iter().fold(0.0f64, |m, r| m.max(r.wheel_angle_deg.abs()));
-    let dev = a.iter().zip(b).fold(0.0f64, |m, (x, y)| {
+/// The wheel-angle trace error of `b` against `a`: max |Δ| / max |a|.
+fn trace_error(a: &Run, b: &Run) -> f64 {
+    let peak = a.rows.iter().fold(0.0f64, |m, r| m.max(r.wheel_angle_deg.abs()));
+    let dev = a.rows.iter().zip(&b.rows).fold(0.0f64, |m, (x, y)| {
         m.max((x.wheel_angle_deg - y.wheel_angle_deg).abs())
     });
-    if peak > 0.0 && dev / peak > 0.01 {
-        bad.push(format!(
-            "{label}: wheel-angle trace {:.3} % of peak",
-            100.0 * dev / peak
-        ));
+    if peak > 0.0 {
+        dev / peak
+    } else {
+        dev
     }
-    let (sf, sa) = (&fixed.summary, &adaptive.summary);
+}
+
+/// Where `b` is outside a bound of `a` (none: empty), and the largest edge shift, s.
+fn compare(label: &str, a: &Run, b: &Run) -> (Vec<String>, f64) {
+    let mut bad = vec![];
+    assert_eq!(a.rows.len(), b.rows.len(), "{label}: rows");
+    let err = trace_error(a, b);
+    if err > 0.01 {
+        bad.push(format!("{label}: wheel-angle trace {:.3} % of peak", 100.0 * err));
+    }
+    let (sa, sb) = (&a.summary, &b.summary);
     for (what, x, y) in [
         (
             "max wheel angle",
-            Some(sf.max_wheel_angle_deg),
             Some(sa.max_wheel_angle_deg),
+            Some(sb.max_wheel_angle_deg),
         ),
         (
             "min wheel angle",
-            Some(sf.min_wheel_angle_deg),
             Some(sa.min_wheel_angle_deg),
+            Some(sb.min_wheel_angle_deg),
         ),
-        ("centring error", sf.centring_error_deg, sa.centring_error_deg),
+        ("centring error", sa.centring_error_deg, sb.centring_error_deg),
     ] {
         match (x, y) {
             (Some(x), Some(y)) if (x - y).abs() <= 0.02 => {}
             (None, None) => {}
-            _ => bad.push(format!("{label}: {what} fixed {x:?} adaptive {y:?}")),
+            _ => bad.push(format!("{label}: {what} {x:?} against {y:?}")),
         }
     }
-    let signals: [(&str, Signal); 5] = [
-        ("C1", |r| r.c1_on.to_string()),
-        ("C2", |r| r.c2_on.to_string()),
-        ("aux motor", |r| r.aux_motor_on.to_string()),
-        ("warning", |r| r.warning_on.to_string()),
-        ("diagnostics", |r| format!("{:?}", r.diag)),
-    ];
-    for (what, signal) in signals {
-        let (ea, eb) = (edges(a, signal), edges(b, signal));
-        let close = ea.len() == eb.len() && ea.iter().zip(&eb).all(|(x, y)| (x - y).abs() <= 1e-3 + 1e-9);
+    let t: Vec<f64> = a.rows.iter().map(|r| r.t_s).collect();
+    let mut signals: Vec<(String, Vec<f64>, Vec<f64>)> = vec![];
+    let mut trace_signal = |what: &str, f: fn(&TraceRow) -> String| {
+        let va: Vec<String> = a.rows.iter().map(f).collect();
+        let vb: Vec<String> = b.rows.iter().map(f).collect();
+        signals.push((what.to_string(), edges(&t, &va), edges(&t, &vb)));
+    };
+    trace_signal("C1", |r| r.c1_on.to_string());
+    trace_signal("C2", |r| r.c2_on.to_string());
+    trace_signal("aux motor", |r| r.aux_motor_on.to_string());
+    trace_signal("warning", |r| r.warning_on.to_string());
+    trace_signal("diagnostics", |r| format!("{:?}", r.diag));
+    for (i, sensor) in sbs_control::PhotoSensor::ALL.iter().enumerate() {
+        let va: Vec<bool> = a.discrete.iter().map(|d| d.photo[i]).collect();
+        let vb: Vec<bool> = b.discrete.iter().map(|d| d.photo[i]).collect();
+        signals.push((sensor.name().to_string(), edges(&t, &va), edges(&t, &vb)));
+    }
+    for (i, coil) in sbs_control::Coil::ALL.iter().enumerate() {
+        let va: Vec<bool> = a.discrete.iter().map(|d| d.coils[i]).collect();
+        let vb: Vec<bool> = b.discrete.iter().map(|d| d.coils[i]).collect();
+        signals.push((format!("{coil:?} drive"), edges(&t, &va), edges(&t, &vb)));
+    }
+    let mut worst = 0.0f64;
+    for (what, ea, eb) in signals {
+        let close = ea.len() == eb.len()
+            && ea.iter().zip(&eb).all(|(x, y)| {
+                worst = worst.max((x - y).abs());
+                (x - y).abs() <= 1e-3 + 1e-9
+            });
         if !close {
-            bad.push(format!("{label}: {what} edges fixed {ea:?} adaptive {eb:?}"));
+            bad.push(format!("{label}: {what} edges {ea:?} against {eb:?}"));
         }
     }
-    bad
+    (bad, worst)
 }
 
-#[test]
-fn adaptive_solver_matches_fixed_on_every_builtin_scenario() {
-    let adaptive = PlantSolver::adaptive(AdaptiveTolerances::default().rtol);
+/// Every built-in scenario on its own circuits, and the six ECU runs of docs/ecu.md.
+fn all_runs() -> Vec<(String, Option<&'static str>)> {
     let mut runs: Vec<(String, Option<&str>)> = sbs_sim::scenario::builtin_names()
         .into_iter()
         .map(|n| (n.to_string(), None))
@@ -116,50 +211,169 @@ fn adaptive_solver_matches_fixed_on_every_builtin_scenario() {
     ] {
         runs.push((n.to_string(), Some("ecu")));
     }
-    let mut bad = vec![];
-    let mut fixed_off_by_a_tick: Vec<String> = vec![];
-    let (mut fixed_steps, mut adaptive_steps, mut evaluations) = (0, 0, 0);
-    for (scenario, control) in &runs {
-        let label = format!("{scenario}{}", control.map_or(String::new(), |c| format!("+{c}")));
-        let f = run(scenario, *control, PlantSolver::Fixed);
-        let a = run(scenario, *control, adaptive);
-        fixed_steps += f.integration.steps;
-        adaptive_steps += a.integration.steps;
-        evaluations += a.integration.plant_evaluations;
-        println!(
-            "{label}: fixed {} steps, adaptive {} steps ({} evaluations, {} rejected), events {} / {}",
+    runs
+}
+
+/// The verdict on one run: its problems, a line of figures, and the steps of the fixed
+/// run, the adaptive run's steps and its plant evaluations.
+type Verdict = (Vec<String>, String, [u64; 3]);
+
+/// The verdict on one run.
+fn check(scenario: &str, control: Option<&str>, rtol: f64) -> Verdict {
+    let label = format!("{scenario}{}", control.map_or(String::new(), |c| format!("+{c}")));
+    let f = run(
+        scenario,
+        control,
+        PlantSolver::Fixed,
+        Steps::default().plant_substeps,
+    );
+    let a = run(
+        scenario,
+        control,
+        PlantSolver::adaptive(rtol),
+        Steps::default().plant_substeps,
+    );
+    let r = run(scenario, control, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
+    let (mut bad, shift_a) = compare(&format!("{label} adaptive vs reference"), &r, &a);
+    let (against_fixed, _) = compare(&format!("{label} adaptive vs fixed"), &f, &a);
+    let (fixed_vs_reference, shift_f) = compare(&format!("{label} fixed vs reference"), &r, &f);
+    let mut note = String::new();
+    if !against_fixed.is_empty() {
+        if fixed_vs_reference.is_empty() {
+            // the fixed run is within the reference's bounds and the adaptive one is not
+            // within the fixed run's: the adaptive run is the one off
+            bad.extend(against_fixed);
+        } else {
+            note = format!("; the fixed run is off the reference: {fixed_vs_reference:?}");
+        }
+    }
+    let d = |x: Option<f64>, y: Option<f64>| match (x, y) {
+        (Some(x), Some(y)) => format!("{:+.4}", y - x),
+        _ => "—".into(),
+    };
+    let line = format!(
+        "{label}: trace error adaptive {:.3} %, fixed {:.3} % of the reference; limit Δ adaptive {} / {}, fixed {} / {}°; centring Δ adaptive {}, fixed {}°; largest edge shift adaptive {:.0} ms, fixed {:.0} ms; steps fixed {}, adaptive {} ({} evaluations), events {} / {}{note}",
+        100.0 * trace_error(&r, &a),
+        100.0 * trace_error(&r, &f),
+        d(Some(r.summary.max_wheel_angle_deg), Some(a.summary.max_wheel_angle_deg)),
+        d(Some(r.summary.min_wheel_angle_deg), Some(a.summary.min_wheel_angle_deg)),
+        d(Some(r.summary.max_wheel_angle_deg), Some(f.summary.max_wheel_angle_deg)),
+        d(Some(r.summary.min_wheel_angle_deg), Some(f.summary.min_wheel_angle_deg)),
+        d(r.summary.centring_error_deg, a.summary.centring_error_deg),
+        d(r.summary.centring_error_deg, f.summary.centring_error_deg),
+        1e3 * shift_a,
+        1e3 * shift_f,
+        f.integration.steps,
+        a.integration.steps,
+        a.integration.plant_evaluations,
+        f.integration.events,
+        a.integration.events,
+    );
+    (
+        bad,
+        line,
+        [
             f.integration.steps,
             a.integration.steps,
             a.integration.plant_evaluations,
-            a.integration.rejected,
-            f.integration.events,
-            a.integration.events
-        );
-        let against_fixed = compare(&label, &f, &a);
-        if !against_fixed.is_empty() {
-            // A sensor edge that falls within a few µs of a logic tick is taken one
-            // tick apart by two solvers that are both within their error; the 10 µs
-            // fixed run decides which of the two is off.
-            let reference = run_with(scenario, *control, PlantSolver::Fixed, 100);
-            let against_reference = compare(&label, &reference, &a);
-            if against_reference.is_empty() {
-                assert!(
-                    !compare(&label, &reference, &f).is_empty(),
-                    "{label}: the fixed run differs from the adaptive one but not from the reference"
-                );
-                println!("{label}: the fixed 0.1 ms run is a tick off the 10 µs reference; adaptive agrees with it: {against_fixed:?}");
-                fixed_off_by_a_tick.push(label.clone());
-            } else {
-                bad.extend(against_fixed);
-                bad.extend(against_reference);
-            }
+        ],
+    )
+}
+
+/// Check every run on two worker threads (the machine's cores), in a fixed order of
+/// results.
+fn check_all(rtol: f64) -> (Vec<String>, [u64; 3]) {
+    let runs = all_runs();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(2);
+    let mut results: Vec<(usize, Verdict)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut out = vec![];
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some((scenario, control)) = runs.get(i) else {
+                            break;
+                        };
+                        out.push((i, check(scenario, *control, rtol)));
+                    }
+                    out
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("a run panicked"))
+            .collect()
+    });
+    results.sort_by_key(|(i, _)| *i);
+    let mut bad = vec![];
+    let mut totals = [0u64; 3];
+    for (_, (b, line, counts)) in results {
+        println!("{line}");
+        bad.extend(b);
+        for (t, c) in totals.iter_mut().zip(counts) {
+            *t += c;
         }
     }
-    println!("fixed runs a tick off the reference: {fixed_off_by_a_tick:?}");
-    println!("all: fixed {fixed_steps} steps, adaptive {adaptive_steps} steps, {evaluations} evaluations");
+    println!(
+        "all: fixed {} steps, adaptive {} steps, {} evaluations",
+        totals[0], totals[1], totals[2]
+    );
+    (bad, totals)
+}
+
+#[test]
+fn adaptive_solver_matches_fixed_and_a_fine_reference_on_every_builtin_scenario() {
+    let (bad, [fixed_steps, _, evaluations]) = check_all(AdaptiveTolerances::default().rtol);
     assert!(bad.is_empty(), "{} differences:\n{}", bad.len(), bad.join("\n"));
     assert!(
         evaluations < fixed_steps,
         "the adaptive solver must take fewer plant steps"
     );
+}
+
+/// The reference is converged where it matters most: on the ECU's turn-and-return
+/// (where the 0.1 ms step takes the limit stop a tick late) halving its step to 5 µs
+/// moves no event and leaves the trace, the limit and the centring error far inside
+/// the bounds the adaptive run is held to.
+#[test]
+fn the_10_us_reference_agrees_with_a_5_us_run() {
+    let r = run(
+        "turn-and-return",
+        Some("ecu"),
+        PlantSolver::Fixed,
+        REFERENCE_SUBSTEPS,
+    );
+    let finer = run(
+        "turn-and-return",
+        Some("ecu"),
+        PlantSolver::Fixed,
+        2 * REFERENCE_SUBSTEPS,
+    );
+    let (bad, shift) = compare("10 µs vs 5 µs", &finer, &r);
+    assert!(bad.is_empty(), "{bad:?}");
+    assert_eq!(shift, 0.0, "no event moves");
+    let err = trace_error(&finer, &r);
+    let (sf, sr) = (&finer.summary, &r.summary);
+    let limit = (sf.max_wheel_angle_deg - sr.max_wheel_angle_deg).abs();
+    let centring = (sf.centring_error_deg.unwrap() - sr.centring_error_deg.unwrap()).abs();
+    println!(
+        "10 µs vs 5 µs: trace {:.4} %, limit {limit:.5}°, centring {centring:.5}°",
+        100.0 * err
+    );
+    assert!(err < 1e-3, "a tenth of the bound: {err}");
+    assert!(limit < 2e-3 && centring < 2e-3, "{limit} {centring}");
+}
+
+/// The bounds are tight enough to see a loose tolerance: at rtol 3e-2 some run leaves
+/// them. Not a property of the product, a check of the check; run with
+/// `cargo test --release -p sbs-sim --test solver_accuracy -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn a_loose_adaptive_tolerance_is_caught_by_the_reference() {
+    let (bad, _) = check_all(3e-2);
+    println!("{}", bad.join("\n"));
+    assert!(!bad.is_empty());
 }

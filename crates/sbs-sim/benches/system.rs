@@ -1,6 +1,9 @@
 //! The whole system (Fig 5 circuit, Fig 8 auxiliary circuit, plant, vehicle) on a 10 s
 //! turn-and-return, with the fixed 0.1 ms plant step and with the adaptive solver; the
-//! issue's target is at least 1,000× real time on one core.
+//! issue's target is at least 1,000× real time on one core. And the built-in 60 s
+//! `mixed-60s` (issue 17 item 4: ≥ 10,000× asked), both solvers, timed as `sbs
+//! simulate`'s `realtime_factor` times it (`Prepared::run`: the run, every 1 ms row
+//! recorded, the summary; not the files).
 //!
 //! Run: `cargo bench -p sbs-sim --bench system`
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -30,6 +33,27 @@ fn bench(c: &mut Criterion) {
                     prepared
                         .run(steps, |_| {})
                         .expect("the benchmark turn stays sane")
+                        .summary
+                        .final_wheel_angle_deg,
+                )
+            })
+        });
+    }
+    let mixed = prepare(&Scenario::load("mixed-60s").unwrap(), None, None).unwrap();
+    for (name, solver) in [
+        ("mixed_60s", PlantSolver::Fixed),
+        ("mixed_60s_adaptive", PlantSolver::adaptive(1e-3)),
+    ] {
+        let steps = Steps {
+            solver,
+            ..Steps::default()
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(
+                    mixed
+                        .run(steps, |_| {})
+                        .expect("the mixed manoeuvre stays sane")
                         .summary
                         .final_wheel_angle_deg,
                 )

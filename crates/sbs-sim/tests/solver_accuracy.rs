@@ -15,9 +15,9 @@
 //! tests/reference.rs). The BDF itself is not run on the whole system: its inputs (the
 //! coil currents of the machine's windings, the controller's drives) change at every
 //! 1 ms tick, so its continuous segments are 1 ms long, and each would be a fresh BDF
-//! start (a new history and a finite-difference Jacobian from h0 = 1e-7 s) — 1.9
-//! million of them here, far beyond a test's budget — and it would need a third plant
-//! path inside `System::step`.
+//! start (a new history and a finite-difference Jacobian from h0 = 1e-7 s) — 176 000
+//! of them here, each ended by the next tick before a multistep method has grown its
+//! steps — and it would need a third plant path inside `System::step`.
 //!
 //! **Verdicts.** The adaptive run must be within every bound of the reference. Against
 //! the fixed run it must be too, unless the fixed run is itself outside a bound of the

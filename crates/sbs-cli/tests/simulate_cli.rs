@@ -767,9 +767,11 @@ fn the_scenario_files_solver_reaches_the_run_and_the_flags_win_over_it() {
     assert_eq!(from_file["solver_rtol"].as_f64(), Some(2e-4));
     assert!(from_file["plant_step_s"].is_null());
     // what the integration did is the adaptive solver's, not a label: fewer steps than
-    // the fixed solver's 60 000, at least one per 1 ms tick
+    // the fixed solver's 60 000, at least one per 1 ms tick stepped (the quiet
+    // stretches it fast-forwards span many ticks a step)
     let n = from_file["steps"].as_u64().unwrap();
-    assert!((6_000..60_000).contains(&n), "{n}");
+    let skipped = from_file["ticks_skipped"].as_u64().unwrap();
+    assert!(skipped > 0 && (6_000 - skipped..60_000).contains(&n), "{n}, {skipped} skipped");
     // --solver wins over the file's `solver`
     let (_d, fixed) = simulate(&[path, "--solver", "fixed"]);
     assert_eq!(fixed["solver"], "fixed");

@@ -771,7 +771,10 @@ fn the_scenario_files_solver_reaches_the_run_and_the_flags_win_over_it() {
     // stretches it fast-forwards span many ticks a step)
     let n = from_file["steps"].as_u64().unwrap();
     let skipped = from_file["ticks_skipped"].as_u64().unwrap();
-    assert!(skipped > 0 && (6_000 - skipped..60_000).contains(&n), "{n}, {skipped} skipped");
+    assert!(
+        skipped > 0 && (6_000 - skipped..60_000).contains(&n),
+        "{n}, {skipped} skipped"
+    );
     // --solver wins over the file's `solver`
     let (_d, fixed) = simulate(&[path, "--solver", "fixed"]);
     assert_eq!(fixed["solver"], "fixed");

@@ -519,6 +519,18 @@ pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
     ("mixed-60s", include_str!("../../../scenarios/mixed-60s.toml")),
 ];
 
+/// The built-in scenarios the software ECU is compared on with the relay circuits
+/// (docs/ecu.md's table, the golden `+ecu` figures): the turn, and the relay hazards
+/// the ECU must not repeat.
+pub const ECU_COMPARISON_RUNS: [&str; 6] = [
+    "turn-and-return",
+    "supply-interruption",
+    "fault-p3-stuck-closed",
+    "opposite-press-in-return",
+    "p3-blind-mid-turn",
+    "engine-stall-mid-turn",
+];
+
 /// Names of the built-in scenarios.
 pub fn builtin_names() -> Vec<&'static str> {
     BUILTIN_SCENARIOS.iter().map(|(n, _)| *n).collect()

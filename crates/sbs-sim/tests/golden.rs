@@ -44,14 +44,7 @@ fn runs() -> Vec<(String, String, Option<&'static str>)> {
         Some("fig5-no-diodes"),
     ));
     // the software ECU on the relay hazards (docs/ecu.md's table)
-    for n in [
-        "turn-and-return",
-        "supply-interruption",
-        "fault-p3-stuck-closed",
-        "opposite-press-in-return",
-        "p3-blind-mid-turn",
-        "engine-stall-mid-turn",
-    ] {
+    for n in sbs_sim::scenario::ECU_COMPARISON_RUNS {
         v.push((format!("{n}+ecu"), n.into(), Some("ecu")));
     }
     v

@@ -13,6 +13,8 @@
 //! tick, the wheel-angle trace within 1e-3 of its peak, the centring error and the
 //! limit angles within 0.02°.
 
+mod common;
+
 use sbs_sim::runner::{prepare, RunResult};
 use sbs_sim::system::{PlantSolver, Steps};
 use sbs_sim::trace::TraceRow;
@@ -32,25 +34,6 @@ fn with(solver: PlantSolver, skip_quiet: bool) -> Steps {
     }
 }
 
-/// Every built-in scenario on its own circuits, and the six ECU runs of docs/ecu.md.
-fn runs() -> Vec<(String, Option<&'static str>)> {
-    let mut runs: Vec<(String, Option<&str>)> = sbs_sim::scenario::builtin_names()
-        .into_iter()
-        .map(|n| (n.to_string(), None))
-        .collect();
-    for n in [
-        "turn-and-return",
-        "supply-interruption",
-        "fault-p3-stuck-closed",
-        "opposite-press-in-return",
-        "p3-blind-mid-turn",
-        "engine-stall-mid-turn",
-    ] {
-        runs.push((n.to_string(), Some("ecu")));
-    }
-    runs
-}
-
 fn label(scenario: &str, control: Option<&str>) -> String {
     format!("{scenario}{}", control.map_or(String::new(), |c| format!("+{c}")))
 }
@@ -58,7 +41,7 @@ fn label(scenario: &str, control: Option<&str>) -> String {
 #[test]
 fn fast_forward_with_the_fixed_solver_is_the_tick_by_tick_run_bit_for_bit() {
     let mut skipped = 0;
-    for (scenario, control) in runs() {
+    for (scenario, control) in common::builtin_and_ecu_runs() {
         let l = label(&scenario, control);
         let a = run(&scenario, None, control, with(PlantSolver::Fixed, false));
         let b = run(&scenario, None, control, with(PlantSolver::Fixed, true));
@@ -128,7 +111,7 @@ fn fast_forward_with_the_adaptive_solver_matches_its_tick_by_tick_run_on_every_b
     let adaptive = PlantSolver::adaptive(1e-3);
     let mut bad = vec![];
     let (mut evaluations_tick, mut evaluations_skip, mut skipped, mut ticks) = (0, 0, 0, 0);
-    for (scenario, control) in runs() {
+    for (scenario, control) in common::builtin_and_ecu_runs() {
         let l = label(&scenario, control);
         let a = run(&scenario, None, control, with(adaptive, false));
         let b = run(&scenario, None, control, with(adaptive, true));
@@ -142,26 +125,12 @@ fn fast_forward_with_the_adaptive_solver_matches_its_tick_by_tick_run_on_every_b
                 "{l}: wheel-angle trace off by {dev:.2e}° of a {peak:.1}° peak"
             ));
         }
-        let (sa, sb) = (&a.summary, &b.summary);
-        for (what, x, y) in [
-            (
-                "max wheel angle",
-                Some(sa.max_wheel_angle_deg),
-                Some(sb.max_wheel_angle_deg),
-            ),
-            (
-                "min wheel angle",
-                Some(sa.min_wheel_angle_deg),
-                Some(sb.min_wheel_angle_deg),
-            ),
-            ("centring error", sa.centring_error_deg, sb.centring_error_deg),
-        ] {
-            match (x, y) {
-                (Some(x), Some(y)) if (x - y).abs() <= 0.02 => {}
-                (None, None) => {}
-                _ => bad.push(format!("{l}: {what} tick by tick {x:?}, fast-forward {y:?}")),
-            }
-        }
+        bad.extend(common::angle_differences(
+            &l,
+            &a.summary,
+            &b.summary,
+            ("tick by tick", "fast-forward"),
+        ));
         let signals: [(&str, Signal); 7] = [
             ("C1", |r| r.c1_on.to_string()),
             ("C2", |r| r.c2_on.to_string()),

@@ -40,6 +40,8 @@
 //! `cargo test -p sbs-sim --test solver_accuracy -- --nocapture` prints the figures of
 //! each run.
 
+mod common;
+
 use sbs_control::Drive;
 use sbs_sim::runner::prepare;
 use sbs_sim::system::{AdaptiveTolerances, IntegrationCounts, PlantSolver, Steps};
@@ -139,26 +141,12 @@ fn compare(label: &str, a: &Run, b: &Run) -> (Vec<String>, f64) {
     if err > 0.01 {
         bad.push(format!("{label}: wheel-angle trace {:.3} % of peak", 100.0 * err));
     }
-    let (sa, sb) = (&a.summary, &b.summary);
-    for (what, x, y) in [
-        (
-            "max wheel angle",
-            Some(sa.max_wheel_angle_deg),
-            Some(sb.max_wheel_angle_deg),
-        ),
-        (
-            "min wheel angle",
-            Some(sa.min_wheel_angle_deg),
-            Some(sb.min_wheel_angle_deg),
-        ),
-        ("centring error", sa.centring_error_deg, sb.centring_error_deg),
-    ] {
-        match (x, y) {
-            (Some(x), Some(y)) if (x - y).abs() <= 0.02 => {}
-            (None, None) => {}
-            _ => bad.push(format!("{label}: {what} {x:?} against {y:?}")),
-        }
-    }
+    bad.extend(common::angle_differences(
+        label,
+        &a.summary,
+        &b.summary,
+        ("", "against"),
+    ));
     let t: Vec<f64> = a.rows.iter().map(|r| r.t_s).collect();
     let mut signals: Vec<(String, Vec<f64>, Vec<f64>)> = vec![];
     let mut trace_signal = |what: &str, f: fn(&TraceRow) -> String| {
@@ -193,25 +181,6 @@ fn compare(label: &str, a: &Run, b: &Run) -> (Vec<String>, f64) {
         }
     }
     (bad, worst)
-}
-
-/// Every built-in scenario on its own circuits, and the six ECU runs of docs/ecu.md.
-fn all_runs() -> Vec<(String, Option<&'static str>)> {
-    let mut runs: Vec<(String, Option<&str>)> = sbs_sim::scenario::builtin_names()
-        .into_iter()
-        .map(|n| (n.to_string(), None))
-        .collect();
-    for n in [
-        "turn-and-return",
-        "supply-interruption",
-        "fault-p3-stuck-closed",
-        "opposite-press-in-return",
-        "p3-blind-mid-turn",
-        "engine-stall-mid-turn",
-    ] {
-        runs.push((n.to_string(), Some("ecu")));
-    }
-    runs
 }
 
 /// The verdict on one run: its problems, a line of figures, and the steps of the fixed
@@ -283,7 +252,7 @@ fn check(scenario: &str, control: Option<&str>, rtol: f64) -> Verdict {
 /// Check every run on two worker threads (the machine's cores), in a fixed order of
 /// results.
 fn check_all(rtol: f64) -> (Vec<String>, [u64; 3]) {
-    let runs = all_runs();
+    let runs = common::builtin_and_ecu_runs();
     let next = std::sync::atomic::AtomicUsize::new(0);
     let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(2);
     let mut results: Vec<(usize, Verdict)> = std::thread::scope(|s| {

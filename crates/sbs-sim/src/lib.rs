@@ -6,6 +6,7 @@
 //! switches, engine and supply states, faults).
 #![warn(missing_docs)]
 
+mod decimal;
 pub mod fault;
 pub mod guidance;
 pub mod lever;

@@ -220,24 +220,44 @@ impl TraceRow {
 /// The trace as CSV text. Numbers are printed in Rust's shortest round-trip form, so
 /// the same run gives the same bytes.
 pub fn to_csv(rows: &[TraceRow]) -> String {
-    let mut out = COLUMNS.join(",");
+    use std::fmt::Write;
+    /// How a column is written.
+    #[derive(Clone, Copy, PartialEq)]
+    enum Kind {
+        Flag,
+        OptionalNumber,
+        Number,
+    }
+    let kinds = COLUMNS.map(|c| match c {
+        "c1_on" | "c2_on" | "aux_motor_on" => Kind::Flag,
+        // no sensor: an empty field, not a number
+        "was_deg" => Kind::OptionalNumber,
+        _ => Kind::Number,
+    });
+    // ≈ 12 bytes a value (measured on mixed-60s: 11.6)
+    let mut out = String::with_capacity(64 + rows.len() * COLUMNS.len() * 12);
+    out.push_str(&COLUMNS.join(","));
     out.push('\n');
     for r in rows {
-        let v = r.values();
-        for (i, x) in v.iter().enumerate() {
+        for (i, (x, kind)) in r.values().iter().zip(kinds).enumerate() {
             if i > 0 {
                 out.push(',');
             }
-            if matches!(COLUMNS[i], "c1_on" | "c2_on" | "aux_motor_on") {
-                out.push_str(if *x > 0.5 { "1" } else { "0" });
-            } else if x.is_nan() && COLUMNS[i] == "was_deg" {
-                // no sensor: an empty field, not a number
-            } else {
-                out.push_str(&format!("{x}"));
+            match kind {
+                Kind::Flag => out.push(if *x > 0.5 { '1' } else { '0' }),
+                Kind::OptionalNumber if x.is_nan() => {}
+                // exactly `format!("{x}")`, without its allocation and several times
+                // faster (crate::decimal)
+                _ => crate::decimal::push_f64(&mut out, *x),
             }
         }
         out.push(',');
-        out.push_str(&diag_names(&r.diag).join(";"));
+        for (k, c) in r.diag.codes().iter().enumerate() {
+            if k > 0 {
+                out.push(';');
+            }
+            let _ = write!(out, "E{c}");
+        }
         out.push('\n');
     }
     out

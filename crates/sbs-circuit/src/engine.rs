@@ -102,6 +102,26 @@ pub enum ContactorFault {
 }
 
 impl ContactorFault {
+    /// The fault holds the armature where it is whatever the coil does (welded, or
+    /// stuck out / in from its present state `on`).
+    fn holds(self, on: bool) -> bool {
+        match self {
+            ContactorFault::Welded => true,
+            ContactorFault::WontPickUp => !on,
+            ContactorFault::WontDropOut => on,
+            _ => false,
+        }
+    }
+
+    /// The coil voltage the armature acts on, V, from the voltage across its
+    /// terminals: an open or shorted coil makes no useful field whatever that is.
+    fn effective_coil_v(self, terminal_v: f64) -> f64 {
+        match self {
+            ContactorFault::CoilOpen | ContactorFault::CoilShort => 0.0,
+            _ => terminal_v.abs(),
+        }
+    }
+
     /// Parse the event-file spelling (`ok`, `coil-open`, `coil-short`,
     /// The scenario file's name of the fault (the inverse of [`Self::parse`]).
     pub fn name(self) -> &'static str {
@@ -324,6 +344,17 @@ fn stamp(m: &mut DMatrix<f64>, a: usize, b: usize, g: f64) {
 fn inject(rhs: &mut DVector<f64>, node: usize, i: f64) {
     if node > 0 {
         rhs[node - 1] += i;
+    }
+}
+
+/// Whether a contactor in state `on` whose coil acts on `u` V runs its timer towards a
+/// change: a picked-up one under its drop-out voltage, a released one at or over its
+/// pick-up voltage (`step` runs the timer on this, `at_rest` asks it).
+fn contactor_changing(on: bool, u: f64, pickup_v: f64, dropout_v: f64) -> bool {
+    if on {
+        u < dropout_v
+    } else {
+        u >= pickup_v
     }
 }
 
@@ -1056,29 +1087,14 @@ impl Circuit {
                     fault,
                     ..
                 } => {
-                    let blocked = match fault {
-                        ContactorFault::Welded => true,
-                        ContactorFault::WontPickUp => !*on,
-                        ContactorFault::WontDropOut => *on,
-                        _ => false,
-                    };
-                    if blocked {
+                    if fault.holds(*on) {
                         *timer_s = 0.0;
                         continue;
                     }
                     let b = self.statics[*coil];
-                    // An open or shorted coil makes no useful field whatever
-                    // the voltage across its terminals.
-                    let u = match fault {
-                        ContactorFault::CoilOpen | ContactorFault::CoilShort => 0.0,
-                        _ => (volt(&self.v, b.a) - volt(&self.v, b.b)).abs(),
-                    };
-                    let (cond, delay) = if *on {
-                        (u < *dropout_v, *dropout_delay_s)
-                    } else {
-                        (u >= *pickup_v, *pickup_delay_s)
-                    };
-                    if cond {
+                    let u = fault.effective_coil_v(volt(&self.v, b.a) - volt(&self.v, b.b));
+                    let delay = if *on { *dropout_delay_s } else { *pickup_delay_s };
+                    if contactor_changing(*on, u, *pickup_v, *dropout_v) {
                         *timer_s += dt_s;
                         if *timer_s >= delay - TIME_EPS_S {
                             *on = !*on;
@@ -1167,26 +1183,16 @@ impl Circuit {
                 fault,
                 ..
             } => {
-                let blocked = match fault {
-                    ContactorFault::Welded => true,
-                    ContactorFault::WontPickUp => !*on,
-                    ContactorFault::WontDropOut => *on,
-                    _ => false,
-                };
                 if *timer_s != 0.0 {
                     return false;
                 }
-                if blocked {
+                if fault.holds(*on) {
                     return true;
                 }
                 let b = self.statics[*coil];
-                let u = match fault {
-                    ContactorFault::CoilOpen | ContactorFault::CoilShort => 0.0,
-                    _ => (volt(&self.v, b.a) - volt(&self.v, b.b)).abs(),
-                };
+                let u = fault.effective_coil_v(volt(&self.v, b.a) - volt(&self.v, b.b));
                 // the condition that would run the timer (`step`)
-                let moving = if *on { u < *dropout_v } else { u >= *pickup_v };
-                !moving
+                !contactor_changing(*on, u, *pickup_v, *dropout_v)
             }
             ElemRt::Sensor { pending, .. } => pending.is_none(),
             _ => true,

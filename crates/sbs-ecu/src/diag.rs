@@ -65,6 +65,15 @@ pub enum DiagCode {
     GuidanceRejected,
 }
 
+/// The codes that say what happened, not that a part is faulty
+/// ([`DiagCode::is_transient`]).
+const TRANSIENT: [DiagCode; 4] = [
+    DiagCode::SupplyUnderVoltage,
+    DiagCode::AuxiliarySteering,
+    DiagCode::GuidanceLost,
+    DiagCode::GuidanceRejected,
+];
+
 /// Number of distinct codes (the latch table's size).
 pub const CODES: usize = 6 * 3 + 16;
 
@@ -94,13 +103,7 @@ impl DiagCode {
     /// the condition has passed the machine is as sound as before, so these do not stop
     /// the centring trim.
     pub fn is_transient(self) -> bool {
-        matches!(
-            self,
-            DiagCode::SupplyUnderVoltage
-                | DiagCode::AuxiliarySteering
-                | DiagCode::GuidanceLost
-                | DiagCode::GuidanceRejected
-        )
+        TRANSIENT.contains(&self)
     }
 
     /// The code's number (shown as `E<number>` in trace.csv and summary.json).
@@ -295,12 +298,6 @@ impl Latch {
 
     /// Whether a code that is not [`DiagCode::is_transient`] is latched.
     pub(crate) fn any_fault(&self) -> bool {
-        const TRANSIENT: [DiagCode; 4] = [
-            DiagCode::SupplyUnderVoltage,
-            DiagCode::AuxiliarySteering,
-            DiagCode::GuidanceLost,
-            DiagCode::GuidanceRejected,
-        ];
         self.at_s
             .iter()
             .enumerate()

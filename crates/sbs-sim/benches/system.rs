@@ -17,15 +17,20 @@ const SCENARIO: &str = include_str!("turn-and-return-10s.toml");
 
 fn bench(c: &mut Criterion) {
     let scenario = Scenario::parse(SCENARIO, "bench").unwrap();
-    let prepared = prepare(&scenario, None, None).unwrap();
+    let turn = prepare(&scenario, None, None).unwrap();
+    let mixed = prepare(&Scenario::load("mixed-60s").unwrap(), None, None).unwrap();
     let mut g = c.benchmark_group("system");
     g.sample_size(20);
     let adaptive = PlantSolver::adaptive(1e-3);
-    for (name, solver, skip_quiet) in [
-        ("turn_and_return_10s", PlantSolver::Fixed, false),
-        ("turn_and_return_10s_adaptive", adaptive, false),
-        // quiet stretches fast-forwarded (Steps::skip_quiet, docs/performance.md)
-        ("turn_and_return_10s_adaptive_skip", adaptive, true),
+    // the adaptive solver alone, and with the quiet stretches fast-forwarded
+    // (Steps::skip_quiet, docs/performance.md)
+    for (name, prepared, solver, skip_quiet) in [
+        ("turn_and_return_10s", &turn, PlantSolver::Fixed, false),
+        ("turn_and_return_10s_adaptive", &turn, adaptive, false),
+        ("turn_and_return_10s_adaptive_skip", &turn, adaptive, true),
+        ("mixed_60s", &mixed, PlantSolver::Fixed, false),
+        ("mixed_60s_adaptive", &mixed, adaptive, false),
+        ("mixed_60s_adaptive_skip", &mixed, adaptive, true),
     ] {
         let steps = Steps {
             solver,
@@ -37,30 +42,7 @@ fn bench(c: &mut Criterion) {
                 black_box(
                     prepared
                         .run(steps, |_| {})
-                        .expect("the benchmark turn stays sane")
-                        .summary
-                        .final_wheel_angle_deg,
-                )
-            })
-        });
-    }
-    let mixed = prepare(&Scenario::load("mixed-60s").unwrap(), None, None).unwrap();
-    for (name, solver, skip_quiet) in [
-        ("mixed_60s", PlantSolver::Fixed, false),
-        ("mixed_60s_adaptive", adaptive, false),
-        ("mixed_60s_adaptive_skip", adaptive, true),
-    ] {
-        let steps = Steps {
-            solver,
-            skip_quiet,
-            ..Steps::default()
-        };
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                black_box(
-                    mixed
-                        .run(steps, |_| {})
-                        .expect("the mixed manoeuvre stays sane")
+                        .expect("the benchmark runs stay sane")
                         .summary
                         .final_wheel_angle_deg,
                 )

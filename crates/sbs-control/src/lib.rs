@@ -464,6 +464,16 @@ pub trait Controller {
     fn quiet(&self) -> bool {
         false
     }
+
+    /// False for a controller whose [`Controller::step`] never reads
+    /// [`ControllerInputs::coil_current_a`] (one without current sense: the relay
+    /// circuits, whose contacts and coils are wired, not measured). The skip rule's
+    /// comparison ([`Controller::quiet`]) then leaves those values out, so a coil
+    /// current still settling onto its drive (the winding's L/R lag, tens of ticks)
+    /// does not end a quiet stretch. The default, true, is always correct.
+    fn reads_coil_currents(&self) -> bool {
+        true
+    }
 }
 
 impl<C: Controller + ?Sized> Controller for &mut C {
@@ -478,6 +488,9 @@ impl<C: Controller + ?Sized> Controller for &mut C {
     }
     fn quiet(&self) -> bool {
         (**self).quiet()
+    }
+    fn reads_coil_currents(&self) -> bool {
+        (**self).reads_coil_currents()
     }
 }
 

@@ -155,6 +155,18 @@ impl Machine {
         }
     }
 
+    /// True when every photo sensor holds at `ring_m` ([`PhotoSensorModel::holds_at`]):
+    /// sensing the ring there and running the response timers would change no output.
+    pub fn photo_holds_at(&self, ring_m: f64) -> bool {
+        self.photo.iter().flatten().all(|s| s.holds_at(ring_m))
+    }
+
+    /// True when a wheel-angle sensor or a main-line pressure sensor is fitted: signals
+    /// that sample the plant's state itself rather than a beam edge.
+    pub fn has_signal_sensors(&self) -> bool {
+        self.was.is_some() || self.main_pressure.is_some()
+    }
+
     /// Run the sensors' response timers over `dt_s`.
     pub fn advance_sensors(&mut self, dt_s: f64) {
         for s in self.photo.iter_mut().flatten() {

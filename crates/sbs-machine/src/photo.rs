@@ -140,6 +140,16 @@ impl PhotoSensorModel {
         }
     }
 
+    /// True when the optics seeing the ring at `ring_m` would change nothing: no
+    /// response is pending and the beam's state there is the output's (or the output
+    /// is stuck). A caller that steps the plant ahead of the sensors (the
+    /// co-simulation's quiet stretches, issue 17) checks each tick's ring position
+    /// with this instead of sensing it: while it holds, [`PhotoSensorModel::sense`]
+    /// and [`PhotoSensorModel::advance`] leave the output where it is.
+    pub fn holds_at(&self, ring_m: f64) -> bool {
+        self.pending.is_none() && (self.fault.is_stuck() || self.beam_clear(ring_m) == self.closed)
+    }
+
     /// Run the response timer over `dt_s`.
     pub fn advance(&mut self, dt_s: f64) {
         if let Some((state, left)) = &mut self.pending {
@@ -197,6 +207,43 @@ mod tests {
                 out
             })
             .collect()
+    }
+
+    #[test]
+    fn holds_at_says_exactly_when_sensing_the_ring_there_would_change_nothing() {
+        // from states reached along a sweep (pending responses included), and with
+        // each fault: holding means one sense and one advance leave the output and
+        // the pending response as they were; not holding means they change one of them
+        let faults = [
+            SensorFault::None,
+            SensorFault::StuckOpen,
+            SensorFault::StuckClosed,
+            SensorFault::Offset { shift_m: 1e-3 },
+        ];
+        let (mut held, mut changed) = (0, 0);
+        for f in faults {
+            let mut s = PhotoSensorModel::new(P3);
+            s.set_fault(f);
+            for k in 0..400 {
+                // the ring swings through the window and back, 0.05 mm per tick
+                let x = |j: i32| 1e-3 * (5.0 * (j as f64 * 0.02).sin());
+                let ring = x(k);
+                let probe = x(k + 1);
+                let mut next = s;
+                next.sense(probe);
+                next.advance(1e-3);
+                let same = (next.output_closed(), next.pending) == (s.output_closed(), s.pending);
+                assert_eq!(s.holds_at(probe), same, "{f:?} at tick {k}");
+                if same {
+                    held += 1;
+                } else {
+                    changed += 1;
+                }
+                s.sense(ring);
+                s.advance(1e-3);
+            }
+        }
+        assert!(held > 100 && changed > 10, "{held} held, {changed} changed");
     }
 
     #[test]

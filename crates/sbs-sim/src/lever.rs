@@ -80,6 +80,16 @@ impl LeverTimeline {
         self.geometry
     }
 
+    /// The time of the first command after `t_s` (infinite if none): a lever at rest
+    /// at `t_s` stays where it is at every instant before it.
+    pub fn next_command_after_s(&self, t_s: f64) -> f64 {
+        self.moves
+            .iter()
+            .map(|m| m.t_s)
+            .filter(|&t| t > t_s)
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Travel at `t_s` and its rate (mm, mm/s).
     pub fn at(&self, t_s: f64) -> (f64, f64) {
         let mut pos = 0.0;
@@ -120,6 +130,39 @@ mod tests {
                 hold_mm: 4.5,
             },
         )
+    }
+
+    #[test]
+    fn a_lever_at_rest_stays_there_until_the_next_command() {
+        let l = timeline(
+            "[[lever]]\nt_s = 1.0\nposition = \"left\"\n[[lever]]\nt_s = 2.0\nposition = \"right-hold\"\n[[lever]]\nt_s = 2.05\nposition = \"neutral\"\n",
+            0.1,
+        );
+        let mut at_rest = 0;
+        for k in 0..4000 {
+            let t = k as f64 * 1e-3;
+            let (x, rate) = l.at(t);
+            let next = l.next_command_after_s(t);
+            assert!(next > t);
+            if rate != 0.0 {
+                continue;
+            }
+            at_rest += 1;
+            for j in k..4000 {
+                let u = j as f64 * 1e-3;
+                if u >= next {
+                    break;
+                }
+                assert_eq!(
+                    l.at(u),
+                    (x, 0.0),
+                    "from {t} s, at {u} s (next command at {next} s)"
+                );
+            }
+        }
+        assert!(at_rest > 3000, "{at_rest}");
+        assert_eq!(l.next_command_after_s(1.0), 2.0);
+        assert_eq!(l.next_command_after_s(2.05), f64::INFINITY);
     }
 
     #[test]

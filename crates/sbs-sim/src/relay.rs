@@ -212,6 +212,12 @@ impl Controller for RelayController {
         self.unchanged_by_last_tick && self.main.at_rest() && self.aux.at_rest()
     }
 
+    /// The relay circuits have no current sense: `step` reads contacts, sensors and
+    /// supplies only.
+    fn reads_coil_currents(&self) -> bool {
+        false
+    }
+
     fn step(&mut self, _now_s: f64, inputs: &ControllerInputs) -> ControllerOutputs {
         // inputs → contacts
         set_buttons(&mut self.main, self.main_buttons, [&inputs.b1, &inputs.b2]);

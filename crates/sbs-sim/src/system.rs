@@ -30,9 +30,11 @@
 //!
 //! Quiet stretches ([`Steps::skip_quiet`], issue 17): while the controller promises
 //! quiet ([`Controller::quiet`]) and nothing it reads changes, [`System::run`] skips its
-//! steps, and with the adaptive solver steps the plant across many ticks, the rows in
-//! between interpolated; a change inside a stretch rolls it back and redoes it tick by
-//! tick (docs/performance.md, "Quiet stretches").
+//! steps, and with the adaptive solver runs the plant ahead across many ticks, the
+//! rows in between interpolated, whether the wheels move or not; the first tick at
+//! which a photo sensor's beam or a valve armature would change ends the stretch there
+//! ([`System::run_ahead`]). Anything else that changes inside a stretch rolls it back
+//! and redoes it tick by tick (docs/performance.md, "Quiet stretches").
 
 use crate::fault::{CircuitFaultKind, Fault, MachineFault};
 use crate::lever::{LeverGeometry, LeverTimeline};
@@ -536,6 +538,16 @@ impl Control {
         }
     }
 
+    /// Whether the controller reads the coil current sense
+    /// ([`Controller::reads_coil_currents`]).
+    fn reads_coil_currents(&self) -> bool {
+        match self {
+            Control::Relay(r) => r.reads_coil_currents(),
+            Control::Ecu(e) => e.reads_coil_currents(),
+            Control::Other(c) => c.reads_coil_currents(),
+        }
+    }
+
     /// A copy, when the controller's type is known (the relay circuits, the ECU).
     fn try_clone(&self) -> Option<Control> {
         match self {
@@ -1016,6 +1028,17 @@ impl System {
         }
     }
 
+    /// True when the controller's inputs now are `last` as far as the controller reads
+    /// them: all of them, or all but the coil current sense for a controller that
+    /// does not read it ([`Controller::reads_coil_currents`]).
+    fn inputs_unchanged(&self, last: &ControllerInputs) -> bool {
+        let mut now = self.inputs();
+        if !self.control.reads_coil_currents() {
+            now.coil_current_a = last.coil_current_a;
+        }
+        now == *last
+    }
+
     fn bus_v(&self) -> f64 {
         if self.supply_on {
             self.supply_v
@@ -1300,14 +1323,20 @@ impl System {
 
     /// The present state as a trace row.
     pub fn row(&self) -> TraceRow {
-        let o = &self.out;
+        self.row_of(&self.out, self.time_s())
+    }
+
+    /// A trace row at `t_s` with the plant's outputs `o` and everything else as it
+    /// is now (inside a quiet stretch the machine, the lever and the controller's
+    /// outputs do not change).
+    fn row_of(&self, o: &PlantOutputs, t_s: f64) -> TraceRow {
         let m = &self.machine;
         let cur = |c: Coil| m.coil_current_a(c).abs();
         let (c1_on, c2_on) = self.relay().map_or((false, false), |r| r.c1_c2_on());
         let x_m = self.lever_mm / 1000.0;
         let v_m_s = self.lever_rate_mm_s / 1000.0;
         TraceRow {
-            t_s: self.time_s(),
+            t_s,
             lever_travel_mm: self.lever_mm,
             wheel_angle_deg: 0.5 * (o.wheel_angle_left_rad + o.wheel_angle_right_rad).to_degrees(),
             wheel_left_deg: o.wheel_angle_left_rad.to_degrees(),
@@ -1321,7 +1350,7 @@ impl System {
             chamber_a_bar: o.chamber_a_pa / 1e5,
             chamber_b_bar: o.chamber_b_pa / 1e5,
             aux_motor_on: m.motor_fitted && o.aux_motor_current_a.abs() > 0.5,
-            speed_kmh: self.speed_kmh(self.time_s()),
+            speed_kmh: self.speed_kmh(t_s),
             x_m: o.vehicle_x_m,
             y_m: o.vehicle_y_m,
             heading_deg: o.heading_rad.to_degrees(),
@@ -1348,10 +1377,18 @@ impl System {
     /// failure is returned with the time, the quantity and the input most likely to
     /// blame.
     pub fn check_sane(&self) -> Result<(), Divergence> {
-        let o = &self.out;
+        self.plant_sane(&self.out, self.time_s())?;
+        self.circuits_sane()
+    }
+
+    /// The plant's part of [`System::check_sane`] on the outputs `o` at `t_s`. Every
+    /// bound is an interval of one quantity (finite, |p| at most 10× the relief, |x|
+    /// at most the half stroke and 5 mm), so states interpolated linearly between two
+    /// sane ones are sane too: a quiet stretch checks only the integrator's states.
+    fn plant_sane(&self, o: &PlantOutputs, t_s: f64) -> Result<(), Divergence> {
         let b = &self.bounds;
         let fail = |quantity, value, unit, why: String, likely| Divergence {
-            t_s: self.time_s(),
+            t_s,
             quantity,
             value,
             unit,
@@ -1426,6 +1463,19 @@ impl System {
                 "hydraulics.end_stop_stiffness_n_per_m, or the pump and relief keys (the force on the stop)",
             ));
         }
+        Ok(())
+    }
+
+    /// The relay circuits' part of [`System::check_sane`]: every nodal solve converged.
+    fn circuits_sane(&self) -> Result<(), Divergence> {
+        let fail = |quantity, value, unit, why: String, likely| Divergence {
+            t_s: self.time_s(),
+            quantity,
+            value,
+            unit,
+            why,
+            likely,
+        };
         for (which, c) in self.relay_circuits() {
             let bad = c.failed_solve_count() + c.unconverged_count();
             if bad > 0 {
@@ -1528,8 +1578,8 @@ impl System {
     /// [`Steps::skip_quiet`] is on, the controller can be copied (for a rollback) and
     /// promised quiet after its last step ([`Controller::quiet`]), no host input is
     /// set ([`System::set_external`]), the scenario sends no guidance stream, the
-    /// plant has settled ([`System::settled`]) and no rollback happened within the
-    /// back-off. It ends before the first tick at which a scenario event falls due
+    /// plant may run ahead ([`System::runs_ahead`]) or else has settled
+    /// ([`System::settled`]), and no rollback happened within the back-off. It ends before the first tick at which a scenario event falls due
     /// (aux switch, set, fault, the end of a supply drop), the lever is not where it
     /// stood over the last tick (a lever command moves it), or the vehicle speed
     /// differs from the last tick's; at most [`MAX_STRETCH_TICKS`], and none shorter
@@ -1542,7 +1592,7 @@ impl System {
             || self.external != ExternalInputs::default()
             || !self.scenario.guidance.is_empty()
             || !self.control.quiet()
-            || !self.settled()
+            || !(self.runs_ahead() || self.settled())
         {
             return 0;
         }
@@ -1557,14 +1607,20 @@ impl System {
         .into_iter()
         .flatten()
         .fold(f64::INFINITY, f64::min);
+        // the lever at rest where it stood over the last tick, until its next command
         let lever = (self.lever_mm, self.lever_rate_mm_s);
+        let now_s = self.time_s();
+        if lever.1 != 0.0 || self.lever.at(now_s) != lever {
+            return 0;
+        }
+        let next_lever_s = self.lever.next_command_after_s(now_s);
         let speed = self.last_plant_inputs.vehicle_speed_m_per_s;
         let max = MAX_STRETCH_TICKS.min(n_end.saturating_sub(self.tick));
         let mut n = 0;
         while n < max {
             let t = (self.tick + n) as f64 * dt;
             // as `apply_events` takes them: due within half a tick
-            if next_event_s < t + 0.5 * dt || self.lever.at(t) != lever || self.speed_kmh(t) / 3.6 != speed {
+            if next_event_s < t + 0.5 * dt || t >= next_lever_s || self.speed_kmh(t) / 3.6 != speed {
                 break;
             }
             n += 1;
@@ -1574,6 +1630,193 @@ impl System {
         } else {
             n
         }
+    }
+
+    /// True when a quiet stretch may run the plant ahead of the controller
+    /// ([`System::run_ahead`]) from here: the adaptive solver; no wheel-angle or
+    /// pressure sensor (their samples read the plant's state at every tick); every
+    /// photo sensor holding where the ring is now ([`Machine::photo_holds_at`]); the
+    /// controller's inputs as far as it reads them and its motor terminals now those
+    /// of its last step; the auxiliary motor's speed (its back-EMF at the terminals)
+    /// unchanged over the last tick. Unlike the tick-by-tick fast-forward, the plant
+    /// need not have settled: the wheels may be moving.
+    fn runs_ahead(&self) -> bool {
+        let Some((inputs, terminals)) = &self.last_step else {
+            return false;
+        };
+        self.adaptive.is_some()
+            && !self.machine.has_signal_sensors()
+            && self.machine.photo_holds_at(self.out.ring_position_m)
+            && self.out.aux_motor_speed_rad_per_s == self.prev_out.aux_motor_speed_rad_per_s
+            && self.motor_terminals_now() == *terminals
+            && self.inputs_unchanged(inputs)
+    }
+
+    /// Run a quiet stretch of up to `ticks` logic ticks with the plant ahead of the
+    /// controller ([`System::runs_ahead`] holds), pushing a row for each tick.
+    ///
+    /// Inside it nothing the controller reads can change but a photo sensor's beam:
+    /// the lever, the scenario's events and the speed are constant
+    /// ([`System::quiet_ticks`]), no sensor response is pending, and the coil current
+    /// sense, which may still be settling, is not read. So the controller is not
+    /// stepped, and the plant is advanced with its inputs of the stretch's start,
+    /// 0.1 s at a time ([`CHUNK_TICKS`]). That is exact while no armature would change:
+    /// the plant reads the coil currents only through the armatures' latch. The
+    /// windings are still driven tick by tick (their currents are in the rows, and a
+    /// current that crosses a pick-up or drop-out threshold is an event), and each
+    /// tick's plant outputs are interpolated linearly between the integrator's
+    /// accepted states.
+    ///
+    /// Events are located, not sampled: the first tick at which an armature would
+    /// change under that tick's currents, or at which a sensor would see the
+    /// interpolated ring differently ([`Machine::photo_holds_at`]), ends the chunk
+    /// there; the plant and the windings go back to the chunk's start and the plant is
+    /// integrated to that tick. The stretch ends there, and [`System::step`] takes
+    /// the tick (unless the photo sensors see no change in the integrator's own state
+    /// there, when it goes on). The plant's sanity is checked on the accepted states
+    /// (enough: [`System::plant_sane`]); a state that fails, an armature the plant
+    /// changes itself or an auxiliary motor that does not stand still rolls the whole
+    /// stretch back and redoes it tick by tick.
+    fn run_ahead(&mut self, ticks: u64, rows: &mut Vec<TraceRow>) -> Result<(), Divergence> {
+        let Some(backup) = self.try_clone() else {
+            return Ok(());
+        };
+        let rows_at = rows.len();
+        let from = self.tick;
+        let end = from + ticks;
+        let held = self.last_plant_inputs;
+        let armatures = *self.plant.armatures();
+        let motor_speed = self.out.aux_motor_speed_rad_per_s;
+        let dt = self.steps.logic_s;
+        let mut samples: Vec<(f64, PlantOutputs)> = Vec::new();
+        let mut ended = false;
+        while self.tick < end && !ended {
+            let c0 = self.tick;
+            let start = (
+                self.plant.clone(),
+                self.adaptive,
+                self.machine.clone(),
+                self.last_plant_inputs,
+            );
+            let chunk_rows = rows.len();
+            let mut c1 = (c0 + CHUNK_TICKS).min(end);
+            loop {
+                let Some(a) = &mut self.adaptive else {
+                    return Ok(());
+                };
+                samples.clear();
+                samples.push((self.plant.time_s(), self.out));
+                let t0 = self.plant.time_s();
+                a.advance_observed(&mut self.plant, (c1 - c0) as f64 * dt, &held, |p| {
+                    samples.push((p.time_s(), p.outputs()))
+                });
+                let bad = *self.plant.armatures() != armatures
+                    || samples.iter().skip(1).any(|(t, o)| {
+                        o.aux_motor_speed_rad_per_s != motor_speed || self.plant_sane(o, *t).is_err()
+                    });
+                if bad {
+                    return self.roll_back(backup, c1 - from, rows, rows_at);
+                }
+                // tick j: its windings, then the sensing at the next tick
+                let exact = self.plant.outputs();
+                let mut stop = None;
+                for j in c0..c1 {
+                    let inputs = self.drive_machine(j as f64 * dt);
+                    if self.plant.armatures_after(&inputs) != armatures {
+                        stop = Some(j);
+                        break;
+                    }
+                    let o = if j + 1 == c1 {
+                        exact
+                    } else {
+                        interpolate(&samples, t0 + (j + 1 - c0) as f64 * dt, exact)
+                    };
+                    rows.push(self.row_of(&o, (j + 1) as f64 * dt));
+                    if !self.machine.photo_holds_at(o.ring_position_m) {
+                        stop = Some(j + 1);
+                        break;
+                    }
+                }
+                let Some(k) = stop else {
+                    self.finish_chunk(&samples, t0, c0, c1, exact);
+                    break;
+                };
+                if k == c1 {
+                    // seen in the integrator's own state: the next step senses it
+                    self.finish_chunk(&samples, t0, c0, c1, exact);
+                    ended = true;
+                    break;
+                }
+                // an event before the chunk's end: back to its start, then to tick k
+                rows.truncate(chunk_rows);
+                (self.plant, self.adaptive, self.machine, self.last_plant_inputs) =
+                    (start.0.clone(), start.1, start.2.clone(), start.3);
+                if k == c0 {
+                    ended = true;
+                    break;
+                }
+                c1 = k;
+            }
+        }
+        if let Some(a) = &self.adaptive {
+            let s = a.stats();
+            self.counts.steps = s.steps;
+            self.counts.rejected = s.rejected;
+            self.counts.plant_evaluations = s.plant_steps;
+        }
+        if self.tick == from {
+            // an armature changes at the stretch's first tick: nothing skipped
+            self.step();
+            self.check_sane()?;
+            rows.push(self.row());
+            return Ok(());
+        }
+        // the optics saw every tick's ring but the last (which the next step senses)
+        self.machine.sense(self.prev_out.ring_position_m);
+        self.counts.ticks_skipped += self.tick - from;
+        self.counts.stretches += 1;
+        self.skip_backoff_ticks = MIN_STRETCH_TICKS;
+        Ok(())
+    }
+
+    /// A chunk of [`System::run_ahead`] done through tick `c1`: the plant's outputs
+    /// there (`exact`, the integrator's state) and a tick before (interpolated from
+    /// `samples`, which start at plant time `t0` = tick `c0`).
+    fn finish_chunk(
+        &mut self,
+        samples: &[(f64, PlantOutputs)],
+        t0: f64,
+        c0: u64,
+        c1: u64,
+        exact: PlantOutputs,
+    ) {
+        let dt = self.steps.logic_s;
+        self.prev_out = interpolate(samples, t0 + (c1 - c0 - 1) as f64 * dt, exact);
+        self.out = exact;
+        self.tick = c1;
+    }
+
+    /// Roll a quiet stretch back to `backup` (its start) and redo `ticks` of it tick
+    /// by tick, with the rows from `rows_at` on redone; the next stretch waits out
+    /// the back-off.
+    fn roll_back(
+        &mut self,
+        backup: System,
+        ticks: u64,
+        rows: &mut Vec<TraceRow>,
+        rows_at: usize,
+    ) -> Result<(), Divergence> {
+        *self = backup;
+        self.counts.stretches_rolled_back += 1;
+        rows.truncate(rows_at);
+        for _ in 0..ticks {
+            self.step();
+            self.check_sane()?;
+            rows.push(self.row());
+        }
+        self.skip_retry_at = self.tick + self.skip_backoff_ticks;
+        self.skip_backoff_ticks = (2 * self.skip_backoff_ticks).min(MAX_STRETCH_TICKS);
+        Ok(())
     }
 
     /// Fast-forward `ticks` logic ticks of a quiet stretch ([`System::quiet_ticks`]),
@@ -1592,9 +1835,9 @@ impl System {
     /// ([`System::try_clone`]) and redone tick by tick through that tick, so every
     /// controller step the run keeps had the inputs it would have had.
     fn fast_forward(&mut self, ticks: u64, rows: &mut Vec<TraceRow>) -> Result<(), Divergence> {
-        /// Plant ticks advanced at once by the adaptive solver: 0.1 s, five of its
-        /// longest steps (20 ms), so a chunk ends on a step of full length.
-        const CHUNK_TICKS: u64 = 100;
+        if self.runs_ahead() {
+            return self.run_ahead(ticks, rows);
+        }
         let Some(backup) = self.try_clone() else {
             // only a bare controller cannot be copied, and `quiet_ticks` excludes it
             for _ in 0..ticks {
@@ -1620,7 +1863,7 @@ impl System {
             let mut same =
                 events_before == self.events_applied() && self.motor_terminals_now() == last_terminals;
             if same && self.tick.is_multiple_of(self.control_every) {
-                same = self.inputs() == last_inputs;
+                same = self.inputs_unchanged(&last_inputs);
             }
             same = same && self.drive_machine(t) == held;
             if same {
@@ -1664,17 +1907,7 @@ impl System {
             }
             if !same {
                 // roll back, redo tick by tick through tick j
-                *self = backup;
-                self.counts.stretches_rolled_back += 1;
-                rows.truncate(rows_at);
-                for _ in 0..=j {
-                    self.step();
-                    self.check_sane()?;
-                    rows.push(self.row());
-                }
-                self.skip_retry_at = self.tick + self.skip_backoff_ticks;
-                self.skip_backoff_ticks = (2 * self.skip_backoff_ticks).min(MAX_STRETCH_TICKS);
-                return Ok(());
+                return self.roll_back(backup, j + 1, rows, rows_at);
             }
             rows.push(self.row());
         }
@@ -1684,6 +1917,11 @@ impl System {
         Ok(())
     }
 }
+
+/// Plant ticks advanced at once by the adaptive solver in a quiet stretch: 0.1 s,
+/// five of its longest steps (20 ms), so a chunk ends on a step of full length; a
+/// photo-sensor edge inside a chunk costs re-integrating at most this much.
+const CHUNK_TICKS: u64 = 100;
 
 /// The plant's outputs at plant time `t_s`, interpolated linearly between the two
 /// accepted states `samples` (time, outputs; in time order) that bracket it; a

@@ -420,7 +420,13 @@ pub fn summarize(scenario: &Scenario, rows: &[TraceRow], wheelbase_m: f64) -> Su
 
     let (path_radius_m, kinematic_radius_m) = radii(&rows[rows.len() * 3 / 4..], wheelbase_m);
     let mut diagnostics: Vec<String> = vec![];
+    // the latched codes change at few rows: name them only there
+    let mut last_diag = None;
     for r in rows {
+        if last_diag == Some(&r.diag) {
+            continue;
+        }
+        last_diag = Some(&r.diag);
         for name in diag_names(&r.diag) {
             if !diagnostics.contains(&name) {
                 diagnostics.push(name);

@@ -171,3 +171,32 @@ fn fast_forward_with_the_adaptive_solver_matches_its_tick_by_tick_run_on_every_b
         "steps across the stretches take fewer plant evaluations"
     );
 }
+
+#[test]
+fn the_plant_runs_ahead_of_the_relay_circuits_while_the_wheels_turn() {
+    // turn-and-return: the wheels move for about 1.5 of its 6 s (the turn to the P1
+    // limit, the return to P3). A stretch that needs the plant settled covers only
+    // the still part (≈ 75 % of the ticks); run ahead, the plant takes the turn and
+    // the return inside stretches too, ended only where a sensor edge, a contactor or
+    // an armature needs the controller (at most a few dozen ticks each).
+    let r = run(
+        "turn-and-return",
+        None,
+        None,
+        Steps::with_solver(PlantSolver::adaptive(1e-3)),
+    );
+    let moving = r
+        .rows
+        .windows(2)
+        .filter(|w| (w[1].wheel_angle_deg - w[0].wheel_angle_deg).abs() > 0.01)
+        .count();
+    let ticks = r.rows.len() as u64 - 1;
+    let i = r.integration;
+    assert!(moving > 1000, "the wheels move on {moving} ticks");
+    assert!(
+        i.ticks_skipped as f64 > 0.97 * ticks as f64,
+        "{} of {ticks} ticks skipped ({moving} moving): {i:?}",
+        i.ticks_skipped
+    );
+    assert_eq!(i.stretches_rolled_back, 0, "{i:?}");
+}

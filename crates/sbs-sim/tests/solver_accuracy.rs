@@ -62,12 +62,13 @@ struct Discrete {
 }
 
 /// One run: the trace at every logic step, its summary, the integration counts and the
-/// discrete signals at every logic step (row for row with the trace).
+/// discrete signals at every logic step (row for row with the trace; `None` for a run
+/// through `System::run`, whose quiet stretches hold them without stepping).
 struct Run {
     rows: Vec<TraceRow>,
     summary: Summary,
     integration: IntegrationCounts,
-    discrete: Vec<Discrete>,
+    discrete: Option<Vec<Discrete>>,
 }
 
 fn driven(d: Drive) -> bool {
@@ -111,7 +112,23 @@ fn run(scenario: &str, control: Option<&str>, solver: PlantSolver, plant_substep
         rows,
         summary,
         integration: sys.integration_counts(),
-        discrete,
+        discrete: Some(discrete),
+    }
+}
+
+/// Run `scenario` as `sbs simulate --solver adaptive` does: through `System::run`
+/// with the quiet stretches run ahead ([`Steps::with_solver`]).
+fn run_skipping(scenario: &str, control: Option<&str>, rtol: f64) -> Run {
+    let sc = Scenario::load(scenario).expect("built-in scenario");
+    let p = prepare(&sc, None, control).expect("prepares");
+    let r = p
+        .run(Steps::with_solver(PlantSolver::adaptive(rtol)), |_| {})
+        .unwrap_or_else(|e| panic!("{scenario}: {e}"));
+    Run {
+        rows: r.rows,
+        summary: r.summary,
+        integration: r.integration,
+        discrete: None,
     }
 }
 
@@ -159,15 +176,19 @@ fn compare(label: &str, a: &Run, b: &Run) -> (Vec<String>, f64) {
     trace_signal("aux motor", |r| r.aux_motor_on.to_string());
     trace_signal("warning", |r| r.warning_on.to_string());
     trace_signal("diagnostics", |r| format!("{:?}", r.diag));
-    for (i, sensor) in sbs_control::PhotoSensor::ALL.iter().enumerate() {
-        let va: Vec<bool> = a.discrete.iter().map(|d| d.photo[i]).collect();
-        let vb: Vec<bool> = b.discrete.iter().map(|d| d.photo[i]).collect();
-        signals.push((sensor.name().to_string(), edges(&t, &va), edges(&t, &vb)));
-    }
-    for (i, coil) in sbs_control::Coil::ALL.iter().enumerate() {
-        let va: Vec<bool> = a.discrete.iter().map(|d| d.coils[i]).collect();
-        let vb: Vec<bool> = b.discrete.iter().map(|d| d.coils[i]).collect();
-        signals.push((format!("{coil:?} drive"), edges(&t, &va), edges(&t, &vb)));
+    trace_signal("S-A fed", |r| (r.sa_a > 0.5).to_string());
+    trace_signal("S-B fed", |r| (r.sb_a > 0.5).to_string());
+    if let (Some(da), Some(db)) = (&a.discrete, &b.discrete) {
+        for (i, sensor) in sbs_control::PhotoSensor::ALL.iter().enumerate() {
+            let va: Vec<bool> = da.iter().map(|d| d.photo[i]).collect();
+            let vb: Vec<bool> = db.iter().map(|d| d.photo[i]).collect();
+            signals.push((sensor.name().to_string(), edges(&t, &va), edges(&t, &vb)));
+        }
+        for (i, coil) in sbs_control::Coil::ALL.iter().enumerate() {
+            let va: Vec<bool> = da.iter().map(|d| d.coils[i]).collect();
+            let vb: Vec<bool> = db.iter().map(|d| d.coils[i]).collect();
+            signals.push((format!("{coil:?} drive"), edges(&t, &va), edges(&t, &vb)));
+        }
     }
     let mut worst = 0.0f64;
     for (what, ea, eb) in signals {
@@ -202,18 +223,27 @@ fn check(scenario: &str, control: Option<&str>, rtol: f64) -> Verdict {
         PlantSolver::adaptive(rtol),
         Steps::default().plant_substeps,
     );
+    let s = run_skipping(scenario, control, rtol);
     let r = run(scenario, control, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
     let (mut bad, shift_a) = compare(&format!("{label} adaptive vs reference"), &r, &a);
-    let (against_fixed, _) = compare(&format!("{label} adaptive vs fixed"), &f, &a);
+    let (bad_s, shift_s) = compare(
+        &format!("{label} adaptive + quiet stretches vs reference"),
+        &r,
+        &s,
+    );
+    bad.extend(bad_s);
     let (fixed_vs_reference, shift_f) = compare(&format!("{label} fixed vs reference"), &r, &f);
     let mut note = String::new();
-    if !against_fixed.is_empty() {
-        if fixed_vs_reference.is_empty() {
-            // the fixed run is within the reference's bounds and the adaptive one is not
-            // within the fixed run's: the adaptive run is the one off
-            bad.extend(against_fixed);
-        } else {
-            note = format!("; the fixed run is off the reference: {fixed_vs_reference:?}");
+    for (what, b) in [("adaptive", &a), ("adaptive + quiet stretches", &s)] {
+        let (against_fixed, _) = compare(&format!("{label} {what} vs fixed"), &f, b);
+        if !against_fixed.is_empty() {
+            if fixed_vs_reference.is_empty() {
+                // the fixed run is within the reference's bounds and this one is not
+                // within the fixed run's: this run is the one off
+                bad.extend(against_fixed);
+            } else if note.is_empty() {
+                note = format!("; the fixed run is off the reference: {fixed_vs_reference:?}");
+            }
         }
     }
     let d = |x: Option<f64>, y: Option<f64>| match (x, y) {
@@ -221,20 +251,26 @@ fn check(scenario: &str, control: Option<&str>, rtol: f64) -> Verdict {
         _ => "—".into(),
     };
     let line = format!(
-        "{label}: trace error adaptive {:.3} %, fixed {:.3} % of the reference; limit Δ adaptive {} / {}, fixed {} / {}°; centring Δ adaptive {}, fixed {}°; largest edge shift adaptive {:.0} ms, fixed {:.0} ms; steps fixed {}, adaptive {} ({} evaluations), events {} / {}{note}",
+        "{label}: trace error adaptive {:.3} %, with quiet stretches {:.3} %, fixed {:.3} % of the reference; limit Δ adaptive {} / {}, fixed {} / {}°; centring Δ adaptive {}, with quiet stretches {}, fixed {}°; largest edge shift adaptive {:.0} ms, with quiet stretches {:.0} ms, fixed {:.0} ms; steps fixed {}, adaptive {} ({} evaluations), with quiet stretches {} ({} evaluations, {} ticks skipped), events {} / {}{note}",
         100.0 * trace_error(&r, &a),
+        100.0 * trace_error(&r, &s),
         100.0 * trace_error(&r, &f),
         d(Some(r.summary.max_wheel_angle_deg), Some(a.summary.max_wheel_angle_deg)),
         d(Some(r.summary.min_wheel_angle_deg), Some(a.summary.min_wheel_angle_deg)),
         d(Some(r.summary.max_wheel_angle_deg), Some(f.summary.max_wheel_angle_deg)),
         d(Some(r.summary.min_wheel_angle_deg), Some(f.summary.min_wheel_angle_deg)),
         d(r.summary.centring_error_deg, a.summary.centring_error_deg),
+        d(r.summary.centring_error_deg, s.summary.centring_error_deg),
         d(r.summary.centring_error_deg, f.summary.centring_error_deg),
         1e3 * shift_a,
+        1e3 * shift_s,
         1e3 * shift_f,
         f.integration.steps,
         a.integration.steps,
         a.integration.plant_evaluations,
+        s.integration.steps,
+        s.integration.plant_evaluations,
+        s.integration.ticks_skipped,
         f.integration.events,
         a.integration.events,
     );

@@ -182,7 +182,7 @@ fn expected(row: &TraceRow) -> Vec<f64> {
 fn reference(vehicle: Option<&str>) -> Vec<TraceRow> {
     let s = Scenario::load("turn-and-return").unwrap();
     let p = sbs_sim::runner::prepare(&s, vehicle, None).unwrap();
-    p.run(Steps::default(), |_| {}).unwrap().rows
+    p.run(Steps::default(), |_| {}).unwrap().rows.into_vec()
 }
 
 /// Drive the FMU with the reference's lever (the travel a row reports is the one its

@@ -18,8 +18,8 @@
 //! step holds the valve areas of its start, so the edge's opening inside the step is
 //! late by up to the step, in the whole and the halves alike, where the estimate cannot
 //! see it (docs/performance.md, "Adaptive plant solver"). A discontinuity in the inputs (an
-//! armature picks up or releases, the engine, the motor voltage or the vehicle speed
-//! changes) restarts the controller at [`AdaptiveTolerances::restart_step_s`], so the
+//! armature picks up or releases, the engine or the motor voltage changes, the vehicle
+//! speed jumps) restarts the controller at [`AdaptiveTolerances::restart_step_s`], so the
 //! switching transient is not first met with a long step.
 //!
 //! The continuous states are extrapolated; the oil ledger ([`Plant::volumes`]) and the
@@ -77,6 +77,13 @@ pub const ABS_TOL: [f64; N_STATES] = [
     1e3, 1e3, 1e3, 1e3, 1e-5, 1e-4, 1e-4, 1e-2, 1e-4, 1e-2, 1e-4, 1e-4, 1e-1, 1e-8, 1e-3, 1e-3, 1e-5,
 ];
 
+/// Largest change of the vehicle speed between two calls that is not a jump, m/s:
+/// 0.01 m/s (0.036 km/h). A scenario's speed ramp sampled at 1 ms ticks changes by
+/// about 1e-3 m/s per tick (10 km/h over 3 s: 9.3e-4 m/s), where a restart at the
+/// smallest step every tick would take a dozen plant steps per tick for nothing; a
+/// step change of the speed (a scenario that sets it at once) is far above it.
+pub const SPEED_JUMP_M_PER_S: f64 = 0.01;
+
 /// What the adaptive integrator did so far.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct AdaptiveStats {
@@ -98,7 +105,7 @@ pub struct AdaptiveStats {
 pub struct Adaptive {
     tol: AdaptiveTolerances,
     h_next_s: f64,
-    last_inputs: Option<(Armatures, [u64; 3])>,
+    last_inputs: Option<((Armatures, [u64; 2]), f64)>,
     stats: AdaptiveStats,
 }
 
@@ -185,26 +192,32 @@ impl Adaptive {
     }
 
     /// Restart at a small step if the inputs jumped since the last call: an armature
-    /// would change (the latch, [`Plant::armatures_after`]), or the engine speed, the
-    /// aux motor voltage or the vehicle speed differ.
+    /// would change (the latch, [`Plant::armatures_after`]), the engine speed or the
+    /// aux motor voltage differ, or the vehicle speed differs by more than
+    /// [`SPEED_JUMP_M_PER_S`] (less is a speed ramp sampled at the caller's ticks,
+    /// which the error control follows without a restart).
     fn note_inputs(&mut self, plant: &Plant, u: &PlantInputs) {
         let key = (
             plant.armatures_after(u),
-            [
-                u.engine_speed_rpm.to_bits(),
-                u.aux_motor_voltage_v.to_bits(),
-                u.vehicle_speed_m_per_s.to_bits(),
-            ],
+            [u.engine_speed_rpm.to_bits(), u.aux_motor_voltage_v.to_bits()],
         );
+        let speed = u.vehicle_speed_m_per_s;
         let changed = match self.last_inputs {
-            Some(k) => k != key,
+            Some((k, last_speed)) => {
+                let jumped = match (speed - last_speed).abs() {
+                    d if d <= SPEED_JUMP_M_PER_S => false,
+                    // more, or not a number
+                    _ => true,
+                };
+                k != key || jumped
+            }
             None => true,
         } || key.0 != *plant.armatures();
         if changed {
             self.h_next_s = self.h_next_s.min(self.tol.restart_step_s);
             self.stats.restarts += 1;
         }
-        self.last_inputs = Some(key);
+        self.last_inputs = Some((key, speed));
     }
 
     /// One trial step of `h`: `plant` advanced to the extrapolated state if accepted

@@ -182,10 +182,10 @@ impl Machine {
     /// Feed the windings with the controller's drives for one tick of `dt_s`: the main
     /// coils from `supply_v`, the auxiliary coils and the motor from `aux_supply_v`.
     pub fn drive(&mut self, out: &ControllerOutputs, supply_v: f64, aux_supply_v: f64, dt_s: f64) {
-        for (c, w) in Coil::ALL.iter().zip(self.coils.iter_mut()) {
+        let v = Self::coil_voltages_v(out, supply_v, aux_supply_v);
+        for (w, v) in self.coils.iter_mut().zip(v) {
             if let Some(w) = w {
-                let bus = if c.is_aux() { aux_supply_v } else { supply_v };
-                w.step(dt_s, out.coil(*c).level() * bus);
+                w.step(dt_s, v);
             }
         }
         self.motor_voltage_v = if self.motor_fitted {
@@ -193,6 +193,13 @@ impl Machine {
         } else {
             0.0
         };
+    }
+
+    /// The voltage [`Machine::drive`] puts across each coil's winding for the drives
+    /// `out`, V, indexed by [`Coil`]: the main coils' levels of `supply_v`, the
+    /// auxiliary coils' of `aux_supply_v`.
+    pub fn coil_voltages_v(out: &ControllerOutputs, supply_v: f64, aux_supply_v: f64) -> [f64; COILS] {
+        Coil::ALL.map(|c| out.coil(c).level() * if c.is_aux() { aux_supply_v } else { supply_v })
     }
 
     /// Current in coil `c`'s winding, A (signed; 0 when not fitted).

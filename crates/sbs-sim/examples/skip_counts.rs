@@ -52,7 +52,7 @@ fn main() {
             dev
         );
         if name == "adaptive" {
-            reference = Some(r.rows);
+            reference = Some(r.rows.into_vec());
         }
     }
 }

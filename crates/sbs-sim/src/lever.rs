@@ -39,6 +39,10 @@ struct Move {
 #[derive(Debug, Clone, PartialEq)]
 pub struct LeverTimeline {
     moves: Vec<Move>,
+    /// The travel at each move's start, mm (where the moves before it left the
+    /// lever), so that [`LeverTimeline::at`] finds its move by bisection instead of
+    /// replaying every move before it.
+    starts_mm: Vec<f64>,
     move_time_s: f64,
     geometry: LeverGeometry,
 }
@@ -47,16 +51,39 @@ impl LeverTimeline {
     /// Resolve the scenario's lever commands on `geometry`. Explicit travels beyond the
     /// full travel are clamped to it (the lever hits its stop).
     pub fn new(scenario: &Scenario, geometry: LeverGeometry) -> Self {
-        let moves = scenario
+        let moves: Vec<Move> = scenario
             .lever
             .iter()
             .map(|e| Self::resolve(e, geometry))
             .collect();
-        Self {
-            moves,
+        let mut timeline = Self {
+            moves: Vec::new(),
+            starts_mm: Vec::new(),
             move_time_s: scenario.lever_move_time_s,
             geometry,
+        };
+        for m in moves {
+            timeline.append(m);
         }
+        timeline
+    }
+
+    /// Append a move (not earlier than the last), with the travel it starts from:
+    /// where the last move has taken the lever by the new move's time.
+    fn append(&mut self, m: Move) {
+        let start_mm = match (self.moves.last(), self.starts_mm.last()) {
+            (Some(last), Some(&from)) => self.travel(last, from, m.t_s).0,
+            _ => 0.0,
+        };
+        self.moves.push(m);
+        self.starts_mm.push(start_mm);
+    }
+
+    /// Travel and rate of move `m` begun at travel `from` (mm), evaluated at `until`
+    /// (its own time or later), and whether it is still under way there.
+    fn travel(&self, m: &Move, from: f64, until: f64) -> (f64, bool) {
+        let frac = ((until - m.t_s) / self.move_time_s).clamp(0.0, 1.0);
+        (from + (m.target_mm - from) * frac, frac < 1.0)
     }
 
     fn resolve(e: &LeverEvent, geometry: LeverGeometry) -> Move {
@@ -72,7 +99,7 @@ impl LeverTimeline {
     /// Append a command (a live session's); it must not be earlier than the last one.
     pub fn push(&mut self, e: &LeverEvent) {
         let m = Self::resolve(e, self.geometry);
-        self.moves.push(m);
+        self.append(m);
     }
 
     /// Where the named positions sit.
@@ -92,6 +119,27 @@ impl LeverTimeline {
 
     /// Travel at `t_s` and its rate (mm, mm/s).
     pub fn at(&self, t_s: f64) -> (f64, f64) {
+        // the last command at or before t_s: it moves the lever from where the ones
+        // before it left it
+        let i = self.moves.partition_point(|m| m.t_s <= t_s);
+        let Some(i) = i.checked_sub(1) else {
+            return (0.0, 0.0);
+        };
+        let m = &self.moves[i];
+        let from = self.starts_mm[i];
+        let (pos, moving) = self.travel(m, from, t_s);
+        let rate = if moving {
+            (m.target_mm - from) / self.move_time_s
+        } else {
+            0.0
+        };
+        (pos, rate)
+    }
+
+    /// [`LeverTimeline::at`] the way it was first written: every move replayed from
+    /// the first (the reference the bisection is tested against).
+    #[cfg(test)]
+    fn at_by_replay(&self, t_s: f64) -> (f64, f64) {
         let mut pos = 0.0;
         let mut rate = 0.0;
         for (i, m) in self.moves.iter().enumerate() {
@@ -99,7 +147,6 @@ impl LeverTimeline {
                 break;
             }
             let next_start = self.moves.get(i + 1).map_or(f64::INFINITY, |n| n.t_s);
-            // where this move ends if not interrupted, evaluated up to t_s or the next command
             let until = t_s.min(next_start);
             let from = pos;
             let frac = ((until - m.t_s) / self.move_time_s).clamp(0.0, 1.0);
@@ -130,6 +177,35 @@ mod tests {
                 hold_mm: 4.5,
             },
         )
+    }
+
+    #[test]
+    fn bisection_gives_the_travel_of_replaying_every_move() {
+        // commands that interrupt each other mid-move, two at the same instant, and a
+        // hold: the bisection over the moves' start travels must give the replay's
+        // travel and rate bit for bit at every instant
+        let l = timeline(
+            "[[lever]]\nt_s = 0.5\nposition = \"left\"\n[[lever]]\nt_s = 0.53\nposition = \"right\"\n\
+             [[lever]]\nt_s = 0.6\nposition = \"left-hold\"\n[[lever]]\nt_s = 0.6\nposition = \"neutral\"\n\
+             [[lever]]\nt_s = 1.0\ntravel_mm = 3.0\n[[lever]]\nt_s = 2.0\nposition = \"right-hold\"\n",
+            0.1,
+        );
+        let mut moving = 0;
+        for k in 0..30_000 {
+            let t = k as f64 * 1e-4;
+            assert_eq!(
+                l.at(t).0.to_bits(),
+                l.at_by_replay(t).0.to_bits(),
+                "travel at {t} s"
+            );
+            assert_eq!(
+                l.at(t).1.to_bits(),
+                l.at_by_replay(t).1.to_bits(),
+                "rate at {t} s"
+            );
+            moving += usize::from(l.at(t).1 != 0.0);
+        }
+        assert!(moving > 2000, "{moving}");
     }
 
     #[test]

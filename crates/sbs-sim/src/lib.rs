@@ -10,6 +10,7 @@ mod decimal;
 pub mod fault;
 pub mod guidance;
 pub mod lever;
+pub mod record;
 pub mod relay;
 pub mod roles;
 pub mod scenario;

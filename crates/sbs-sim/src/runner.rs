@@ -1,10 +1,11 @@
 //! Running a scenario end to end: resolve the vehicle and circuits it names, build the
 //! system, run it, summarise.
 
+use crate::record::Recording;
 use crate::roles::{self, Role};
 use crate::scenario::Scenario;
 use crate::system::{Divergence, IntegrationCounts, SolverCounts, Steps, System, SystemError};
-use crate::trace::{summarize, Summary, TraceRow};
+use crate::trace::{Summary, SummaryBuilder, TraceRow};
 use sbs_circuit::Netlist;
 use sbs_config::{SourceError, Vehicle};
 use sbs_hydraulics::params::PlantParams;
@@ -218,10 +219,81 @@ fn spring(v: &Vehicle) -> f64 {
     v.core_params().switch_lever.switch_spring_n_per_m
 }
 
+/// The trace of a finished run at its output interval, made from the run's record
+/// ([`Recording`]) when it is first read: the rows of the quiet stretches are
+/// interpolated from the integrator's states only if a caller asks for them (writes
+/// the CSV, plots, compares), never for the summary alone. Reads as a `Vec<TraceRow>`.
+pub struct Trace {
+    recording: Recording,
+    every: usize,
+    rows: std::sync::OnceLock<Vec<TraceRow>>,
+}
+
+impl Trace {
+    /// The trace of `recording` at every `every`-th row (and the last).
+    pub fn new(recording: Recording, every: usize) -> Self {
+        Self {
+            recording,
+            every: every.max(1),
+            rows: std::sync::OnceLock::new(),
+        }
+    }
+
+    /// The run's record at the full logic rate.
+    pub fn recording(&self) -> &Recording {
+        &self.recording
+    }
+
+    /// The rows, made if not yet read.
+    pub fn into_vec(self) -> Vec<TraceRow> {
+        let Self {
+            recording,
+            every,
+            rows,
+        } = self;
+        rows.into_inner().unwrap_or_else(|| recording.rows_every(every))
+    }
+}
+
+impl std::ops::Deref for Trace {
+    type Target = Vec<TraceRow>;
+    fn deref(&self) -> &Vec<TraceRow> {
+        self.rows.get_or_init(|| self.recording.rows_every(self.every))
+    }
+}
+
+impl std::fmt::Debug for Trace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
+}
+
+impl PartialEq for Trace {
+    fn eq(&self, other: &Self) -> bool {
+        **self == **other
+    }
+}
+
+impl<'a> IntoIterator for &'a Trace {
+    type Item = &'a TraceRow;
+    type IntoIter = std::slice::Iter<'a, TraceRow>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+impl IntoIterator for Trace {
+    type Item = TraceRow;
+    type IntoIter = std::vec::IntoIter<TraceRow>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.into_vec().into_iter()
+    }
+}
+
 /// A finished run.
 pub struct RunResult {
-    /// The trace at the output interval.
-    pub rows: Vec<TraceRow>,
+    /// The trace at the output interval (made when first read).
+    pub rows: Trace,
     /// Its summary.
     pub summary: Summary,
     /// How far the wheels ran past the limit angle the vehicle's sensor placement
@@ -237,11 +309,6 @@ pub struct RunResult {
 /// The wheels' run past the limit angles P1 and P2 set on `plant` (see
 /// [`RunResult::limit_overshoot_deg`]), from the full-rate trace `rows`.
 pub fn limit_overshoot_deg(plant: &PlantParams, rows: &[TraceRow]) -> Option<f64> {
-    let linkage = sbs_hydraulics::Linkage::new(&plant.linkage);
-    let s = &plant.sensors;
-    let half = 0.5 * (s.ring_width_m + s.beam_width_m);
-    let angle = |travel_m: f64| linkage.pose(travel_m).mean_angle_rad().to_degrees();
-    let (edge_l, edge_r) = (s.p1_position_m - half, s.p2_position_m + half);
     let max_mm = rows
         .iter()
         .map(|r| r.cylinder_position_mm)
@@ -252,6 +319,21 @@ pub fn limit_overshoot_deg(plant: &PlantParams, rows: &[TraceRow]) -> Option<f64
         .fold(f64::MAX, f64::min);
     let max_deg = rows.iter().map(|r| r.wheel_angle_deg).fold(f64::MIN, f64::max);
     let min_deg = rows.iter().map(|r| r.wheel_angle_deg).fold(f64::MAX, f64::min);
+    overshoot_from_extremes(plant, (max_mm, min_mm), (max_deg, min_deg))
+}
+
+/// [`limit_overshoot_deg`] from the trace's largest and smallest rod positions, mm,
+/// and wheel angles, deg.
+fn overshoot_from_extremes(
+    plant: &PlantParams,
+    (max_mm, min_mm): (f64, f64),
+    (max_deg, min_deg): (f64, f64),
+) -> Option<f64> {
+    let linkage = sbs_hydraulics::Linkage::new(&plant.linkage);
+    let s = &plant.sensors;
+    let half = 0.5 * (s.ring_width_m + s.beam_width_m);
+    let angle = |travel_m: f64| linkage.pose(travel_m).mean_angle_rad().to_degrees();
+    let (edge_l, edge_r) = (s.p1_position_m - half, s.p2_position_m + half);
     let left = (max_mm * 1e-3 >= edge_l).then(|| max_deg - angle(edge_l));
     let right = (min_mm * 1e-3 <= edge_r).then(|| angle(edge_r) - min_deg);
     match (left, right) {
@@ -278,24 +360,21 @@ impl Prepared {
     /// whose state leaves the sane region stops with the [`Divergence`].
     pub fn run(&self, steps: Steps, progress: impl FnMut(f64)) -> Result<RunResult, Divergence> {
         let mut sys = self.system(steps).expect("checked by prepare");
-        let all = sys.run(progress)?;
-        let summary = summarize(&self.scenario, &all, sys.plant().params().vehicle.wheelbase_m);
-        let limit_overshoot_deg = limit_overshoot_deg(&self.plant, &all);
+        let recording = sys.record(progress)?;
+        // one pass over the rows as they are made: the summary and the extremes
+        let mut b = SummaryBuilder::new(
+            &self.scenario,
+            sys.plant().params().vehicle.wheelbase_m,
+            recording.len(),
+        );
+        recording.for_each_row(|r| b.push(r));
+        let limit_overshoot_deg =
+            overshoot_from_extremes(&self.plant, b.cylinder_extremes_mm(), b.wheel_extremes_deg());
+        let summary = b.finish();
         let solver = sys.solver_counts();
         let integration = sys.integration_counts();
-        let every = steps.output_every.max(1) as usize;
-        let rows = if every == 1 {
-            all
-        } else {
-            let last = all.len() - 1;
-            all.into_iter()
-                .enumerate()
-                .filter(|(i, _)| i % every == 0 || *i == last)
-                .map(|(_, r)| r)
-                .collect()
-        };
         Ok(RunResult {
-            rows,
+            rows: Trace::new(recording, steps.output_every as usize),
             summary,
             limit_overshoot_deg,
             solver,

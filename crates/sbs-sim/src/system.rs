@@ -38,6 +38,9 @@
 
 use crate::fault::{CircuitFaultKind, Fault, MachineFault};
 use crate::lever::{LeverGeometry, LeverTimeline};
+use crate::record::{
+    interpolate_from, ring_from, set_current_fields, set_plant_fields, AheadChunk, Recording,
+};
 use crate::relay::{Hardware, RelayController};
 use crate::scenario::{AuxEvent, AuxPress, FaultCircuit, FaultEvent, LeverEvent, Scenario, SetEvent, Speed};
 use crate::trace::TraceRow;
@@ -1280,7 +1283,14 @@ impl System {
         self.machine.advance_sensors(dt);
         let (bus, aux_bus) = (self.bus_v(), self.aux_bus_v());
         self.machine.drive(&self.outputs, bus, aux_bus, dt);
+        let inputs = self.plant_inputs(t);
+        self.last_plant_inputs = inputs;
+        inputs
+    }
 
+    /// The plant's inputs over a logic step starting at `t`, from the machine's coil
+    /// windings, the motor's voltage, the engine and the vehicle speed.
+    fn plant_inputs(&self, t: f64) -> PlantInputs {
         // valve → hydraulics → linkage → vehicle
         let m = &self.machine;
         let cur = |c: Coil| m.coil_current_a(c).abs();
@@ -1293,7 +1303,7 @@ impl System {
             (false, true) => (cur(Coil::V2), cur(Coil::V2)),
             (false, false) => (0.0, 0.0),
         };
-        let inputs = PlantInputs {
+        PlantInputs {
             sa_current_a: cur(Coil::Sa),
             sb_current_a: cur(Coil::Sb),
             aux_left_current_a: cur(Coil::AuxSa),
@@ -1311,9 +1321,7 @@ impl System {
                 0.0
             },
             vehicle_speed_m_per_s: self.speed_kmh(t) / 3.6,
-        };
-        self.last_plant_inputs = inputs;
-        inputs
+        }
     }
 
     /// What the plant's integration did so far.
@@ -1331,44 +1339,25 @@ impl System {
     /// outputs do not change).
     fn row_of(&self, o: &PlantOutputs, t_s: f64) -> TraceRow {
         let m = &self.machine;
-        let cur = |c: Coil| m.coil_current_a(c).abs();
         let (c1_on, c2_on) = self.relay().map_or((false, false), |r| r.c1_c2_on());
         let x_m = self.lever_mm / 1000.0;
         let v_m_s = self.lever_rate_mm_s / 1000.0;
-        TraceRow {
+        let mut row = TraceRow {
             t_s,
             lever_travel_mm: self.lever_mm,
-            wheel_angle_deg: 0.5 * (o.wheel_angle_left_rad + o.wheel_angle_right_rad).to_degrees(),
-            wheel_left_deg: o.wheel_angle_left_rad.to_degrees(),
-            wheel_right_deg: o.wheel_angle_right_rad.to_degrees(),
-            cylinder_position_mm: o.cylinder_position_m * 1000.0,
-            sa_a: cur(Coil::Sa),
-            sb_a: cur(Coil::Sb),
             c1_on,
             c2_on,
-            pump_pressure_bar: o.pump_pressure_pa / 1e5,
-            chamber_a_bar: o.chamber_a_pa / 1e5,
-            chamber_b_bar: o.chamber_b_pa / 1e5,
-            aux_motor_on: m.motor_fitted && o.aux_motor_current_a.abs() > 0.5,
             speed_kmh: self.speed_kmh(t_s),
-            x_m: o.vehicle_x_m,
-            y_m: o.vehicle_y_m,
-            heading_deg: o.heading_rad.to_degrees(),
             driver_power_w: self.spring_n_per_m * x_m * v_m_s,
-            aux_sa_a: cur(Coil::AuxSa),
-            aux_sb_a: cur(Coil::AuxSb),
-            aux_pressure_bar: o.aux_pressure_pa / 1e5,
-            v1_closure: o.v1_closure,
-            v2_closure: o.v2_closure,
-            main_spool: o.main_spool,
-            single_track_deg: o.wheel_angle_mean_rad.to_degrees(),
             supply_v: self.bus_v(),
-            aux_motor_a: o.aux_motor_current_a,
             warning_on: self.outputs.warning_lamp,
-            relief_power_w: o.relief_power_w,
             was_deg: m.was_reading_rad().map(f64::to_degrees),
             diag: self.outputs.diagnostics,
-        }
+            ..TraceRow::default()
+        };
+        set_plant_fields(&mut row, o, m.motor_fitted);
+        set_current_fields(&mut row, &m.coils);
+        row
     }
 
     /// Check that the present state is one the model means anything in: every plant
@@ -1522,27 +1511,40 @@ impl System {
     /// With [`Steps::skip_quiet`], quiet stretches are fast-forwarded (the controller's
     /// steps skipped under its promise, [`Controller::quiet`]; a row for every tick all
     /// the same; docs/performance.md, "Quiet stretches").
-    pub fn run(&mut self, mut progress: impl FnMut(f64)) -> Result<Vec<TraceRow>, Divergence> {
+    pub fn run(&mut self, progress: impl FnMut(f64)) -> Result<Vec<TraceRow>, Divergence> {
+        Ok(self.record(progress)?.rows())
+    }
+
+    /// [`System::run`], returning the run's record ([`Recording`]): the rows of the
+    /// quiet stretches run ahead are kept as the integrator's states and made when
+    /// read, so a caller that needs only the summary never stores them.
+    pub fn record(&mut self, mut progress: impl FnMut(f64)) -> Result<Recording, Divergence> {
         let n = (self.scenario.duration_s / self.steps.logic_s).round() as u64;
-        let mut rows = Vec::with_capacity(n as usize + 1);
+        let mut rec = Recording::new(self.scenario.speed.clone(), n as usize + 1);
         self.check_sane()?;
-        rows.push(self.row());
+        rec.push_row(self.row());
         let per_second = (1.0 / self.steps.logic_s).round().max(1.0) as u64;
         while self.tick < n {
             let from = self.tick;
             let quiet = self.quiet_ticks(n);
             if quiet > 0 {
-                self.fast_forward(quiet, &mut rows)?;
+                if self.runs_ahead() {
+                    self.run_ahead(quiet, &mut rec)?;
+                } else {
+                    let result = self.fast_forward(quiet, rec.tail_rows());
+                    rec.recount();
+                    result?;
+                }
             } else {
                 self.step();
                 self.check_sane()?;
-                rows.push(self.row());
+                rec.push_row(self.row());
             }
             if self.tick / per_second > from / per_second {
                 progress((self.tick / per_second * per_second) as f64 * self.steps.logic_s);
             }
         }
-        Ok(rows)
+        Ok(rec)
     }
 
     /// The plant has settled over the last logic tick: the rod slower than
@@ -1592,8 +1594,11 @@ impl System {
             || self.external != ExternalInputs::default()
             || !self.scenario.guidance.is_empty()
             || !self.control.quiet()
-            || !(self.runs_ahead() || self.settled())
         {
+            return 0;
+        }
+        let ahead = self.runs_ahead();
+        if !(ahead || self.settled()) {
             return 0;
         }
         let dt = self.steps.logic_s;
@@ -1607,23 +1612,51 @@ impl System {
         .into_iter()
         .flatten()
         .fold(f64::INFINITY, f64::min);
-        // the lever at rest where it stood over the last tick, until its next command
         let lever = (self.lever_mm, self.lever_rate_mm_s);
         let now_s = self.time_s();
-        if lever.1 != 0.0 || self.lever.at(now_s) != lever {
-            return 0;
-        }
-        let next_lever_s = self.lever.next_command_after_s(now_s);
         let speed = self.last_plant_inputs.vehicle_speed_m_per_s;
         let max = MAX_STRETCH_TICKS.min(n_end.saturating_sub(self.tick));
         let mut n = 0;
-        while n < max {
-            let t = (self.tick + n) as f64 * dt;
-            // as `apply_events` takes them: due within half a tick
-            if next_event_s < t + 0.5 * dt || t >= next_lever_s || self.speed_kmh(t) / 3.6 != speed {
-                break;
+        if ahead {
+            // Run ahead, the lever may move as long as the switch contacts it sets stay
+            // those of the controller's last step (and the plant follows a speed ramp
+            // tick by tick). The lever is evaluated only while it moves: at rest, it
+            // stays until its next command.
+            let Some((last, _)) = &self.last_step else {
+                return 0;
+            };
+            let contacts = (last.b1, last.b2);
+            let mut at_rest_until_s = f64::NEG_INFINITY;
+            while n < max {
+                let t = (self.tick + n) as f64 * dt;
+                // as `apply_events` takes them: due within half a tick
+                if next_event_s < t + 0.5 * dt {
+                    break;
+                }
+                if t >= at_rest_until_s {
+                    let (mm, rate) = self.lever.at(t);
+                    if self.machine.switch_box.contacts(mm) != contacts {
+                        break;
+                    }
+                    if rate == 0.0 {
+                        at_rest_until_s = self.lever.next_command_after_s(t);
+                    }
+                }
+                n += 1;
             }
-            n += 1;
+        } else {
+            // the lever at rest where it stood over the last tick, until its next command
+            if lever.1 != 0.0 || self.lever.at(now_s) != lever {
+                return 0;
+            }
+            let next_lever_s = self.lever.next_command_after_s(now_s);
+            while n < max {
+                let t = (self.tick + n) as f64 * dt;
+                if next_event_s < t + 0.5 * dt || t >= next_lever_s || self.speed_kmh(t) / 3.6 != speed {
+                    break;
+                }
+                n += 1;
+            }
         }
         if n < MIN_STRETCH_TICKS {
             0
@@ -1653,109 +1686,178 @@ impl System {
     }
 
     /// Run a quiet stretch of up to `ticks` logic ticks with the plant ahead of the
-    /// controller ([`System::runs_ahead`] holds), pushing a row for each tick.
+    /// controller ([`System::runs_ahead`] holds), recording its rows as chunks
+    /// ([`crate::record`]: the integrator's states, made into rows when read).
     ///
     /// Inside it nothing the controller reads can change but a photo sensor's beam:
-    /// the lever, the scenario's events and the speed are constant
-    /// ([`System::quiet_ticks`]), no sensor response is pending, and the coil current
-    /// sense, which may still be settling, is not read. So the controller is not
-    /// stepped, and the plant is advanced with its inputs of the stretch's start,
-    /// 0.1 s at a time ([`CHUNK_TICKS`]). That is exact while no armature would change:
-    /// the plant reads the coil currents only through the armatures' latch. The
-    /// windings are still driven tick by tick (their currents are in the rows, and a
-    /// current that crosses a pick-up or drop-out threshold is an event), and each
-    /// tick's plant outputs are interpolated linearly between the integrator's
-    /// accepted states.
+    /// the lever and the scenario's events are constant ([`System::quiet_ticks`]), no
+    /// sensor response is pending, and the coil current sense, which may still be
+    /// settling, is not read. So the controller is not stepped, and the plant is
+    /// advanced with its inputs of the stretch's start, 0.1 s at a time
+    /// ([`CHUNK_TICKS`]), in runs of one vehicle speed (a speed ramp tick by tick, as
+    /// [`System::step`] holds it). That is exact while no armature would change: the
+    /// plant reads the coil currents only through the armatures' latch. The windings
+    /// are still driven tick by tick until they reach a fixed point of their update
+    /// (their currents are in the rows, and a current that crosses a pick-up or
+    /// drop-out threshold is an event).
     ///
     /// Events are located, not sampled: the first tick at which an armature would
-    /// change under that tick's currents, or at which a sensor would see the
-    /// interpolated ring differently ([`Machine::photo_holds_at`]), ends the chunk
-    /// there; the plant and the windings go back to the chunk's start and the plant is
-    /// integrated to that tick. The stretch ends there, and [`System::step`] takes
-    /// the tick (unless the photo sensors see no change in the integrator's own state
-    /// there, when it goes on). The plant's sanity is checked on the accepted states
-    /// (enough: [`System::plant_sane`]); a state that fails, an armature the plant
-    /// changes itself or an auxiliary motor that does not stand still rolls the whole
-    /// stretch back and redoes it tick by tick.
-    fn run_ahead(&mut self, ticks: u64, rows: &mut Vec<TraceRow>) -> Result<(), Divergence> {
-        let Some(backup) = self.try_clone() else {
-            return Ok(());
-        };
-        let rows_at = rows.len();
+    /// change under that tick's currents, or at which a sensor would see the ring,
+    /// interpolated linearly between the integrator's accepted states, differently
+    /// ([`Machine::photo_holds_at`]), ends the chunk there; the plant and the windings
+    /// go back to the chunk's start and the plant is integrated to that tick. The
+    /// stretch ends there, and [`System::step`] takes the tick (unless the photo
+    /// sensors see no change in the integrator's own state there, when it goes on).
+    /// The plant's sanity is checked on the accepted states (enough:
+    /// [`System::plant_sane`]); a state that fails, an armature the plant changes
+    /// itself or an auxiliary motor that does not stand still rolls the whole stretch
+    /// back and redoes it tick by tick. Nothing but the plant, the integrator, the
+    /// windings, the sensors' memory of the ring and the tick changes in a stretch,
+    /// so those are all a rollback restores.
+    fn run_ahead(&mut self, ticks: u64, rec: &mut Recording) -> Result<(), Divergence> {
         let from = self.tick;
         let end = from + ticks;
+        let backup = (
+            self.plant.clone(),
+            self.adaptive,
+            self.machine.coils,
+            self.last_plant_inputs,
+            self.out,
+            self.prev_out,
+        );
         let held = self.last_plant_inputs;
         let armatures = *self.plant.armatures();
         let motor_speed = self.out.aux_motor_speed_rad_per_s;
         let dt = self.steps.logic_s;
-        let mut samples: Vec<(f64, PlantOutputs)> = Vec::new();
+        let voltages_v = Machine::coil_voltages_v(&self.outputs, self.bus_v(), self.aux_bus_v());
+        let mut chunks: Vec<AheadChunk> = Vec::new();
+        let mut runs: Vec<(u64, f64)> = Vec::new();
+        // the windings at a fixed point of their update: driving them changes nothing
+        let mut still = false;
         let mut ended = false;
         while self.tick < end && !ended {
             let c0 = self.tick;
-            let start = (
-                self.plant.clone(),
-                self.adaptive,
-                self.machine.clone(),
-                self.last_plant_inputs,
-            );
-            let chunk_rows = rows.len();
+            let start = (self.plant.clone(), self.adaptive, self.machine.coils, still);
+            let template = self.row();
             let mut c1 = (c0 + CHUNK_TICKS).min(end);
+            // the lever's travel at each tick of the chunk if it moves (its contacts
+            // stay: `quiet_ticks`), none if it stands where the template has it
+            let lever_at = |j: u64| self.lever.at(j as f64 * dt);
+            let c0_s = c0 as f64 * dt;
+            let lever: Vec<(f64, f64)> = if lever_at(c0) == (self.lever_mm, self.lever_rate_mm_s)
+                && self.lever_rate_mm_s == 0.0
+                && self.lever.next_command_after_s(c0_s) >= (c1 - 1) as f64 * dt + 0.5 * dt
+            {
+                Vec::new()
+            } else {
+                (c0..c1).map(lever_at).collect()
+            };
             loop {
+                // the chunk's ticks in runs of one vehicle speed (on a ramp, each its own)
+                let speed_at = |k: u64| self.speed_kmh(k as f64 * dt) / 3.6;
+                runs.clear();
+                for j in c0..c1 {
+                    let v = speed_at(j);
+                    match runs.last_mut() {
+                        Some((n, w)) if w.to_bits() == v.to_bits() => *n += 1,
+                        _ => runs.push((1, v)),
+                    }
+                }
                 let Some(a) = &mut self.adaptive else {
                     return Ok(());
                 };
-                samples.clear();
-                samples.push((self.plant.time_s(), self.out));
+                let mut samples: Vec<(f64, PlantOutputs)> = vec![(self.plant.time_s(), self.out)];
                 let t0 = self.plant.time_s();
-                a.advance_observed(&mut self.plant, (c1 - c0) as f64 * dt, &held, |p| {
-                    samples.push((p.time_s(), p.outputs()))
-                });
+                for &(n, v) in &runs {
+                    let u = PlantInputs {
+                        vehicle_speed_m_per_s: v,
+                        ..held
+                    };
+                    a.advance_observed(&mut self.plant, n as f64 * dt, &u, |p| {
+                        samples.push((p.time_s(), p.outputs()))
+                    });
+                }
                 let bad = *self.plant.armatures() != armatures
                     || samples.iter().skip(1).any(|(t, o)| {
                         o.aux_motor_speed_rad_per_s != motor_speed || self.plant_sane(o, *t).is_err()
                     });
                 if bad {
-                    return self.roll_back(backup, c1 - from, rows, rows_at);
+                    (
+                        self.plant,
+                        self.adaptive,
+                        self.machine.coils,
+                        self.last_plant_inputs,
+                        self.out,
+                        self.prev_out,
+                    ) = backup;
+                    self.tick = from;
+                    return self.roll_back(c1 - from, |r| rec.push_row(r));
                 }
                 // tick j: its windings, then the sensing at the next tick
-                let exact = self.plant.outputs();
                 let mut stop = None;
+                let mut cursor = 0;
                 for j in c0..c1 {
-                    let inputs = self.drive_machine(j as f64 * dt);
-                    if self.plant.armatures_after(&inputs) != armatures {
-                        stop = Some(j);
-                        break;
+                    if !still {
+                        let before = self.machine.coils;
+                        self.machine
+                            .drive(&self.outputs, self.bus_v(), self.aux_bus_v(), dt);
+                        still = self.machine.coils == before;
+                        if self.plant.armatures_after(&self.plant_inputs(j as f64 * dt)) != armatures {
+                            stop = Some(j);
+                            break;
+                        }
                     }
-                    let o = if j + 1 == c1 {
-                        exact
+                    let k = j + 1;
+                    let ring_m = if k == c1 {
+                        self.plant.outputs().ring_position_m
                     } else {
-                        interpolate(&samples, t0 + (j + 1 - c0) as f64 * dt, exact)
+                        ring_from(&samples, &mut cursor, t0 + (k - c0) as f64 * dt)
                     };
-                    rows.push(self.row_of(&o, (j + 1) as f64 * dt));
-                    if !self.machine.photo_holds_at(o.ring_position_m) {
-                        stop = Some(j + 1);
+                    if !self.machine.photo_holds_at(ring_m) {
+                        stop = Some(k);
                         break;
                     }
                 }
-                let Some(k) = stop else {
-                    self.finish_chunk(&samples, t0, c0, c1, exact);
-                    break;
-                };
-                if k == c1 {
-                    // seen in the integrator's own state: the next step senses it
-                    self.finish_chunk(&samples, t0, c0, c1, exact);
-                    ended = true;
-                    break;
+                match stop {
+                    Some(k) if k < c1 => {
+                        // an event before the chunk's end: back to its start, then to tick k
+                        (self.plant, self.adaptive, self.machine.coils, still) =
+                            (start.0.clone(), start.1, start.2, start.3);
+                        if k == c0 {
+                            ended = true;
+                            break;
+                        }
+                        c1 = k;
+                    }
+                    _ => {
+                        // seen in the integrator's own state at c1: the next step senses it
+                        ended = stop.is_some();
+                        let exact = self.plant.outputs();
+                        *samples.last_mut().expect("the chunk's start at least") =
+                            (self.plant.time_s(), exact);
+                        let mut cursor = 0;
+                        self.prev_out = if c1 - c0 == 1 {
+                            self.out
+                        } else {
+                            interpolate_from(&samples, &mut cursor, t0 + (c1 - c0 - 1) as f64 * dt)
+                        };
+                        self.out = exact;
+                        self.tick = c1;
+                        chunks.push(AheadChunk {
+                            c0,
+                            c1,
+                            dt_s: dt,
+                            samples,
+                            template,
+                            motor_fitted: self.machine.motor_fitted,
+                            windings: start.2,
+                            voltages_v,
+                            lever: lever[..lever.len().min((c1 - c0) as usize)].to_vec(),
+                            spring_n_per_m: self.spring_n_per_m,
+                        });
+                        break;
+                    }
                 }
-                // an event before the chunk's end: back to its start, then to tick k
-                rows.truncate(chunk_rows);
-                (self.plant, self.adaptive, self.machine, self.last_plant_inputs) =
-                    (start.0.clone(), start.1, start.2.clone(), start.3);
-                if k == c0 {
-                    ended = true;
-                    break;
-                }
-                c1 = k;
             }
         }
         if let Some(a) = &self.adaptive {
@@ -1764,11 +1866,18 @@ impl System {
             self.counts.rejected = s.rejected;
             self.counts.plant_evaluations = s.plant_steps;
         }
+        // the plant's inputs and the lever as the last tick had them
+        let last_s = self.tick.saturating_sub(1) as f64 * dt;
+        self.last_plant_inputs = self.plant_inputs(last_s);
+        (self.lever_mm, self.lever_rate_mm_s) = self.lever.at(last_s);
+        for c in chunks {
+            rec.push_chunk(c);
+        }
         if self.tick == from {
             // an armature changes at the stretch's first tick: nothing skipped
             self.step();
             self.check_sane()?;
-            rows.push(self.row());
+            rec.push_row(self.row());
             return Ok(());
         }
         // the optics saw every tick's ring but the last (which the next step senses)
@@ -1779,40 +1888,15 @@ impl System {
         Ok(())
     }
 
-    /// A chunk of [`System::run_ahead`] done through tick `c1`: the plant's outputs
-    /// there (`exact`, the integrator's state) and a tick before (interpolated from
-    /// `samples`, which start at plant time `t0` = tick `c0`).
-    fn finish_chunk(
-        &mut self,
-        samples: &[(f64, PlantOutputs)],
-        t0: f64,
-        c0: u64,
-        c1: u64,
-        exact: PlantOutputs,
-    ) {
-        let dt = self.steps.logic_s;
-        self.prev_out = interpolate(samples, t0 + (c1 - c0 - 1) as f64 * dt, exact);
-        self.out = exact;
-        self.tick = c1;
-    }
-
-    /// Roll a quiet stretch back to `backup` (its start) and redo `ticks` of it tick
-    /// by tick, with the rows from `rows_at` on redone; the next stretch waits out
-    /// the back-off.
-    fn roll_back(
-        &mut self,
-        backup: System,
-        ticks: u64,
-        rows: &mut Vec<TraceRow>,
-        rows_at: usize,
-    ) -> Result<(), Divergence> {
-        *self = backup;
+    /// Redo `ticks` of a quiet stretch tick by tick, from its start (to which the
+    /// caller has restored the system), with their rows recorded; the next stretch
+    /// waits out the back-off.
+    fn roll_back(&mut self, ticks: u64, mut push: impl FnMut(TraceRow)) -> Result<(), Divergence> {
         self.counts.stretches_rolled_back += 1;
-        rows.truncate(rows_at);
         for _ in 0..ticks {
             self.step();
             self.check_sane()?;
-            rows.push(self.row());
+            push(self.row());
         }
         self.skip_retry_at = self.tick + self.skip_backoff_ticks;
         self.skip_backoff_ticks = (2 * self.skip_backoff_ticks).min(MAX_STRETCH_TICKS);
@@ -1835,9 +1919,6 @@ impl System {
     /// ([`System::try_clone`]) and redone tick by tick through that tick, so every
     /// controller step the run keeps had the inputs it would have had.
     fn fast_forward(&mut self, ticks: u64, rows: &mut Vec<TraceRow>) -> Result<(), Divergence> {
-        if self.runs_ahead() {
-            return self.run_ahead(ticks, rows);
-        }
         let Some(backup) = self.try_clone() else {
             // only a bare controller cannot be copied, and `quiet_ticks` excludes it
             for _ in 0..ticks {
@@ -1856,6 +1937,7 @@ impl System {
         let dt = self.steps.logic_s;
         // the adaptive solver's accepted states over the present chunk: (plant time, outputs)
         let mut samples: Vec<(f64, PlantOutputs)> = Vec::new();
+        let mut cursor = 0;
         let (mut chunk_from, mut chunk_to, mut chunk_t0) = (0u64, 0u64, 0.0);
         for j in 0..ticks {
             let events_before = self.events_applied();
@@ -1882,6 +1964,7 @@ impl System {
                         if j == chunk_to {
                             let len = CHUNK_TICKS.min(ticks - j);
                             samples.clear();
+                            cursor = 0;
                             samples.push((self.plant.time_s(), self.plant.outputs()));
                             chunk_t0 = self.plant.time_s();
                             a.advance_observed(&mut self.plant, len as f64 * dt, &held, |p| {
@@ -1898,7 +1981,7 @@ impl System {
                             self.plant.outputs()
                         } else {
                             let t_plant = chunk_t0 + (j + 1 - chunk_from) as f64 * dt;
-                            interpolate(&samples, t_plant, self.plant.outputs())
+                            interpolate_from(&samples, &mut cursor, t_plant)
                         };
                     }
                 }
@@ -1907,7 +1990,9 @@ impl System {
             }
             if !same {
                 // roll back, redo tick by tick through tick j
-                return self.roll_back(backup, j + 1, rows, rows_at);
+                *self = backup;
+                rows.truncate(rows_at);
+                return self.roll_back(j + 1, |r| rows.push(r));
             }
             rows.push(self.row());
         }
@@ -1922,55 +2007,6 @@ impl System {
 /// five of its longest steps (20 ms), so a chunk ends on a step of full length; a
 /// photo-sensor edge inside a chunk costs re-integrating at most this much.
 const CHUNK_TICKS: u64 = 100;
-
-/// The plant's outputs at plant time `t_s`, interpolated linearly between the two
-/// accepted states `samples` (time, outputs; in time order) that bracket it; a
-/// quantity equal at both ends is taken as it is (an infinite turning radius stays
-/// infinite), the ring's in-front flags are the earlier state's.
-/// `beyond` when `t_s` is past the last state (or there are fewer than two).
-fn interpolate(samples: &[(f64, PlantOutputs)], t_s: f64, beyond: PlantOutputs) -> PlantOutputs {
-    let i = samples.partition_point(|(t, _)| *t <= t_s).max(1);
-    let (Some((ta, a)), Some((tb, b))) = (samples.get(i - 1), samples.get(i)) else {
-        return beyond;
-    };
-    let w = ((t_s - ta) / (tb - ta)).clamp(0.0, 1.0);
-    let l = |x: f64, y: f64| if x == y { x } else { x + (y - x) * w };
-    PlantOutputs {
-        time_s: t_s,
-        cylinder_position_m: l(a.cylinder_position_m, b.cylinder_position_m),
-        cylinder_velocity_m_per_s: l(a.cylinder_velocity_m_per_s, b.cylinder_velocity_m_per_s),
-        ring_position_m: l(a.ring_position_m, b.ring_position_m),
-        target_in_front: a.target_in_front,
-        wheel_angle_left_rad: l(a.wheel_angle_left_rad, b.wheel_angle_left_rad),
-        wheel_angle_right_rad: l(a.wheel_angle_right_rad, b.wheel_angle_right_rad),
-        wheel_angle_mean_rad: l(a.wheel_angle_mean_rad, b.wheel_angle_mean_rad),
-        pump_pressure_pa: l(a.pump_pressure_pa, b.pump_pressure_pa),
-        aux_pressure_pa: l(a.aux_pressure_pa, b.aux_pressure_pa),
-        chamber_a_pa: l(a.chamber_a_pa, b.chamber_a_pa),
-        chamber_b_pa: l(a.chamber_b_pa, b.chamber_b_pa),
-        pump_flow_m3_per_s: l(a.pump_flow_m3_per_s, b.pump_flow_m3_per_s),
-        relief_flow_m3_per_s: l(a.relief_flow_m3_per_s, b.relief_flow_m3_per_s),
-        pump_power_w: l(a.pump_power_w, b.pump_power_w),
-        relief_power_w: l(a.relief_power_w, b.relief_power_w),
-        flow_into_a_m3_per_s: l(a.flow_into_a_m3_per_s, b.flow_into_a_m3_per_s),
-        flow_into_b_m3_per_s: l(a.flow_into_b_m3_per_s, b.flow_into_b_m3_per_s),
-        tank_return_m3_per_s: l(a.tank_return_m3_per_s, b.tank_return_m3_per_s),
-        unloading_flow_m3_per_s: l(a.unloading_flow_m3_per_s, b.unloading_flow_m3_per_s),
-        leak_flow_m3_per_s: l(a.leak_flow_m3_per_s, b.leak_flow_m3_per_s),
-        aux_pump_flow_m3_per_s: l(a.aux_pump_flow_m3_per_s, b.aux_pump_flow_m3_per_s),
-        aux_motor_current_a: l(a.aux_motor_current_a, b.aux_motor_current_a),
-        aux_motor_speed_rad_per_s: l(a.aux_motor_speed_rad_per_s, b.aux_motor_speed_rad_per_s),
-        main_spool: l(a.main_spool, b.main_spool),
-        aux_spool: l(a.aux_spool, b.aux_spool),
-        v1_closure: l(a.v1_closure, b.v1_closure),
-        v2_closure: l(a.v2_closure, b.v2_closure),
-        secondary_reservoir_m3: l(a.secondary_reservoir_m3, b.secondary_reservoir_m3),
-        vehicle_x_m: l(a.vehicle_x_m, b.vehicle_x_m),
-        vehicle_y_m: l(a.vehicle_y_m, b.vehicle_y_m),
-        heading_rad: l(a.heading_rad, b.heading_rad),
-        turning_radius_m: l(a.turning_radius_m, b.turning_radius_m),
-    }
-}
 
 fn circuit_of(r: &mut RelayController, c: FaultCircuit) -> &mut sbs_circuit::Circuit {
     match c {

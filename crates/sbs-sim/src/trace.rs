@@ -309,147 +309,280 @@ pub struct Summary {
     pub diagnostics: Vec<String>,
 }
 
-/// Radius of the path over `rows` (speed / heading rate) and wheelbase / tan δ at
-/// their mean single-track wheel angle, if the vehicle moves and turns.
-fn radii(rows: &[TraceRow], wheelbase_m: f64) -> (Option<f64>, Option<f64>) {
-    let (Some(a), Some(b)) = (rows.first(), rows.last()) else {
-        return (None, None);
-    };
-    let dt = b.t_s - a.t_s;
-    let dpsi = (b.heading_deg - a.heading_deg).to_radians();
-    let dist: f64 = rows
-        .windows(2)
-        .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
-        .sum();
-    if dt <= 0.0 || dist < 1e-3 || dpsi.abs() < 1e-6 {
-        return (None, None);
+/// The path over the last quarter of a run, accumulated row by row: the radius of
+/// the path (speed / heading rate) and wheelbase / tan δ at the mean single-track
+/// wheel angle, if the vehicle moves and turns.
+#[derive(Debug, Clone, Copy, Default)]
+struct PathTail {
+    /// The first row's time, s, and heading, deg.
+    first: Option<(f64, f64)>,
+    /// The last row's time, s, heading, deg, and position x, y, m.
+    last: Option<(f64, f64, f64, f64)>,
+    dist_m: f64,
+    single_track_sum_deg: f64,
+    count: usize,
+}
+
+impl PathTail {
+    fn push(&mut self, r: &TraceRow) {
+        if let Some((_, _, x, y)) = self.last {
+            self.dist_m += (r.x_m - x).hypot(r.y_m - y);
+        } else {
+            self.first = Some((r.t_s, r.heading_deg));
+        }
+        self.single_track_sum_deg += r.single_track_deg;
+        self.count += 1;
+        self.last = Some((r.t_s, r.heading_deg, r.x_m, r.y_m));
     }
-    let mean_delta = rows.iter().map(|r| r.single_track_deg).sum::<f64>() / rows.len() as f64;
-    let tan = mean_delta.to_radians().tan();
-    (
-        Some(dist / dpsi.abs()),
-        (tan.abs() > 1e-9).then(|| wheelbase_m / tan.abs()),
-    )
+
+    fn radii(&self, wheelbase_m: f64) -> (Option<f64>, Option<f64>) {
+        let (Some((ta, ha)), Some((tb, hb, _, _))) = (self.first, self.last) else {
+            return (None, None);
+        };
+        let dt = tb - ta;
+        let dpsi = (hb - ha).to_radians();
+        if dt <= 0.0 || self.dist_m < 1e-3 || dpsi.abs() < 1e-6 {
+            return (None, None);
+        }
+        let mean_delta = self.single_track_sum_deg / self.count as f64;
+        let tan = mean_delta.to_radians().tan();
+        (
+            Some(self.dist_m / dpsi.abs()),
+            (tan.abs() > 1e-9).then(|| wheelbase_m / tan.abs()),
+        )
+    }
+}
+
+/// What [`SummaryBuilder`] keeps of the row before: time, s, wheel angle, deg, the
+/// driver's and the relief's power, W.
+#[derive(Debug, Clone, Copy)]
+struct Prev {
+    t_s: f64,
+    wheel_angle_deg: f64,
+    driver_power_w: f64,
+    relief_power_w: f64,
+}
+
+/// A [`Summary`] computed row by row, in one pass over a trace that need not be
+/// stored (a run's rows are made from its integrator's states as they are read:
+/// [`crate::record::Recording`]). [`summarize`] is this over a slice.
+#[derive(Debug, Clone)]
+pub struct SummaryBuilder {
+    wheelbase_m: f64,
+    /// Rows expected in all (the path radius is taken over the last quarter of them).
+    rows_expected: usize,
+    rows: usize,
+    /// The first row's time, s.
+    first_t_s: Option<f64>,
+    prev: Option<Prev>,
+    max_deg: f64,
+    min_deg: f64,
+    max_cylinder_mm: f64,
+    min_cylinder_mm: f64,
+    /// Steering commands (lever away from neutral, auxiliary presses), in time order.
+    commands: Vec<f64>,
+    response_start_deg: Option<f64>,
+    response_delay_s: Option<f64>,
+    /// The last return to neutral after a turn command, if a centring figure applies.
+    last_return_s: Option<f64>,
+    first_after_return_deg: Option<f64>,
+    /// The last row after the return at which the wheels were still moving: (t, angle).
+    moving_until: Option<(f64, f64)>,
+    peak_pump_bar: f64,
+    peak_aux_bar: f64,
+    energy_j: f64,
+    relief_heat_j: f64,
+    tail: PathTail,
+    diagnostics: Vec<String>,
+    last_diag: Option<Diagnostics>,
+}
+
+impl SummaryBuilder {
+    /// A summary of `scenario`'s run of `rows_expected` rows (the run's duration over
+    /// its output step, plus the row at t = 0).
+    pub fn new(scenario: &Scenario, wheelbase_m: f64, rows_expected: usize) -> Self {
+        let is_neutral = |t: &LeverTarget| match t {
+            LeverTarget::Position(p) => *p == LeverPosition::Neutral,
+            LeverTarget::TravelMm(x) => *x == 0.0,
+        };
+        // The response is timed from the command that steers: the first 0.5° of motion
+        // (from the angle at the first steering command) is credited to the last
+        // steering command before it, a lever command away from neutral or an
+        // auxiliary press. With the engine off the main lever moves nothing; the
+        // auxiliary press that then steers is the one the driver waits on.
+        let mut commands: Vec<f64> = scenario
+            .lever
+            .iter()
+            .filter(|e| !is_neutral(&e.target))
+            .map(|e| e.t_s)
+            .chain(
+                scenario
+                    .aux
+                    .iter()
+                    .filter(|a| a.press != AuxPress::None)
+                    .map(|a| a.t_s),
+            )
+            .collect();
+        commands.sort_by(f64::total_cmp);
+        // The last return to neutral that follows a turn command. Auxiliary steering
+        // after it moves the wheels for another reason: no centring figure then.
+        let last_return_s = scenario
+            .lever
+            .iter()
+            .enumerate()
+            .rev()
+            .find(|(i, e)| {
+                is_neutral(&e.target) && scenario.lever[..*i].iter().any(|p| !is_neutral(&p.target))
+            })
+            .map(|(_, e)| e.t_s)
+            .filter(|t| scenario.aux.iter().all(|a| a.t_s < *t));
+        Self {
+            wheelbase_m,
+            rows_expected,
+            rows: 0,
+            first_t_s: None,
+            prev: None,
+            max_deg: f64::NEG_INFINITY,
+            min_deg: f64::INFINITY,
+            max_cylinder_mm: f64::MIN,
+            min_cylinder_mm: f64::MAX,
+            commands,
+            response_start_deg: None,
+            response_delay_s: None,
+            last_return_s,
+            first_after_return_deg: None,
+            moving_until: None,
+            peak_pump_bar: 0.0,
+            peak_aux_bar: 0.0,
+            energy_j: 0.0,
+            relief_heat_j: 0.0,
+            tail: PathTail::default(),
+            diagnostics: vec![],
+            last_diag: None,
+        }
+    }
+
+    /// The next row (in time order).
+    pub fn push(&mut self, r: &TraceRow) {
+        let angle = r.wheel_angle_deg;
+        self.max_deg = self.max_deg.max(angle);
+        self.min_deg = self.min_deg.min(angle);
+        self.max_cylinder_mm = self.max_cylinder_mm.max(r.cylinder_position_mm);
+        self.min_cylinder_mm = self.min_cylinder_mm.min(r.cylinder_position_mm);
+        self.peak_pump_bar = self.peak_pump_bar.max(r.pump_pressure_bar);
+        self.peak_aux_bar = self.peak_aux_bar.max(r.aux_pressure_bar);
+        if let Some(&first_cmd) = self.commands.first() {
+            if self.response_delay_s.is_none() && r.t_s >= first_cmd {
+                let start = *self.response_start_deg.get_or_insert(angle);
+                if (angle - start).abs() >= MOTION_THRESHOLD_DEG {
+                    let cmd = self.commands.iter().rev().find(|&&t| t <= r.t_s);
+                    // never found again: the search ends at the first motion
+                    self.response_delay_s = Some(cmd.map_or(f64::NAN, |c| r.t_s - c));
+                }
+            }
+        }
+        if let Some(t_cmd) = self.last_return_s {
+            if r.t_s >= t_cmd {
+                match &self.prev {
+                    Some(p) if p.t_s >= t_cmd => {
+                        let dt = r.t_s - p.t_s;
+                        if dt > 0.0 && ((angle - p.wheel_angle_deg) / dt).abs() >= STOPPED_RATE_DEG_S {
+                            self.moving_until = Some((r.t_s, angle));
+                        }
+                    }
+                    _ => self.first_after_return_deg = Some(angle),
+                }
+            }
+        }
+        if let Some(p) = &self.prev {
+            let dt = r.t_s - p.t_s;
+            self.energy_j += 0.5 * (p.driver_power_w.max(0.0) + r.driver_power_w.max(0.0)) * dt;
+            self.relief_heat_j += 0.5 * (p.relief_power_w + r.relief_power_w) * dt;
+        }
+        if self.rows >= self.rows_expected * 3 / 4 {
+            self.tail.push(r);
+        }
+        // the latched codes change at few rows: name them only there
+        if self.last_diag.as_ref() != Some(&r.diag) {
+            self.last_diag = Some(r.diag);
+            for name in diag_names(&r.diag) {
+                if !self.diagnostics.contains(&name) {
+                    self.diagnostics.push(name);
+                }
+            }
+        }
+        self.first_t_s.get_or_insert(r.t_s);
+        self.prev = Some(Prev {
+            t_s: r.t_s,
+            wheel_angle_deg: angle,
+            driver_power_w: r.driver_power_w,
+            relief_power_w: r.relief_power_w,
+        });
+        self.rows += 1;
+    }
+
+    /// The largest and smallest cylinder rod positions so far, mm.
+    pub fn cylinder_extremes_mm(&self) -> (f64, f64) {
+        (self.max_cylinder_mm, self.min_cylinder_mm)
+    }
+
+    /// The largest and smallest mean wheel angles so far, deg.
+    pub fn wheel_extremes_deg(&self) -> (f64, f64) {
+        (self.max_deg, self.min_deg)
+    }
+
+    /// The summary of the rows pushed.
+    pub fn finish(self) -> Summary {
+        let (last_t_s, last_deg) = self.prev.map_or((0.0, 0.0), |p| (p.t_s, p.wheel_angle_deg));
+        let (centring_error_deg, return_time_s) = match self.last_return_s {
+            None => (None, None),
+            Some(t_cmd) => match self.moving_until {
+                Some((t, angle)) if last_t_s - t >= 0.2 => (Some(angle), Some(t - t_cmd)),
+                // still moving at the end: no stop to report
+                Some(_) => (None, None),
+                // never moved after the command: it stopped where it was
+                None => (self.first_after_return_deg, Some(0.0)),
+            },
+        };
+        let span_s = self.first_t_s.map_or(0.0, |f| last_t_s - f);
+        let (path_radius_m, kinematic_radius_m) = if self.rows == self.rows_expected {
+            self.tail.radii(self.wheelbase_m)
+        } else {
+            // fewer rows than announced: the last quarter of those there are is not
+            // known in one pass (a caller's mistake; `summarize` always knows)
+            (None, None)
+        };
+        Summary {
+            diagnostics: self.diagnostics,
+            path_radius_m,
+            kinematic_radius_m,
+            max_wheel_angle_deg: self.max_deg,
+            min_wheel_angle_deg: self.min_deg,
+            final_wheel_angle_deg: last_deg,
+            response_delay_s: self.response_delay_s.filter(|d| !d.is_nan()),
+            centring_error_deg,
+            return_time_s,
+            peak_pump_pressure_bar: self.peak_pump_bar,
+            peak_aux_pressure_bar: self.peak_aux_bar,
+            driver_energy_j: self.energy_j,
+            relief_heat_j: self.relief_heat_j,
+            mean_relief_power_w: if span_s > 0.0 {
+                self.relief_heat_j / span_s
+            } else {
+                0.0
+            },
+            simulated_s: last_t_s,
+        }
+    }
 }
 
 /// Summarise `rows` (in time order) for `scenario`.
 pub fn summarize(scenario: &Scenario, rows: &[TraceRow], wheelbase_m: f64) -> Summary {
-    let angles = || rows.iter().map(|r| r.wheel_angle_deg);
-    let max = angles().fold(f64::NEG_INFINITY, f64::max);
-    let min = angles().fold(f64::INFINITY, f64::min);
-    let last = rows.last().copied().unwrap_or_default();
-
-    let is_neutral = |t: &LeverTarget| match t {
-        LeverTarget::Position(p) => *p == LeverPosition::Neutral,
-        LeverTarget::TravelMm(x) => *x == 0.0,
-    };
-    // The response is timed from the command that steers: the first 0.5° of motion
-    // (from the angle at the first steering command) is credited to the last steering
-    // command before it, a lever command away from neutral or an auxiliary press. With
-    // the engine off the main lever moves nothing; the auxiliary press that then steers
-    // is the one the driver waits on.
-    let mut commands: Vec<f64> = scenario
-        .lever
-        .iter()
-        .filter(|e| !is_neutral(&e.target))
-        .map(|e| e.t_s)
-        .chain(
-            scenario
-                .aux
-                .iter()
-                .filter(|a| a.press != AuxPress::None)
-                .map(|a| a.t_s),
-        )
-        .collect();
-    commands.sort_by(f64::total_cmp);
-    let response_delay_s = commands.first().and_then(|&first| {
-        let start = rows.iter().find(|r| r.t_s >= first)?;
-        let moved = rows
-            .iter()
-            .filter(|r| r.t_s >= first)
-            .find(|r| (r.wheel_angle_deg - start.wheel_angle_deg).abs() >= MOTION_THRESHOLD_DEG)?;
-        let cmd = commands.iter().rev().find(|&&t| t <= moved.t_s)?;
-        Some(moved.t_s - cmd)
-    });
-
-    // The last return to neutral that follows a turn command.
-    let last_return = scenario
-        .lever
-        .iter()
-        .enumerate()
-        .rev()
-        .find(|(i, e)| is_neutral(&e.target) && scenario.lever[..*i].iter().any(|p| !is_neutral(&p.target)))
-        .map(|(_, e)| e.t_s);
-    // Auxiliary steering after the return command moves the wheels for another reason:
-    // no centring figure then.
-    let last_return = last_return.filter(|t| scenario.aux.iter().all(|a| a.t_s < *t));
-    let (centring_error_deg, return_time_s) = match last_return {
-        None => (None, None),
-        Some(t_cmd) => {
-            let after: Vec<&TraceRow> = rows.iter().filter(|r| r.t_s >= t_cmd).collect();
-            // the last sample after the command where the wheels were still moving
-            let moving_until = after
-                .windows(2)
-                .filter(|w| {
-                    let dt = w[1].t_s - w[0].t_s;
-                    dt > 0.0
-                        && ((w[1].wheel_angle_deg - w[0].wheel_angle_deg) / dt).abs() >= STOPPED_RATE_DEG_S
-                })
-                .map(|w| w[1])
-                .next_back();
-            match moving_until {
-                Some(stop) if last.t_s - stop.t_s >= 0.2 => {
-                    (Some(stop.wheel_angle_deg), Some(stop.t_s - t_cmd))
-                }
-                // still moving at the end: no stop to report
-                Some(_) => (None, None),
-                // never moved after the command: it stopped where it was
-                None => (after.first().map(|r| r.wheel_angle_deg), Some(0.0)),
-            }
-        }
-    };
-
-    let peak = |f: fn(&TraceRow) -> f64| rows.iter().map(f).fold(0.0_f64, f64::max);
-    let (mut energy, mut relief_heat_j) = (0.0, 0.0);
-    for w in rows.windows(2) {
-        let dt = w[1].t_s - w[0].t_s;
-        energy += 0.5 * (w[0].driver_power_w.max(0.0) + w[1].driver_power_w.max(0.0)) * dt;
-        relief_heat_j += 0.5 * (w[0].relief_power_w + w[1].relief_power_w) * dt;
-    }
-    let span_s = rows.first().map_or(0.0, |f| last.t_s - f.t_s);
-
-    let (path_radius_m, kinematic_radius_m) = radii(&rows[rows.len() * 3 / 4..], wheelbase_m);
-    let mut diagnostics: Vec<String> = vec![];
-    // the latched codes change at few rows: name them only there
-    let mut last_diag = None;
+    let mut b = SummaryBuilder::new(scenario, wheelbase_m, rows.len());
     for r in rows {
-        if last_diag == Some(&r.diag) {
-            continue;
-        }
-        last_diag = Some(&r.diag);
-        for name in diag_names(&r.diag) {
-            if !diagnostics.contains(&name) {
-                diagnostics.push(name);
-            }
-        }
+        b.push(r);
     }
-    Summary {
-        diagnostics,
-        path_radius_m,
-        kinematic_radius_m,
-        max_wheel_angle_deg: max,
-        min_wheel_angle_deg: min,
-        final_wheel_angle_deg: last.wheel_angle_deg,
-        response_delay_s,
-        centring_error_deg,
-        return_time_s,
-        peak_pump_pressure_bar: peak(|r| r.pump_pressure_bar),
-        peak_aux_pressure_bar: peak(|r| r.aux_pressure_bar),
-        driver_energy_j: energy,
-        relief_heat_j,
-        mean_relief_power_w: if span_s > 0.0 { relief_heat_j / span_s } else { 0.0 },
-        simulated_s: last.t_s,
-    }
+    b.finish()
 }
 
 #[cfg(test)]
@@ -558,7 +691,9 @@ mod tests {
                 }
             })
             .collect();
-        let (path, kin) = radii(&rows, 1.82);
+        let mut tail = PathTail::default();
+        rows.iter().for_each(|r| tail.push(r));
+        let (path, kin) = tail.radii(1.82);
         assert!((path.unwrap() - 10.0).abs() < 1e-3, "{path:?}");
         assert!((kin.unwrap() - 10.0).abs() < 1e-9);
     }

@@ -200,3 +200,22 @@ fn the_plant_runs_ahead_of_the_relay_circuits_while_the_wheels_turn() {
     );
     assert_eq!(i.stretches_rolled_back, 0, "{i:?}");
 }
+
+#[test]
+fn a_recording_ending_in_a_stretch_reads_back_the_system_s_own_last_row() {
+    // turn-and-return ends with the wheels at rest after the return, inside a quiet
+    // stretch: its last row, made from the record (the last accepted state, the
+    // windings replayed, the held fields), must be the row the system itself gives
+    // at the end, bit for bit; and the record holds a row per tick
+    let sc = Scenario::load("turn-and-return").expect("built-in scenario");
+    let p = prepare(&sc, None, None).expect("prepares");
+    let mut sys = p
+        .system(Steps::with_solver(PlantSolver::adaptive(1e-3)))
+        .expect("builds");
+    let rec = sys.record(|_| {}).expect("runs");
+    assert!(sys.integration_counts().ticks_skipped > 5000);
+    let rows = rec.rows();
+    assert_eq!(rows.len(), 6001);
+    assert_eq!(rows.last(), Some(&sys.row()));
+    assert!(rows.windows(2).all(|w| (w[1].t_s - w[0].t_s - 1e-3).abs() < 1e-9));
+}

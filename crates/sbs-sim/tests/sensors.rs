@@ -15,7 +15,7 @@ use std::rc::Rc;
 fn run(scenario: &str, vehicle: &str) -> Vec<TraceRow> {
     let s = Scenario::load(scenario).unwrap();
     let p = prepare(&s, Some(vehicle), None).unwrap();
-    p.run(Steps::default(), |_| {}).unwrap().rows
+    p.run(Steps::default(), |_| {}).unwrap().rows.into_vec()
 }
 
 #[test]

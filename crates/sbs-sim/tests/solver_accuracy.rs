@@ -125,7 +125,7 @@ fn run_skipping(scenario: &str, control: Option<&str>, rtol: f64) -> Run {
         .run(Steps::with_solver(PlantSolver::adaptive(rtol)), |_| {})
         .unwrap_or_else(|e| panic!("{scenario}: {e}"));
     Run {
-        rows: r.rows,
+        rows: r.rows.into_vec(),
         summary: r.summary,
         integration: r.integration,
         discrete: None,

@@ -1,0 +1,445 @@
+//! What a run records (issue 17 item 4: "interpolate output samples from the
+//! integrator's states when asked for them"): the rows of the logic ticks stepped one
+//! by one, and for each stretch of ticks the plant ran ahead of the controller
+//! ([`crate::system::System::run`], "Quiet stretches") only what its rows are made of
+//! — the integrator's accepted states, the row's fields that held over it, and the
+//! coil windings' state and voltages to replay their currents. The rows of such a
+//! stretch are made when they are read ([`Recording::for_each_row`]): each tick's
+//! plant outputs interpolated linearly between the two accepted states around it, the
+//! windings stepped tick by tick as the machine stepped them (tests
+//! `a_chunk_s_rows_interpolate_its_states_and_replay_its_windings`, and
+//! `a_recording_ending_in_a_stretch_reads_back_the_system_s_own_last_row` in
+//! tests/quiet_skip.rs), at a fraction of the memory; a run that only needs its
+//! summary never stores them.
+
+use crate::scenario::Speed;
+use crate::trace::TraceRow;
+use sbs_control::{Coil, COILS};
+use sbs_hydraulics::plant::PlantOutputs;
+use sbs_machine::winding::Winding;
+
+/// One chunk of ticks the plant ran ahead of the controller: ticks `c0`..`c1` (their
+/// controller steps skipped), rows `c0 + 1`..=`c1`.
+#[derive(Debug, Clone)]
+pub(crate) struct AheadChunk {
+    /// The chunk's first tick.
+    pub c0: u64,
+    /// The tick it ends at (its last row's).
+    pub c1: u64,
+    /// Logic step, s.
+    pub dt_s: f64,
+    /// The integrator's accepted states, (plant time, outputs), from the one at tick
+    /// `c0` (at plant time `samples[0].0`) to the one at tick `c1` (the last).
+    pub samples: Vec<(f64, PlantOutputs)>,
+    /// The row's fields that held over the chunk (lever, contactors, supply, lamp,
+    /// diagnostics), as at tick `c0`.
+    pub template: TraceRow,
+    /// Whether the machine fits the auxiliary motor (the `aux_motor_on` column).
+    pub motor_fitted: bool,
+    /// The coil windings before tick `c0`'s drive.
+    pub windings: [Option<Winding>; COILS],
+    /// The voltage across each winding over every tick of the chunk, V.
+    pub voltages_v: [f64; COILS],
+    /// The lever's travel, mm, and rate, mm/s, at each tick `c0`..`c1` when it moves
+    /// inside the chunk (without changing a switch contact); empty when it stands
+    /// where the template has it.
+    pub lever: Vec<(f64, f64)>,
+    /// The push-button spring, N/m (the driver's power on a moving lever).
+    pub spring_n_per_m: f64,
+}
+
+/// A stretch of the record.
+#[derive(Debug, Clone)]
+enum Segment {
+    /// Rows of ticks stepped one by one (or fast-forwarded with their rows made).
+    Rows(Vec<TraceRow>),
+    /// A chunk the plant ran ahead, its rows made when read.
+    Ahead(Box<AheadChunk>),
+}
+
+/// A run's record, row 0 (t = 0) to the last tick.
+#[derive(Debug, Clone)]
+pub struct Recording {
+    segments: Vec<Segment>,
+    /// The scenario's vehicle speed over time (the `speed_kmh` column of the chunks).
+    speed: Speed,
+    rows: usize,
+}
+
+/// The plant's outputs at plant time `t_s`, interpolated linearly between the two
+/// accepted states of `samples` (in time order) around it, found from `*cursor` on
+/// (so a walk in time order costs one comparison per sample); a quantity equal at
+/// both ends is taken as it is (an infinite turning radius stays infinite), the
+/// ring's in-front flags are the earlier state's. The last state when `t_s` is at or
+/// past it.
+pub(crate) fn interpolate_from(
+    samples: &[(f64, PlantOutputs)],
+    cursor: &mut usize,
+    t_s: f64,
+) -> PlantOutputs {
+    let last = samples.len() - 1;
+    while *cursor < last && samples[*cursor + 1].0 <= t_s {
+        *cursor += 1;
+    }
+    if *cursor >= last {
+        return samples[last].1;
+    }
+    let ((ta, a), (tb, b)) = (&samples[*cursor], &samples[*cursor + 1]);
+    let w = ((t_s - ta) / (tb - ta)).clamp(0.0, 1.0);
+    let l = |x: f64, y: f64| if x == y { x } else { x + (y - x) * w };
+    PlantOutputs {
+        time_s: t_s,
+        cylinder_position_m: l(a.cylinder_position_m, b.cylinder_position_m),
+        cylinder_velocity_m_per_s: l(a.cylinder_velocity_m_per_s, b.cylinder_velocity_m_per_s),
+        ring_position_m: l(a.ring_position_m, b.ring_position_m),
+        target_in_front: a.target_in_front,
+        wheel_angle_left_rad: l(a.wheel_angle_left_rad, b.wheel_angle_left_rad),
+        wheel_angle_right_rad: l(a.wheel_angle_right_rad, b.wheel_angle_right_rad),
+        wheel_angle_mean_rad: l(a.wheel_angle_mean_rad, b.wheel_angle_mean_rad),
+        pump_pressure_pa: l(a.pump_pressure_pa, b.pump_pressure_pa),
+        aux_pressure_pa: l(a.aux_pressure_pa, b.aux_pressure_pa),
+        chamber_a_pa: l(a.chamber_a_pa, b.chamber_a_pa),
+        chamber_b_pa: l(a.chamber_b_pa, b.chamber_b_pa),
+        pump_flow_m3_per_s: l(a.pump_flow_m3_per_s, b.pump_flow_m3_per_s),
+        relief_flow_m3_per_s: l(a.relief_flow_m3_per_s, b.relief_flow_m3_per_s),
+        pump_power_w: l(a.pump_power_w, b.pump_power_w),
+        relief_power_w: l(a.relief_power_w, b.relief_power_w),
+        flow_into_a_m3_per_s: l(a.flow_into_a_m3_per_s, b.flow_into_a_m3_per_s),
+        flow_into_b_m3_per_s: l(a.flow_into_b_m3_per_s, b.flow_into_b_m3_per_s),
+        tank_return_m3_per_s: l(a.tank_return_m3_per_s, b.tank_return_m3_per_s),
+        unloading_flow_m3_per_s: l(a.unloading_flow_m3_per_s, b.unloading_flow_m3_per_s),
+        leak_flow_m3_per_s: l(a.leak_flow_m3_per_s, b.leak_flow_m3_per_s),
+        aux_pump_flow_m3_per_s: l(a.aux_pump_flow_m3_per_s, b.aux_pump_flow_m3_per_s),
+        aux_motor_current_a: l(a.aux_motor_current_a, b.aux_motor_current_a),
+        aux_motor_speed_rad_per_s: l(a.aux_motor_speed_rad_per_s, b.aux_motor_speed_rad_per_s),
+        main_spool: l(a.main_spool, b.main_spool),
+        aux_spool: l(a.aux_spool, b.aux_spool),
+        v1_closure: l(a.v1_closure, b.v1_closure),
+        v2_closure: l(a.v2_closure, b.v2_closure),
+        secondary_reservoir_m3: l(a.secondary_reservoir_m3, b.secondary_reservoir_m3),
+        vehicle_x_m: l(a.vehicle_x_m, b.vehicle_x_m),
+        vehicle_y_m: l(a.vehicle_y_m, b.vehicle_y_m),
+        heading_rad: l(a.heading_rad, b.heading_rad),
+        turning_radius_m: l(a.turning_radius_m, b.turning_radius_m),
+    }
+}
+
+/// The ring position at plant time `t_s`, interpolated as [`interpolate_from`] does
+/// (the same arithmetic, so the same bits): what a sensor check inside a stretch reads.
+pub(crate) fn ring_from(samples: &[(f64, PlantOutputs)], cursor: &mut usize, t_s: f64) -> f64 {
+    let last = samples.len() - 1;
+    while *cursor < last && samples[*cursor + 1].0 <= t_s {
+        *cursor += 1;
+    }
+    if *cursor >= last {
+        return samples[last].1.ring_position_m;
+    }
+    let ((ta, a), (tb, b)) = (&samples[*cursor], &samples[*cursor + 1]);
+    let w = ((t_s - ta) / (tb - ta)).clamp(0.0, 1.0);
+    let (x, y) = (a.ring_position_m, b.ring_position_m);
+    if x == y {
+        x
+    } else {
+        x + (y - x) * w
+    }
+}
+
+/// The fields of a trace row the plant's outputs `o` give (the wheels, the rod, the
+/// pressures, the valves, the vehicle, the motor, the relief), for a machine that
+/// fits the auxiliary motor or not.
+pub(crate) fn set_plant_fields(row: &mut TraceRow, o: &PlantOutputs, motor_fitted: bool) {
+    row.wheel_angle_deg = 0.5 * (o.wheel_angle_left_rad + o.wheel_angle_right_rad).to_degrees();
+    row.wheel_left_deg = o.wheel_angle_left_rad.to_degrees();
+    row.wheel_right_deg = o.wheel_angle_right_rad.to_degrees();
+    row.cylinder_position_mm = o.cylinder_position_m * 1000.0;
+    row.pump_pressure_bar = o.pump_pressure_pa / 1e5;
+    row.chamber_a_bar = o.chamber_a_pa / 1e5;
+    row.chamber_b_bar = o.chamber_b_pa / 1e5;
+    row.aux_motor_on = motor_fitted && o.aux_motor_current_a.abs() > 0.5;
+    row.x_m = o.vehicle_x_m;
+    row.y_m = o.vehicle_y_m;
+    row.heading_deg = o.heading_rad.to_degrees();
+    row.aux_pressure_bar = o.aux_pressure_pa / 1e5;
+    row.v1_closure = o.v1_closure;
+    row.v2_closure = o.v2_closure;
+    row.main_spool = o.main_spool;
+    row.single_track_deg = o.wheel_angle_mean_rad.to_degrees();
+    row.aux_motor_a = o.aux_motor_current_a;
+    row.relief_power_w = o.relief_power_w;
+}
+
+/// The coil-current fields of a trace row from the windings (0 where none is fitted).
+pub(crate) fn set_current_fields(row: &mut TraceRow, windings: &[Option<Winding>; COILS]) {
+    let cur = |c: Coil| windings[c as usize].map_or(0.0, |w| w.current_a()).abs();
+    row.sa_a = cur(Coil::Sa);
+    row.sb_a = cur(Coil::Sb);
+    row.aux_sa_a = cur(Coil::AuxSa);
+    row.aux_sb_a = cur(Coil::AuxSb);
+}
+
+/// The outputs a trace row reads ([`set_plant_fields`]), interpolated between the
+/// accepted states around plant time `t_s` as [`interpolate_from`] does (the same
+/// arithmetic on those fields, so the same bits); the others are the earlier state's.
+fn row_outputs_from(samples: &[(f64, PlantOutputs)], cursor: &mut usize, t_s: f64) -> PlantOutputs {
+    let last = samples.len() - 1;
+    while *cursor < last && samples[*cursor + 1].0 <= t_s {
+        *cursor += 1;
+    }
+    if *cursor >= last {
+        return samples[last].1;
+    }
+    let ((ta, a), (tb, b)) = (&samples[*cursor], &samples[*cursor + 1]);
+    let w = ((t_s - ta) / (tb - ta)).clamp(0.0, 1.0);
+    let l = |x: f64, y: f64| if x == y { x } else { x + (y - x) * w };
+    PlantOutputs {
+        time_s: t_s,
+        cylinder_position_m: l(a.cylinder_position_m, b.cylinder_position_m),
+        wheel_angle_left_rad: l(a.wheel_angle_left_rad, b.wheel_angle_left_rad),
+        wheel_angle_right_rad: l(a.wheel_angle_right_rad, b.wheel_angle_right_rad),
+        wheel_angle_mean_rad: l(a.wheel_angle_mean_rad, b.wheel_angle_mean_rad),
+        pump_pressure_pa: l(a.pump_pressure_pa, b.pump_pressure_pa),
+        aux_pressure_pa: l(a.aux_pressure_pa, b.aux_pressure_pa),
+        chamber_a_pa: l(a.chamber_a_pa, b.chamber_a_pa),
+        chamber_b_pa: l(a.chamber_b_pa, b.chamber_b_pa),
+        relief_power_w: l(a.relief_power_w, b.relief_power_w),
+        aux_motor_current_a: l(a.aux_motor_current_a, b.aux_motor_current_a),
+        main_spool: l(a.main_spool, b.main_spool),
+        v1_closure: l(a.v1_closure, b.v1_closure),
+        v2_closure: l(a.v2_closure, b.v2_closure),
+        vehicle_x_m: l(a.vehicle_x_m, b.vehicle_x_m),
+        vehicle_y_m: l(a.vehicle_y_m, b.vehicle_y_m),
+        heading_rad: l(a.heading_rad, b.heading_rad),
+        ..*a
+    }
+}
+
+impl AheadChunk {
+    /// Call `f` with each of the chunk's rows, `c0 + 1` to `c1`.
+    fn for_each_row(&self, speed: &Speed, f: &mut impl FnMut(&TraceRow)) {
+        let mut windings = self.windings;
+        let mut still = false;
+        let mut cursor = 0;
+        let t0 = self.samples[0].0;
+        let mut row = self.template;
+        for j in self.c0..self.c1 {
+            // tick j: the windings over it, then the row at its end
+            if !still {
+                let before = windings;
+                for (w, v) in windings.iter_mut().zip(self.voltages_v) {
+                    if let Some(w) = w {
+                        w.step(self.dt_s, v);
+                    }
+                }
+                // a fixed point of the update: it stays there
+                still = windings == before;
+                set_current_fields(&mut row, &windings);
+            }
+            let k = j + 1;
+            let o = if k == self.c1 {
+                self.samples[self.samples.len() - 1].1
+            } else {
+                row_outputs_from(&self.samples, &mut cursor, t0 + (k - self.c0) as f64 * self.dt_s)
+            };
+            let t_s = k as f64 * self.dt_s;
+            if let Some(&(mm, rate)) = self.lever.get((j - self.c0) as usize) {
+                // the row after tick j shows the lever as tick j sensed it
+                row.lever_travel_mm = mm;
+                row.driver_power_w = self.spring_n_per_m * (mm / 1000.0) * (rate / 1000.0);
+            }
+            row.t_s = t_s;
+            row.speed_kmh = speed.at_kmh(t_s);
+            set_plant_fields(&mut row, &o, self.motor_fitted);
+            f(&row);
+        }
+    }
+}
+
+impl Recording {
+    /// An empty record of a run on the scenario speed timeline `speed`, with room for
+    /// `capacity` rows stepped one by one.
+    pub(crate) fn new(speed: Speed, capacity: usize) -> Self {
+        Self {
+            segments: vec![Segment::Rows(Vec::with_capacity(capacity))],
+            speed,
+            rows: 0,
+        }
+    }
+
+    /// Rows in all.
+    pub fn len(&self) -> usize {
+        self.rows
+    }
+
+    /// True when no row is recorded.
+    pub fn is_empty(&self) -> bool {
+        self.rows == 0
+    }
+
+    /// Append a row.
+    pub(crate) fn push_row(&mut self, r: TraceRow) {
+        self.tail_rows().push(r);
+        self.rows += 1;
+    }
+
+    /// The rows at the end of the record, to push to or to cut back (a rolled-back
+    /// fast-forward); [`Recording::recount`] after cutting.
+    pub(crate) fn tail_rows(&mut self) -> &mut Vec<TraceRow> {
+        if !matches!(self.segments.last(), Some(Segment::Rows(_))) {
+            self.segments.push(Segment::Rows(Vec::new()));
+        }
+        match self.segments.last_mut() {
+            Some(Segment::Rows(rows)) => rows,
+            _ => unreachable!("a rows segment was just made the last"),
+        }
+    }
+
+    /// Count the rows again after [`Recording::tail_rows`] was pushed to or cut.
+    pub(crate) fn recount(&mut self) {
+        self.rows = self
+            .segments
+            .iter()
+            .map(|s| match s {
+                Segment::Rows(r) => r.len(),
+                Segment::Ahead(c) => (c.c1 - c.c0) as usize,
+            })
+            .sum();
+    }
+
+    /// Append a chunk the plant ran ahead.
+    pub(crate) fn push_chunk(&mut self, c: AheadChunk) {
+        self.rows += (c.c1 - c.c0) as usize;
+        self.segments.push(Segment::Ahead(Box::new(c)));
+    }
+
+    /// Call `f` with every row in time order, making the rows of the stretches as
+    /// they are read.
+    pub fn for_each_row(&self, mut f: impl FnMut(&TraceRow)) {
+        for s in &self.segments {
+            match s {
+                Segment::Rows(rows) => rows.iter().for_each(&mut f),
+                Segment::Ahead(c) => c.for_each_row(&self.speed, &mut f),
+            }
+        }
+    }
+
+    /// Every row.
+    pub fn rows(&self) -> Vec<TraceRow> {
+        let mut v = Vec::with_capacity(self.rows);
+        self.for_each_row(|r| v.push(*r));
+        v
+    }
+
+    /// Every `every`-th row (row 0, `every`, 2·`every`, …) and the last.
+    pub fn rows_every(&self, every: usize) -> Vec<TraceRow> {
+        let every = every.max(1);
+        let last = self.rows.saturating_sub(1);
+        let mut v = Vec::with_capacity(self.rows / every + 2);
+        let mut i = 0;
+        self.for_each_row(|r| {
+            if i % every == 0 || i == last {
+                v.push(*r);
+            }
+            i += 1;
+        });
+        v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Speed;
+    use sbs_machine::winding::WindingParams;
+
+    /// A plant output whose wheel angle, ring and pump pressure are `x` times a unit
+    /// each, the rest zero.
+    fn state(x: f64) -> PlantOutputs {
+        let at_rest = sbs_hydraulics::plant::Plant::new(sbs_hydraulics::params::PlantParams::default())
+            .expect("the default plant")
+            .outputs();
+        PlantOutputs {
+            wheel_angle_left_rad: 0.1 * x,
+            wheel_angle_right_rad: 0.1 * x,
+            wheel_angle_mean_rad: 0.1 * x,
+            ring_position_m: 0.01 * x,
+            pump_pressure_pa: 1e6 * x,
+            ..at_rest
+        }
+    }
+
+    #[test]
+    fn a_chunk_s_rows_interpolate_its_states_and_replay_its_windings() {
+        // ticks 0..10 of 1 ms; accepted states at 0, 3.5 and 10 ms on a plant whose
+        // outputs grow as 1, 2, 5 (piecewise linear in between); S-A's winding
+        // (18 Ω, τ = 10 ms) switched on with 24 V at tick 0
+        let coil = WindingParams {
+            resistance_ohm: 18.0,
+            inductance_h: 0.18,
+            supply_frequency_hz: 0.0,
+            turn_off_clamp_v: Some(0.7),
+        };
+        let mut windings = [None; COILS];
+        windings[Coil::Sa as usize] = Some(Winding::new(coil));
+        let mut voltages_v = [0.0; COILS];
+        voltages_v[Coil::Sa as usize] = 24.0;
+        let chunk = AheadChunk {
+            c0: 0,
+            c1: 10,
+            dt_s: 1e-3,
+            samples: vec![(0.0, state(1.0)), (3.5e-3, state(2.0)), (10e-3, state(5.0))],
+            template: TraceRow {
+                lever_travel_mm: 7.0,
+                c1_on: true,
+                ..TraceRow::default()
+            },
+            motor_fitted: false,
+            windings,
+            voltages_v,
+            lever: vec![],
+            spring_n_per_m: 0.0,
+        };
+        let mut rows = vec![];
+        chunk.for_each_row(&Speed::Constant(4.0), &mut |r| rows.push(*r));
+        assert_eq!(rows.len(), 10);
+        for (i, r) in rows.iter().enumerate() {
+            let t = (i + 1) as f64 * 1e-3;
+            // the piecewise-linear growth, by hand
+            let x = if t <= 3.5e-3 {
+                1.0 + t / 3.5e-3
+            } else {
+                2.0 + 3.0 * (t - 3.5e-3) / 6.5e-3
+            };
+            assert!((r.t_s - t).abs() < 1e-15);
+            assert!(
+                (r.wheel_angle_deg - (0.1 * x).to_degrees()).abs() < 1e-9,
+                "{t}: {}",
+                r.wheel_angle_deg
+            );
+            assert!((r.pump_pressure_bar - 10.0 * x).abs() < 1e-9);
+            // the L/R rise in closed form: 24/18 · (1 − e^(−t/τ))
+            let i_a = 24.0 / 18.0 * (1.0 - (-t / 0.01).exp());
+            assert!((r.sa_a - i_a).abs() < 1e-12, "{t}: {} against {i_a}", r.sa_a);
+            assert_eq!((r.lever_travel_mm, r.c1_on, r.speed_kmh), (7.0, true, 4.0));
+        }
+        // the last row is the last accepted state itself
+        assert_eq!(rows[9].pump_pressure_bar, 50.0);
+    }
+
+    #[test]
+    fn a_record_counts_and_thins_its_rows() {
+        let mut rec = Recording::new(Speed::Constant(0.0), 4);
+        for k in 0..5 {
+            rec.push_row(TraceRow {
+                t_s: k as f64,
+                ..TraceRow::default()
+            });
+        }
+        rec.tail_rows().truncate(3);
+        rec.recount();
+        assert_eq!(rec.len(), 3);
+        let t: Vec<f64> = rec.rows_every(2).iter().map(|r| r.t_s).collect();
+        assert_eq!(t, [0.0, 2.0]);
+        let all: Vec<f64> = rec.rows().iter().map(|r| r.t_s).collect();
+        assert_eq!(all, [0.0, 1.0, 2.0]);
+    }
+}

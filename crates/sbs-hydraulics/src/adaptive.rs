@@ -210,22 +210,23 @@ impl Adaptive {
     /// One trial step of `h`: `plant` advanced to the extrapolated state if accepted
     /// (true), left as it was if not; and the step to try next.
     fn trial(&mut self, plant: &mut Plant, h: f64, u: &PlantInputs) -> (bool, f64) {
-        // Two copies per trial: the whole step's, and the start to return to if the
-        // trial is rejected; the halves are taken in place.
-        let start = plant.clone();
-        let mut whole = plant.clone();
-        whole.step(h, u);
+        // All three steps in place, from one copy of what a step changes (not the
+        // whole plant, whose parameters never change): the whole step, back to the
+        // start, the two halves; back to the start again if the trial is rejected.
+        // The plant's step constants for h and h/2 stay in its two slots across
+        // the trials, computed once per step size.
+        let start = plant.snapshot();
+        let y0 = plant.state().to_array();
+        plant.step(h, u);
+        let y1 = plant.state().to_array();
+        plant.restore(&start);
         let halves = plant;
         halves.step(0.5 * h, u);
         halves.step(0.5 * h, u);
         self.stats.plant_steps += 3;
-        let (y0, y1, y2) = (
-            start.state().to_array(),
-            whole.state().to_array(),
-            halves.state().to_array(),
-        );
+        let y2 = halves.state().to_array();
         let reject = |halves: &mut Plant, h_next: f64| {
-            *halves = start.clone();
+            halves.restore(&start);
             (false, h_next)
         };
         let mut err = 0.0f64;

@@ -55,5 +55,7 @@ pub use params::{
     ParamError, PlantParams, PressureSensorKind, SensorParams, SolenoidParams, ValveCentre,
     VehicleKinematicsParams, BAR, L_PER_MIN,
 };
-pub use plant::{Armatures, Plant, PlantInputs, PlantOutputs, PlantState, VolumeLedger, N_STATES};
+pub use plant::{
+    Armatures, Plant, PlantInputs, PlantOutputs, PlantSnapshot, PlantState, VolumeLedger, N_STATES,
+};
 pub use vehicle::VehicleState;

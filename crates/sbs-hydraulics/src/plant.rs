@@ -38,7 +38,7 @@ use fast::{AuxIdle, MainClosed};
 pub(crate) mod fast;
 use crate::faults::{FaultSet, PlantFault};
 use crate::linkage::{Linkage, LinkagePose};
-use crate::params::{ParamError, PlantParams, SolenoidParams, ValveCentre, G_STANDARD};
+use crate::params::{HydraulicsParams, ParamError, PlantParams, SolenoidParams, ValveCentre, G_STANDARD};
 use crate::vehicle::{turning_radius_m, VehicleState};
 use core::f64::consts::PI;
 
@@ -132,6 +132,7 @@ impl PlantState {
     /// Flatten for a general ODE solver (order: p_P, p_X, p_A, p_B, s, v, x_main,
     /// ẋ_main, x_aux, ẋ_aux, V1 closure, V2 closure, ω_aux, reservoir, X, Y, ψ).
     pub fn to_array(&self) -> [f64; N_STATES] {
+        let (x_m, y_m) = self.vehicle.position_m();
         [
             self.pump_pressure_pa,
             self.aux_pressure_pa,
@@ -147,8 +148,8 @@ impl PlantState {
             self.v2_closure,
             self.aux_motor_speed_rad_per_s,
             self.secondary_reservoir_m3,
-            self.vehicle.x_m(),
-            self.vehicle.y_m(),
+            x_m,
+            y_m,
             self.vehicle.heading_rad(),
         ]
     }
@@ -356,6 +357,133 @@ struct RodStep {
     mass_base: f64,
 }
 
+/// The step-size dependent discretisations of one step size h: the rod row's
+/// products, the motor's implicit denominator, the idle and closed-valve coefficients,
+/// and, computed only once a step needs them (a spool or a shut-off valve moving), the
+/// exact lag updates. A plant keeps two, for the step size of its last step and for
+/// the one before ([`Plant::step`] swaps them when the step goes back to the other
+/// size, as the adaptive integrator's whole and half steps do), so each is computed
+/// once per step size, by the same functions: the same bits as recomputing them.
+#[derive(Clone, Copy, Debug)]
+struct StepConsts {
+    /// The step these are for, s; NaN in a slot not filled yet (no step has its bits).
+    h_s: f64,
+    rod: RodStep,
+    /// 1 / (J + h·k²/R) of the aux motor's step, 1/(kg·m²).
+    motor_inv_den: f64,
+    aux_idle: AuxIdle,
+    /// The closed-valve coefficients, which also depend on the main edges' laminar
+    /// leakage ([`Areas::main_leak`], i.e. on the shut-off openings) ...
+    main_closed: MainClosed,
+    /// ... this one (its bits): [`Self::for_main_leak`] brings them up to date.
+    main_closed_leak: u64,
+    /// Which of the lags below are computed for `h_s` ([`Self::MAIN_LAG`], ...): a
+    /// step of a plant at rest needs none of them, and the adaptive integrator's
+    /// step sizes rarely repeat, so they are not computed with the rest.
+    lags_ready: u8,
+    main_lag: SecondOrderLag,
+    aux_lag: SecondOrderLag,
+    /// exp(−h/τ) of the shut-off valves' first-order lag.
+    shutoff_decay: f64,
+}
+
+impl StepConsts {
+    const MAIN_LAG: u8 = 1;
+    const AUX_LAG: u8 = 2;
+    const SHUTOFF: u8 = 4;
+
+    /// An empty slot.
+    fn none() -> Self {
+        Self {
+            h_s: f64::NAN,
+            rod: RodStep::default(),
+            motor_inv_den: 0.0,
+            aux_idle: AuxIdle::default(),
+            main_closed: MainClosed::default(),
+            main_closed_leak: u64::MAX,
+            lags_ready: 0,
+            main_lag: SecondOrderLag::new(1.0, 1.0, 0.0),
+            aux_lag: SecondOrderLag::new(1.0, 1.0, 0.0),
+            shutoff_decay: 1.0,
+        }
+    }
+
+    /// Make these the constants of a step `h` (positive, finite) with the main
+    /// edges' leakage `main_leak`, m³/(s·Pa); the lags left to be computed.
+    fn fill(&mut self, hp: &HydraulicsParams, c: &Consts, main_leak: f64, h: f64) {
+        let km = c.motor_k;
+        self.h_s = h;
+        self.rod = RodStep {
+            h_s: h,
+            h_area_a: h * c.area_a,
+            neg_h_area_b: -h * c.area_b,
+            mass_base: c.mass + h * hp.seal_viscous_friction_n_s_per_m,
+        };
+        self.motor_inv_den = 1.0 / (hp.aux_motor_inertia_kg_m2 + h * km * km * c.inv_resistance);
+        self.aux_idle = AuxIdle::new(hp, c.inv_beta, h);
+        self.main_closed = MainClosed::new(hp, c, &self.aux_idle, main_leak, h);
+        self.main_closed_leak = main_leak.to_bits();
+        self.lags_ready = 0;
+    }
+
+    /// Recompute the closed-valve coefficients if they are not for `main_leak`.
+    #[inline]
+    fn for_main_leak(&mut self, hp: &HydraulicsParams, c: &Consts, main_leak: f64) {
+        if self.main_closed_leak != main_leak.to_bits() {
+            self.main_closed = MainClosed::new(hp, c, &self.aux_idle, main_leak, self.h_s);
+            self.main_closed_leak = main_leak.to_bits();
+        }
+    }
+
+    /// The main spool's lag over the step.
+    #[inline(always)]
+    fn main_lag(&mut self, hp: &HydraulicsParams) -> &SecondOrderLag {
+        if self.lags_ready & Self::MAIN_LAG == 0 {
+            self.compute_lag(hp, Self::MAIN_LAG);
+        }
+        &self.main_lag
+    }
+
+    /// The aux spool's lag over the step.
+    #[inline(always)]
+    fn aux_lag(&mut self, hp: &HydraulicsParams) -> &SecondOrderLag {
+        if self.lags_ready & Self::AUX_LAG == 0 {
+            self.compute_lag(hp, Self::AUX_LAG);
+        }
+        &self.aux_lag
+    }
+
+    /// The shut-off valves' decay over the step.
+    #[inline(always)]
+    fn shutoff_decay(&mut self, hp: &HydraulicsParams) -> f64 {
+        if self.lags_ready & Self::SHUTOFF == 0 {
+            self.compute_lag(hp, Self::SHUTOFF);
+        }
+        self.shutoff_decay
+    }
+
+    /// Compute one of the lags for `h_s`.
+    #[cold]
+    #[inline(never)]
+    fn compute_lag(&mut self, hp: &HydraulicsParams, which: u8) {
+        let h = self.h_s;
+        match which {
+            Self::MAIN_LAG => {
+                let v = &hp.main_valve;
+                self.main_lag =
+                    SecondOrderLag::new(v.spool_natural_frequency_rad_per_s, v.spool_damping_ratio, h)
+            }
+            Self::AUX_LAG => {
+                let v = &hp.aux_valve;
+                self.aux_lag =
+                    SecondOrderLag::new(v.spool_natural_frequency_rad_per_s, v.spool_damping_ratio, h)
+            }
+            _ => self.shutoff_decay = libm::exp(-h / hp.shutoff_time_constant_s),
+        }
+        self.lags_ready |= which;
+    }
+}
+
 /// Everything the rates depend on, evaluated at one state.
 #[derive(Clone, Copy, Debug, Default)]
 struct Eval {
@@ -560,15 +688,11 @@ pub struct Plant {
     time_s: f64,
     ledger: VolumeLedger,
     last: LastFlows,
-    // Step-size dependent discretisations, recomputed when dt changes.
-    dt_cached: f64,
-    main_lag: SecondOrderLag,
-    aux_lag: SecondOrderLag,
-    shutoff_decay: f64,
-    motor_inv_den: f64,
-    aux_idle_consts: AuxIdle,
-    main_closed_consts: MainClosed,
-    rod_step: RodStep,
+    /// Step-size dependent discretisations for the step size of the last step ...
+    step_consts: StepConsts,
+    /// ... and for the step size before it (the adaptive integrator alternates h and
+    /// h/2): swapped in when the step goes back to it, not recomputed.
+    other_step_consts: StepConsts,
     // Speed-dependent road load, recomputed when the speed input changes.
     speed_cached: f64,
     road_load: RoadLoad,
@@ -580,6 +704,29 @@ pub struct Plant {
     commands_key: [u64; 6],
     commands_cached: (f64, f64, f64, f64),
     /// The faults set ([`Self::set_fault`]) and what they do.
+    faults: FaultSet,
+    fx: FaultEffects,
+}
+
+/// What a [`Plant`] changes as it runs, copied out by [`Plant::snapshot`] and put back
+/// by [`Plant::restore`]: the state and the linkage pose at it, the time, the oil
+/// ledger, the last step's flows, the armatures and the coil commands latched from
+/// them, the valve areas at the state, the faults. Not in it: what never changes
+/// after [`Plant::new`] (the parameters, the constants derived from them, the linkage
+/// geometry: a third of the plant) and the caches keyed by their inputs (the step-size
+/// and road-load constants), which hold for any state. A trial step of the adaptive
+/// integrator ([`crate::Adaptive`]) copies this, not the whole plant.
+#[derive(Clone, Copy, Debug)]
+pub struct PlantSnapshot {
+    state: PlantState,
+    pose: PoseTerms,
+    time_s: f64,
+    ledger: VolumeLedger,
+    last: LastFlows,
+    areas: Areas,
+    armatures: Armatures,
+    commands_key: [u64; 6],
+    commands_cached: (f64, f64, f64, f64),
     faults: FaultSet,
     fx: FaultEffects,
 }
@@ -687,7 +834,6 @@ impl Plant {
         let linkage = Linkage::new(&params.linkage);
         let state = PlantState::initial(&params);
         let pose = PoseTerms::new(&linkage.pose(0.0));
-        let lag = SecondOrderLag::new(1.0, 1.0, 0.0);
         let mut plant = Self {
             params,
             c,
@@ -697,14 +843,8 @@ impl Plant {
             time_s: 0.0,
             ledger: VolumeLedger::default(),
             last: LastFlows::default(),
-            dt_cached: f64::NAN,
-            main_lag: lag,
-            aux_lag: lag,
-            shutoff_decay: 1.0,
-            motor_inv_den: 0.0,
-            aux_idle_consts: AuxIdle::default(),
-            main_closed_consts: MainClosed::default(),
-            rod_step: RodStep::default(),
+            step_consts: StepConsts::none(),
+            other_step_consts: StepConsts::none(),
             speed_cached: f64::NAN,
             road_load: RoadLoad::default(),
             areas: Areas::default(),
@@ -722,14 +862,53 @@ impl Plant {
     pub fn set_state(&mut self, state: PlantState) {
         self.state = state;
         self.pose = PoseTerms::new(&self.linkage.pose(state.rod_position_m));
-        self.areas = self.areas(&state);
-        self.main_closed_consts = MainClosed::new(
-            &self.params.hydraulics,
-            &self.c,
-            &self.aux_idle_consts,
-            self.areas.main_leak,
-            self.dt_cached,
-        );
+        // The valve areas as the next step would bring them up to date (only a valve
+        // that moved is recomputed), here, so that a snapshot taken now holds them.
+        let key = Self::areas_key(&state);
+        if key != self.areas.key {
+            self.refresh_areas(key);
+        }
+    }
+
+    /// What the plant changes as it runs ([`PlantSnapshot`]), to return to with
+    /// [`Self::restore`].
+    #[inline]
+    pub fn snapshot(&self) -> PlantSnapshot {
+        PlantSnapshot {
+            state: self.state,
+            pose: self.pose,
+            time_s: self.time_s,
+            ledger: self.ledger,
+            last: self.last,
+            areas: self.areas,
+            armatures: self.armatures,
+            commands_key: self.commands_key,
+            commands_cached: self.commands_cached,
+            faults: self.faults,
+            fx: self.fx,
+        }
+    }
+
+    /// Return to a [`Self::snapshot`] of this plant (or of a clone of it: the
+    /// parameters are not in the snapshot, so one taken from a plant with other
+    /// parameters gives a meaningless plant). The plant then steps exactly as it
+    /// would have from the snapshot's moment, bit for bit (test
+    /// `restored_plant_steps_as_a_clone_taken_at_the_snapshot`).
+    #[inline]
+    pub fn restore(&mut self, snapshot: &PlantSnapshot) {
+        let s = snapshot;
+        self.state = s.state;
+        self.pose = s.pose;
+        self.time_s = s.time_s;
+        self.ledger = s.ledger;
+        self.last = s.last;
+        self.areas = s.areas;
+        self.armatures = s.armatures;
+        self.commands_key = s.commands_key;
+        self.commands_cached = s.commands_cached;
+        self.faults = s.faults;
+        self.fx = s.fx;
+        self.sync_main_closed();
     }
 
     /// The state.
@@ -803,13 +982,7 @@ impl Plant {
         // Commands and areas recomputed with the faults at the next step.
         self.commands_key = [u64::MAX; 6];
         self.areas = self.areas(&self.state);
-        self.main_closed_consts = MainClosed::new(
-            &self.params.hydraulics,
-            &self.c,
-            &self.aux_idle_consts,
-            self.areas.main_leak,
-            self.dt_cached,
-        );
+        self.sync_main_closed();
     }
 
     /// The inputs as the faulted plant sees them (a lost pump turns as with the
@@ -1040,12 +1213,7 @@ impl Plant {
         };
         let (shutoff_a, shutoff_b) = (opening(st.v1_closure), opening(st.v2_closure));
         let mut ar = Areas {
-            key: [
-                st.main_spool.to_bits(),
-                st.aux_spool.to_bits(),
-                st.v1_closure.to_bits(),
-                st.v2_closure.to_bits(),
-            ],
+            key: Self::areas_key(st),
             shutoff_a,
             shutoff_b,
             main_leak: leak(shutoff_a),
@@ -1144,17 +1312,28 @@ impl Plant {
             || (libm::fabs(f64::from_bits(old)) <= overlap && libm::fabs(f64::from_bits(new)) <= overlap)
     }
 
+    /// What the valve areas depend on in a state ([`Areas::key`]): the spool
+    /// positions and shut-off closures, their bits.
+    #[inline(always)]
+    fn areas_key(st: &PlantState) -> [u64; 4] {
+        [
+            st.main_spool.to_bits(),
+            st.aux_spool.to_bits(),
+            st.v1_closure.to_bits(),
+            st.v2_closure.to_bits(),
+        ]
+    }
+
     /// Bring the cached valve areas to the spool positions and closure in `key`,
     /// recomputing only the valve whose spool left the cached areas (the areas are
     /// the same functions of their own spool either way), and the closed-valve
     /// coefficients only when the shut-off opening changed.
-    fn refresh_areas(&mut self, key: [u64; 4], h_s: f64) {
+    fn refresh_areas(&mut self, key: [u64; 4]) {
         let hp = &self.params.hydraulics;
         let old = self.areas.key;
         if key[2] != old[2] || key[3] != old[3] {
             self.areas = self.areas(&self.state);
-            self.main_closed_consts =
-                MainClosed::new(hp, &self.c, &self.aux_idle_consts, self.areas.main_leak, h_s);
+            self.sync_main_closed();
             return;
         }
         let mut ar = self.areas;
@@ -1318,56 +1497,60 @@ impl Plant {
         }
     }
 
+    /// Make the step constants those of a step `h` (positive, finite): the other
+    /// slot's if it holds this step (swapped), otherwise computed, the current ones
+    /// kept as the other slot. Out of line: the fixed step never comes here after
+    /// its first step.
+    #[inline(never)]
+    fn change_step(&mut self, h: f64) {
+        if h.to_bits() == self.other_step_consts.h_s.to_bits() {
+            core::mem::swap(&mut self.step_consts, &mut self.other_step_consts);
+            self.sync_main_closed();
+        } else {
+            self.other_step_consts = self.step_consts;
+            let hp = &self.params.hydraulics;
+            self.step_consts.fill(hp, &self.c, self.areas.main_leak, h);
+        }
+    }
+
+    /// Empty both slots of step constants, so the next step computes its own (tests
+    /// compare the slots with recomputing).
+    #[cfg(test)]
+    fn forget_step_constants(&mut self) {
+        self.step_consts = StepConsts::none();
+        self.other_step_consts = StepConsts::none();
+    }
+
+    /// The closed-valve coefficients brought to the areas' leakage (after the
+    /// shut-off openings changed).
+    #[inline]
+    fn sync_main_closed(&mut self) {
+        self.step_consts
+            .for_main_leak(&self.params.hydraulics, &self.c, self.areas.main_leak);
+    }
+
     /// Bring the caches (step-size constants, road load, valve areas, coil
     /// commands) up to date for a step of `dt_s` with inputs `u`; false (and nothing
     /// changed) for a step that is not positive and finite.
     #[inline(always)]
     fn refresh_caches(&mut self, dt_s: f64, u: &PlantInputs) -> bool {
         let h = dt_s;
-        // `dt_cached` only ever holds a valid step (NaN at start), so the validity
-        // check is needed only when the step changes.
-        if h.to_bits() != self.dt_cached.to_bits() {
+        // The step constants are only ever for a valid step (NaN at start), so the
+        // validity check is needed only when the step changes.
+        if h.to_bits() != self.step_consts.h_s.to_bits() {
             if !(dt_s > 0.0 && dt_s.is_finite()) {
                 return false;
             }
-            let hp = &self.params.hydraulics;
-            self.main_lag = SecondOrderLag::new(
-                hp.main_valve.spool_natural_frequency_rad_per_s,
-                hp.main_valve.spool_damping_ratio,
-                h,
-            );
-            self.aux_lag = SecondOrderLag::new(
-                hp.aux_valve.spool_natural_frequency_rad_per_s,
-                hp.aux_valve.spool_damping_ratio,
-                h,
-            );
-            self.shutoff_decay = libm::exp(-h / hp.shutoff_time_constant_s);
-            let km = self.c.motor_k;
-            self.motor_inv_den = 1.0 / (hp.aux_motor_inertia_kg_m2 + h * km * km * self.c.inv_resistance);
-            self.rod_step = RodStep {
-                h_s: h,
-                h_area_a: h * self.c.area_a,
-                neg_h_area_b: -h * self.c.area_b,
-                mass_base: self.c.mass + h * hp.seal_viscous_friction_n_s_per_m,
-            };
-            self.aux_idle_consts = AuxIdle::new(hp, self.c.inv_beta, h);
-            self.main_closed_consts =
-                MainClosed::new(hp, &self.c, &self.aux_idle_consts, self.areas.main_leak, h);
-            self.dt_cached = h;
+            self.change_step(h);
         }
         if u.vehicle_speed_m_per_s.to_bits() != self.speed_cached.to_bits() {
             self.road_load = self.road_load(u.vehicle_speed_m_per_s);
             self.speed_cached = u.vehicle_speed_m_per_s;
         }
-        let key = [
-            self.state.main_spool.to_bits(),
-            self.state.aux_spool.to_bits(),
-            self.state.v1_closure.to_bits(),
-            self.state.v2_closure.to_bits(),
-        ];
+        let key = Self::areas_key(&self.state);
         let ak = &self.areas.key;
         if (key[0] ^ ak[0]) | (key[1] ^ ak[1]) | (key[2] ^ ak[2]) | (key[3] ^ ak[3]) != 0 {
-            self.refresh_areas(key, h);
+            self.refresh_areas(key);
         }
         let ckey = [
             u.sa_current_a.to_bits(),
@@ -1419,7 +1602,7 @@ impl Plant {
             self.pose,
             self.road_load,
             &self.areas,
-            &self.rod_step,
+            &self.step_consts.rod,
         );
         let d = self.solve_stiff_core(h, &e);
         let f = FlowsAfter::of(&e, &d);
@@ -1521,11 +1704,13 @@ impl Plant {
     fn advance_valve_lags(&mut self) {
         let (um, ua, u1, u2) = self.commands_cached;
         let st = &mut self.state;
-        self.main_lag
+        let sc = &mut self.step_consts;
+        let hp = &self.params.hydraulics;
+        sc.main_lag(hp)
             .step(&mut st.main_spool, &mut st.main_spool_rate_per_s, um);
-        self.aux_lag
+        sc.aux_lag(hp)
             .step(&mut st.aux_spool, &mut st.aux_spool_rate_per_s, ua);
-        let decay = self.shutoff_decay;
+        let decay = sc.shutoff_decay(hp);
         let lag = |closure: &mut f64, target: f64| {
             let dc = (*closure - target) * decay;
             *closure = if libm::fabs(dc) < 1e-9 {
@@ -1544,7 +1729,8 @@ impl Plant {
         let (km, ir) = (self.c.motor_k, self.c.inv_resistance);
         let j = self.params.hydraulics.aux_motor_inertia_kg_m2;
         let w = &mut self.state.aux_motor_speed_rad_per_s;
-        *w = (j * *w + h * (km * u.aux_motor_voltage_v * ir - e.pump_torque)) * self.motor_inv_den;
+        *w =
+            (j * *w + h * (km * u.aux_motor_voltage_v * ir - e.pump_torque)) * self.step_consts.motor_inv_den;
         (u.aux_motor_voltage_v - km * *w) * ir
     }
 
@@ -1586,6 +1772,14 @@ impl Plant {
         // A pure function of the position: the same pose the step used.
         let pose = self.linkage.pose(st.rod_position_m);
         let tan_mean = pose.tan_mean();
+        let left_rad = pose.left.angle_rad();
+        // A parallel linkage turns both wheels alike: one arc tangent for both.
+        let right_rad = if pose.right == pose.left {
+            left_rad
+        } else {
+            pose.right.angle_rad()
+        };
+        let (x_m, y_m) = st.vehicle.position_m();
         PlantOutputs {
             time_s: self.time_s,
             cylinder_position_m: st.rod_position_m,
@@ -1596,8 +1790,8 @@ impl Plant {
                 seen(sp.p2_position_m),
                 seen(sp.p3_position_m),
             ],
-            wheel_angle_left_rad: pose.left.angle_rad(),
-            wheel_angle_right_rad: pose.right.angle_rad(),
+            wheel_angle_left_rad: left_rad,
+            wheel_angle_right_rad: right_rad,
             wheel_angle_mean_rad: libm::atan(tan_mean),
             pump_pressure_pa: st.pump_pressure_pa,
             aux_pressure_pa: st.aux_pressure_pa,
@@ -1620,8 +1814,8 @@ impl Plant {
             v1_closure: st.v1_closure,
             v2_closure: st.v2_closure,
             secondary_reservoir_m3: st.secondary_reservoir_m3,
-            vehicle_x_m: st.vehicle.x_m(),
-            vehicle_y_m: st.vehicle.y_m(),
+            vehicle_x_m: x_m,
+            vehicle_y_m: y_m,
             heading_rad: st.vehicle.heading_rad(),
             turning_radius_m: turning_radius_m(self.params.vehicle.wheelbase_m, tan_mean),
         }

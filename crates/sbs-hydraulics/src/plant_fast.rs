@@ -399,7 +399,7 @@ impl Plant {
         h: f64,
         u: &PlantInputs,
     ) {
-        let rod = self.rod_step;
+        let rod = self.step_consts.rod;
         let e = self.evaluate_fast::<AUX_IDLE, MAIN_CLOSED>(
             &self.state,
             u,
@@ -428,7 +428,7 @@ impl Plant {
             let st = &self.state;
             let (pp, px) = (st.pump_pressure_pa, st.aux_pressure_pa);
             let (pa, pb) = (st.chamber_a_pa, st.chamber_b_pa);
-            let ho = &self.main_closed_consts;
+            let ho = &self.step_consts.main_closed;
             let sum_ab = pa + pb;
             let feed = lm * pp + ho.aux_leak * px;
             (
@@ -467,7 +467,7 @@ impl Plant {
         let (q_a, q_b) = (into_a0 - e.q_ab - aa * v, into_b0 + e.q_ab + ab * v);
 
         // Pump nodes: Δp_P = e_P + a_PA Δp_A + a_PB Δp_B (and likewise X).
-        let mc = &self.main_closed_consts;
+        let mc = &self.step_consts.main_closed;
         let ri = (e.q_rel.g != 0.0) as usize;
         // The P row has the closed valve's coefficients whenever both supply edges
         // pass their laminar leakage slope alone (closed, or the flow control valve
@@ -510,7 +510,7 @@ impl Plant {
                 hg_pb,
             )
         };
-        let ai = self.aux_idle_consts;
+        let ai = self.step_consts.aux_idle;
         let (e_x, a_xa, a_xb) = if AUX_IDLE {
             (ai.hd_x * q_x, ai.a_x, ai.a_x)
         } else {
@@ -580,7 +580,7 @@ impl Plant {
         };
         let (tank, to_reservoir, into_a, into_b, unloading, leak) = if hold {
             // The same sums as above, collected per Δp.
-            let ho = &self.main_closed_consts;
+            let ho = &self.step_consts.main_closed;
             let sum_d = d_a + d_b;
             let feed = lm * d_p_p + ho.aux_leak * d_p_x;
             (
@@ -665,37 +665,48 @@ impl Plant {
             | ns.main_spool_rate_per_s.to_bits()
             | (ns.aux_spool.to_bits() ^ ua.to_bits())
             | ns.aux_spool_rate_per_s.to_bits();
+        let hp = &self.params.hydraulics;
+        let sc = &mut self.step_consts;
         if resting != 0 {
-            self.main_lag
-                .step(&mut ns.main_spool, &mut ns.main_spool_rate_per_s, um);
-            self.aux_lag
-                .step(&mut ns.aux_spool, &mut ns.aux_spool_rate_per_s, ua);
+            // A spool at rest on its command is left as it is (`SecondOrderLag::step`
+            // would return at once), without its lag computed for this step size.
+            let at_rest = |x: f64, v: f64, u: f64| x == u && v == 0.0;
+            if !at_rest(ns.main_spool, ns.main_spool_rate_per_s, um) {
+                sc.main_lag(hp)
+                    .step(&mut ns.main_spool, &mut ns.main_spool_rate_per_s, um);
+            }
+            if !at_rest(ns.aux_spool, ns.aux_spool_rate_per_s, ua) {
+                sc.aux_lag(hp)
+                    .step(&mut ns.aux_spool, &mut ns.aux_spool_rate_per_s, ua);
+            }
         }
         // Snap onto the target once within 1e-9 (areas are cached while it rests).
-        // At rest on the target the update would give `us` again: skipped.
-        let decay = self.shutoff_decay;
-        let lag = |closure: &mut f64, target: f64| {
-            if *closure != target {
-                let dc = (*closure - target) * decay;
-                *closure = if libm::fabs(dc) < 1e-9 {
-                    target
-                } else {
-                    target + dc
-                };
-            }
-        };
-        lag(&mut ns.v1_closure, u1);
-        lag(&mut ns.v2_closure, u2);
+        // At rest on the target the update would give `us` again: skipped (and the
+        // decay not computed for this step size).
+        if (ns.v1_closure != u1) | (ns.v2_closure != u2) {
+            let decay = sc.shutoff_decay(hp);
+            let lag = |closure: &mut f64, target: f64| {
+                if *closure != target {
+                    let dc = (*closure - target) * decay;
+                    *closure = if libm::fabs(dc) < 1e-9 {
+                        target
+                    } else {
+                        target + dc
+                    };
+                }
+            };
+            lag(&mut ns.v1_closure, u1);
+            lag(&mut ns.v2_closure, u2);
+        }
 
         // Auxiliary motor: J ω̇ = k (V − k ω)/R − T_pump, implicit in the back-EMF.
-        let hp = &self.params.hydraulics;
         let (km, ir, j) = (self.c.motor_k, self.c.inv_resistance, hp.aux_motor_inertia_kg_m2);
         // AUX_IDLE: ω = 0, V = 0, no pump torque: the update gives 0.
         ns.aux_motor_speed_rad_per_s = if AUX_IDLE {
             0.0
         } else {
             (j * ns.aux_motor_speed_rad_per_s + h * (km * u.aux_motor_voltage_v * ir - e.pump_torque))
-                * self.motor_inv_den
+                * self.step_consts.motor_inv_den
         };
 
         let new_pose = PoseTerms::new(&self.linkage.pose(ns.rod_position_m));

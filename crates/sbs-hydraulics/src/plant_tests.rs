@@ -1256,3 +1256,132 @@ fn both_armatures_pulled_keep_the_spool_centred_and_derivatives_see_the_latch() 
         plant.state().main_spool
     );
 }
+
+/// Everything a step leaves that a later step or a reader sees, as text: the state,
+/// the oil ledger, the outputs (with the last step's flows), the armatures, the faults
+/// and the time. `Debug` prints each f64's shortest round-trip digits, so equal text is
+/// equal bits.
+fn observable(p: &Plant) -> String {
+    std::format!(
+        "{:?} {:?} {:?} {:?} {:?} {:?}",
+        p.state(),
+        p.volumes(),
+        p.outputs(),
+        p.armatures(),
+        p.faults(),
+        p.time_s()
+    )
+}
+
+/// The plant of [`cache_manoeuvre`]: the default one with shut-off valves 15× faster
+/// (2 ms), so that they come to rest on their targets within a stage of it.
+fn cache_params() -> PlantParams {
+    let mut p = PlantParams::default();
+    p.hydraulics.shutoff_time_constant_s = 0.002;
+    p
+}
+
+/// Step `k` of a manoeuvre that visits every cached quantity: step sizes in the
+/// adaptive integrator's pattern (h, then h/2 twice), with another h now and then; rest,
+/// a left turn (the main spool moving, the valve open), a hold (valve closed), both
+/// shut-off valves closing on the closed valve and coming to rest (the closed-valve
+/// coefficients' leakage changing at every step, then holding, while the step size
+/// alternates), the aux circuit steering right with the motor running, the shut-off
+/// valves opening again, a right turn and a hold while driving at 3 m/s.
+fn cache_manoeuvre(k: usize) -> (f64, PlantInputs) {
+    // h, h/2, h/2 as in a trial: every step size change but the first of each run of
+    // 57 swaps the two slots; then three steps of another h (two new step sizes).
+    let h = if (k / 3) % 20 == 19 { 3e-4 } else { 1e-4 };
+    let h = if k.is_multiple_of(3) { h } else { 0.5 * h };
+    let mut u = inputs(0.0, 0.0);
+    match k / 600 {
+        0 => {}
+        1 => u.sa_current_a = RATED,
+        2 => {}
+        3 => (u.v1_current_a, u.v2_current_a) = (RATED, RATED),
+        4 => {
+            (u.v1_current_a, u.v2_current_a) = (RATED, RATED);
+            u.aux_right_current_a = RATED;
+            u.aux_motor_voltage_v = 24.0;
+        }
+        5 => u.sb_current_a = RATED,
+        _ => u.vehicle_speed_m_per_s = 3.0,
+    }
+    (h, u)
+}
+
+/// Steps of [`cache_manoeuvre`].
+const CACHE_MANOEUVRE_STEPS: usize = 4200;
+
+#[test]
+fn step_constants_kept_for_two_step_sizes_give_the_bits_of_recomputed_ones() {
+    // Regression guard for the two slots of step-size constants: a plant that swaps
+    // them in when the step size comes back must step bit for bit as one that
+    // recomputes them at every step (the closed-valve coefficients also depend on the
+    // shut-off openings, so a slot swapped in after those moved must be brought up to
+    // date). The manoeuvre runs every fast path and both shut-off lags.
+    let mut kept = Plant::new(cache_params()).unwrap();
+    let mut recomputed = kept.clone();
+    let mut paths = [false; 4];
+    let mut most_closed = 0.0f64;
+    for k in 0..CACHE_MANOEUVRE_STEPS {
+        let (h, u) = cache_manoeuvre(k);
+        paths[kept.aux_idle(&u) as usize * 2 + kept.main_closed() as usize] = true;
+        kept.step(h, &u);
+        recomputed.forget_step_constants();
+        recomputed.step(h, &u);
+        assert_eq!(observable(&kept), observable(&recomputed), "step {k}");
+        most_closed = most_closed.max(kept.state().v1_closure);
+    }
+    assert_eq!(paths, [true; 4], "every fast path taken");
+    let st = kept.state();
+    assert!(most_closed == 1.0 && st.v1_closure == 0.0, "{most_closed} {st:?}");
+    assert!(st.vehicle.heading_rad() != 0.0, "{st:?}");
+}
+
+#[test]
+fn restored_plant_steps_as_a_clone_taken_at_the_snapshot() {
+    // What `Plant::snapshot` leaves out must not matter: after the plant has run on
+    // with other inputs, faults and a state of its own, `restore` puts it back where a
+    // clone taken at the snapshot is, and the two step alike bit for bit. The snapshot
+    // is taken holding (valve closed), one step before and just before the shut-off
+    // valves are energised, and the plant runs on with those currents (the coil
+    // commands are cached by them: restored, the plant must neither keep the commands
+    // it ran on with nor skip the new ones), at the step size that follows, with V1
+    // stuck closed (the step constants it returns with are for that step size but
+    // another shut-off opening).
+    let energised = 1800;
+    assert!(cache_manoeuvre(energised).1 != cache_manoeuvre(energised - 1).1);
+    for snap_at in [energised - 1, energised] {
+        let mut plant = Plant::new(cache_params()).unwrap();
+        for k in 0..snap_at {
+            let (h, u) = cache_manoeuvre(k);
+            plant.step(h, &u);
+        }
+        assert!(plant.main_closed());
+        let mut twin = plant.clone();
+        let snapshot = plant.snapshot();
+        plant.set_fault(PlantFault::HoseABurst);
+        plant.set_fault(PlantFault::V1StuckClosed);
+        let mut away = cache_manoeuvre(energised).1;
+        away.vehicle_speed_m_per_s = 5.0;
+        for _ in 0..500 {
+            plant.step(cache_manoeuvre(snap_at).0, &away);
+        }
+        let mut st = *plant.state();
+        st.main_spool = -0.5;
+        plant.set_state(st);
+        plant.restore(&snapshot);
+        assert_eq!(observable(&plant), observable(&twin));
+        for k in snap_at..CACHE_MANOEUVRE_STEPS {
+            let (h, u) = cache_manoeuvre(k);
+            plant.step(h, &u);
+            twin.step(h, &u);
+            assert_eq!(
+                observable(&plant),
+                observable(&twin),
+                "snapshot at {snap_at}, step {k}"
+            );
+        }
+    }
+}

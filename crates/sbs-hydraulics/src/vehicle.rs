@@ -73,6 +73,13 @@ impl VehicleState {
         self.settled().y
     }
 
+    /// Rear-axle centre (X, Y), m: [`Self::x_m`] and [`Self::y_m`] with the pending
+    /// batch applied once.
+    pub fn position_m(&self) -> (f64, f64) {
+        let s = self.settled();
+        (s.x, s.y)
+    }
+
     /// Heading ψ, rad, + = counter-clockwise (left).
     pub fn heading_rad(&self) -> f64 {
         self.heading + self.pending_turn

@@ -1753,14 +1753,24 @@ impl System {
                 (c0..c1).map(lever_at).collect()
             };
             loop {
-                // the chunk's ticks in runs of one vehicle speed (on a ramp, each its own)
+                // the chunk's ticks in runs of one vehicle speed; a speed ramp in pieces
+                // of RAMP_PIECE_TICKS, each at the speed of its middle tick
                 let speed_at = |k: u64| self.speed_kmh(k as f64 * dt) / 3.6;
                 runs.clear();
-                for j in c0..c1 {
+                let mut j = c0;
+                while j < c1 {
                     let v = speed_at(j);
-                    match runs.last_mut() {
-                        Some((n, w)) if w.to_bits() == v.to_bits() => *n += 1,
-                        _ => runs.push((1, v)),
+                    let mut r = j + 1;
+                    while r < c1 && speed_at(r).to_bits() == v.to_bits() {
+                        r += 1;
+                    }
+                    if r > j + 1 || speed_at(j + 1).to_bits() == v.to_bits() {
+                        runs.push((r - j, v));
+                        j = r;
+                    } else {
+                        let n = RAMP_PIECE_TICKS.min(c1 - j);
+                        runs.push((n, speed_at(j + n / 2)));
+                        j += n;
                     }
                 }
                 let Some(a) = &mut self.adaptive else {
@@ -2002,6 +2012,15 @@ impl System {
         Ok(())
     }
 }
+
+/// Ticks of a vehicle-speed ramp the plant takes at one speed inside a quiet stretch
+/// (the speed of the piece's middle tick): 10 ms. Tick by tick, a ramp would cap the
+/// plant's steps at one tick; in 10 ms pieces at their middle speed the distance
+/// driven over a linear ramp is exact (the midpoint rule), where the tick-by-tick
+/// staircase runs 0.5·a·Δt behind (1.4 mm over mixed-60s's 0–10 km/h in 3 s), and
+/// the speed the road load sees is off the tick's by at most 5 ms of the ramp
+/// (0.005 m/s on that ramp).
+const RAMP_PIECE_TICKS: u64 = 10;
 
 /// Plant ticks advanced at once by the adaptive solver in a quiet stretch: 0.1 s,
 /// five of its longest steps (20 ms), so a chunk ends on a step of full length; a

@@ -44,7 +44,7 @@ pub struct SimulateArgs {
     pub solver: Option<SolverArg>,
     /// Relative tolerance of the adaptive solver (its absolute tolerances scale with
     /// it, `atol_scale` = rtol / 1e-3; steps of at most the 1 ms logic step).
-    /// Overrides the scenario's `solver_rtol`; without either, 1e-3.
+    /// Overrides the scenario's `solver_rtol`; without either, 3e-3.
     #[arg(long, value_name = "RTOL")]
     pub solver_rtol: Option<f64>,
 }
@@ -60,7 +60,7 @@ pub enum SolverArg {
 
 impl SimulateArgs {
     /// The plant solver of a run of `scenario`: the flags where given, else the
-    /// scenario file's `solver` and `solver_rtol`, else fixed (rtol 1e-3 for
+    /// scenario file's `solver` and `solver_rtol`, else fixed (rtol 3e-3 for
     /// adaptive). A `--solver-rtol` that is not a tolerance is refused (exit 2),
     /// whichever solver runs.
     pub fn plant_solver(&self, scenario: &Scenario) -> anyhow::Result<PlantSolver> {

@@ -720,7 +720,7 @@ fn solver_flag_selects_the_plant_integration_and_the_summary_records_it() {
     assert_eq!(fixed["plant_step_s"].as_f64(), Some(1e-4));
     let (_d, adaptive) = simulate(&["turn-and-return", "--solver", "adaptive"]);
     assert_eq!(adaptive["solver"], "adaptive");
-    assert_eq!(adaptive["solver_rtol"].as_f64(), Some(1e-3));
+    assert_eq!(adaptive["solver_rtol"].as_f64(), Some(3e-3));
     assert!(adaptive["plant_step_s"].is_null());
     // the quiet stretches fast-forwarded with the adaptive solver (not with the fixed
     // one): steps across ticks there, so fewer steps than the 6 000 logic ticks
@@ -732,7 +732,7 @@ fn solver_flag_selects_the_plant_integration_and_the_summary_records_it() {
     assert!(adaptive["quiet_stretches"].as_u64().unwrap() > 0);
     assert_eq!(adaptive["quiet_stretches_rolled_back"].as_u64(), Some(0));
     let n = adaptive["steps"].as_u64().unwrap();
-    assert!((1_000..6_000).contains(&n), "{n}");
+    assert!((100..6_000).contains(&n), "{n}");
     // the four armature changes (SA in, out; SB in, out) in both
     assert_eq!(fixed["events"].as_u64(), Some(4));
     assert_eq!(adaptive["events"].as_u64(), Some(4));

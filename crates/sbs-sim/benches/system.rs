@@ -21,7 +21,7 @@ fn bench(c: &mut Criterion) {
     let mixed = prepare(&Scenario::load("mixed-60s").unwrap(), None, None).unwrap();
     let mut g = c.benchmark_group("system");
     g.sample_size(20);
-    let adaptive = PlantSolver::adaptive(1e-3);
+    let adaptive = PlantSolver::adaptive(sbs_sim::system::DEFAULT_SOLVER_RTOL);
     // the adaptive solver alone, and with the quiet stretches fast-forwarded
     // (Steps::skip_quiet, docs/performance.md)
     for (name, prepared, solver, skip_quiet) in [

@@ -12,7 +12,7 @@ const SCENARIO: &str = include_str!("../benches/turn-and-return-10s.toml");
 fn main() {
     let scenario = Scenario::parse(SCENARIO, "skip_counts").expect("the benchmark scenario parses");
     let prepared = prepare(&scenario, None, None).expect("the built-in parts fit");
-    let adaptive = PlantSolver::adaptive(1e-3);
+    let adaptive = PlantSolver::adaptive(sbs_sim::system::DEFAULT_SOLVER_RTOL);
     let mut reference = None;
     let only = std::env::args().nth(1);
     for (name, solver, skip_quiet) in [

@@ -9,7 +9,7 @@
 //! engine = true                 # main pump driven
 //! lever_move_time_s = 0.05      # how long one lever move takes (optional)
 //! solver = "adaptive"           # plant integration: fixed (default) | adaptive (optional)
-//! solver_rtol = 1e-3            # the adaptive solver's relative tolerance (optional)
+//! solver_rtol = 3e-3            # the adaptive solver's relative tolerance (optional)
 //! [[lever]]
 //! t_s = 0.5
 //! position = "left"             # left | left-hold | neutral | right-hold | right, or travel_mm = 7.5
@@ -30,7 +30,7 @@
 
 use crate::fault::{Fault, FaultValues};
 use crate::scenario_keys::{scenario_key, ScenarioKey};
-use crate::system::{AdaptiveTolerances, PlantSolver};
+use crate::system::PlantSolver;
 use sbs_config::error::{line_column, nearest};
 use sbs_config::schema::Kind;
 use sbs_config::ConfigError;
@@ -137,7 +137,7 @@ pub const MAX_SOLVER_RTOL: f64 = 0.1;
 
 /// The plant integration a scenario asks for, each part `None` where the file leaves
 /// the key out; [`SolverSetting::or`] puts command-line flags over it, and
-/// [`SolverSetting::plant_solver`] fills the defaults (fixed; rtol 1e-3).
+/// [`SolverSetting::plant_solver`] fills the defaults (fixed; rtol 3e-3).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SolverSetting {
     /// `solver`.
@@ -158,12 +158,12 @@ impl SolverSetting {
     }
 
     /// The solver to run: [`PlantSolver::Fixed`] unless the setting says adaptive,
-    /// whose tolerance defaults to [`AdaptiveTolerances::default`]'s rtol (1e-3).
+    /// whose tolerance defaults to [`crate::system::DEFAULT_SOLVER_RTOL`] (3e-3).
     pub fn plant_solver(self) -> PlantSolver {
         match self.kind {
             None | Some(SolverKind::Fixed) => PlantSolver::Fixed,
             Some(SolverKind::Adaptive) => {
-                PlantSolver::adaptive(self.rtol.unwrap_or(AdaptiveTolerances::default().rtol))
+                PlantSolver::adaptive(self.rtol.unwrap_or(crate::system::DEFAULT_SOLVER_RTOL))
             }
         }
     }
@@ -1310,7 +1310,10 @@ engine = false
         // adaptive without a tolerance: the default's
         let text = BASE.replace("engine = true\n", "engine = true\nsolver = \"adaptive\"\n");
         let s = Scenario::parse(&text, "t.toml").unwrap();
-        assert_eq!(s.solver.plant_solver(), PlantSolver::adaptive(1e-3));
+        assert_eq!(
+            s.solver.plant_solver(),
+            PlantSolver::adaptive(crate::system::DEFAULT_SOLVER_RTOL)
+        );
     }
 
     /// What a flag gives wins over the file, part by part; what it leaves out the file

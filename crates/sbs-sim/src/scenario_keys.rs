@@ -151,8 +151,8 @@ pub const SCENARIO_KEYS: &[ScenarioKey] = &[
         "solver_rtol",
         "",
         Kind::Number(Range::up_to(MAX_SOLVER_RTOL)),
-        "0.001",
-        "relative tolerance of the adaptive solver, whenever it runs (this file's `solver` or `--solver adaptive`); its absolute tolerances scale with it; 1e-3 keeps every built-in run within 1 % of a 10 µs reference (test `adaptive_solver_matches_fixed_and_a_fine_reference_on_every_builtin_scenario`), above 0.1 the error control means nothing; `sbs simulate --solver-rtol` overrides it",
+        "0.003",
+        "relative tolerance of the adaptive solver, whenever it runs (this file's `solver` or `--solver adaptive`); its absolute tolerances scale with it; 3e-3 keeps every built-in run within 0.04 % of a 10 µs reference's wheel-angle trace and 0.002° of its limit and centring angles (test `adaptive_solver_matches_fixed_and_a_fine_reference_on_every_builtin_scenario`; 1e-2 breaks the 0.02° bound), above 0.1 the error control means nothing; `sbs simulate --solver-rtol` overrides it",
     ),
     key("speed", "t_s", "s", TIME, "", TIME_DOC),
     key("speed", "speed_kmh", "km/h", SPEED, "", "speed at `t_s`, + = forward"),
@@ -308,8 +308,8 @@ mod tests {
         );
         assert_eq!(scenario_key("", "solver").unwrap().default, "`fixed`");
         assert_eq!(crate::system::PlantSolver::default().name(), "fixed");
-        assert_eq!(scenario_key("", "solver_rtol").unwrap().default, "0.001");
-        assert_eq!(crate::system::AdaptiveTolerances::default().rtol, 0.001);
+        assert_eq!(scenario_key("", "solver_rtol").unwrap().default, "0.003");
+        assert_eq!(crate::system::DEFAULT_SOLVER_RTOL, 0.003);
     }
 
     #[test]

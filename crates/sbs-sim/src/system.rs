@@ -72,11 +72,23 @@ pub enum PlantSolver {
     Adaptive(AdaptiveTolerances),
 }
 
+/// The co-simulation's relative tolerance for the adaptive solver when a run names
+/// none (`solver_rtol` in a scenario, `sbs simulate --solver-rtol`): 3e-3. Measured
+/// on every built-in run against the 10 µs reference (tests/solver_accuracy.rs;
+/// docs/performance.md, "The default tolerance"): at 3e-3 the worst wheel-angle trace
+/// error is 0.04 % (bound 1 %), the worst limit or centring difference 0.002°
+/// (bound 0.02°), every event within a tick, each as good as or better than the fixed
+/// 0.1 ms step's; 1e-2 breaks the 0.02° bound (engine-stall-mid-turn's held angle
+/// 0.024° off), so 3e-3 keeps a factor of three. It takes a third fewer plant
+/// evaluations than 1e-3 on `mixed-60s`. The plant alone keeps its own default
+/// ([`AdaptiveTolerances::default`], 1e-3), which its tests pin.
+pub const DEFAULT_SOLVER_RTOL: f64 = 3e-3;
+
 impl PlantSolver {
     /// The adaptive solver with the plant's default tolerances
-    /// ([`AdaptiveTolerances::default`], rtol 1e-3) but `rtol`, the absolute
-    /// tolerances scaled with it (steps are at most one logic step in the
-    /// co-simulation).
+    /// ([`AdaptiveTolerances::default`]) but `rtol`, the absolute tolerances scaled
+    /// with it (those of [`sbs_hydraulics::adaptive::ABS_TOL`] at rtol 1e-3; steps
+    /// are at most one logic step in the co-simulation).
     pub fn adaptive(rtol: f64) -> Self {
         PlantSolver::Adaptive(AdaptiveTolerances {
             rtol,

@@ -331,7 +331,7 @@ fn check_all(rtol: f64) -> (Vec<String>, [u64; 3]) {
 
 #[test]
 fn adaptive_solver_matches_fixed_and_a_fine_reference_on_every_builtin_scenario() {
-    let (bad, [fixed_steps, _, evaluations]) = check_all(AdaptiveTolerances::default().rtol);
+    let (bad, [fixed_steps, _, evaluations]) = check_all(sbs_sim::system::DEFAULT_SOLVER_RTOL);
     assert!(bad.is_empty(), "{} differences:\n{}", bad.len(), bad.join("\n"));
     assert!(
         evaluations < fixed_steps,

@@ -323,7 +323,9 @@ impl RunSpec {
             self.speed_kmh
         ));
         s.push_str(&format!(
-            "name = {}\ndescription = {}\nduration_s = {DURATION_S}\ncontrol = {}\nvehicle = {}\nspeed_kmh = {}\nengine = true\n",
+            "name = {}\ndescription = {}\nduration_s = {DURATION_S}\ncontrol = {}\nvehicle = {}\nspeed_kmh = {}\nengine = true\n\
+             # the campaign's own integration, so that `sbs simulate` reproduces its figures\n\
+             solver = \"fixed\"\n",
             quote(&format!("campaign {} {what} {}", self.control, self.phase_label())),
             quote(&format!("{what} at {} s of the campaign manoeuvre", self.phase.inject_s())),
             quote(&self.control),

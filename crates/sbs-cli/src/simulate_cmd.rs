@@ -37,9 +37,10 @@ pub struct SimulateArgs {
     /// Output interval of trace.csv, ms (a whole number; the logic step is 1 ms).
     #[arg(long, value_name = "MS", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub output_ms: u32,
-    /// Plant integration: `fixed` (0.1 ms steps, the reference the golden figures
-    /// pin) or `adaptive` (error-controlled steps, docs/performance.md). Overrides the
-    /// scenario's `solver`; without either, `fixed`.
+    /// Plant integration: `adaptive` (error-controlled steps, the quiet stretches run
+    /// ahead of the controller; docs/performance.md) or `fixed` (0.1 ms steps, the
+    /// reference the golden figures pin). Overrides the scenario's `solver`; without
+    /// either, `adaptive`.
     #[arg(long, value_enum)]
     pub solver: Option<SolverArg>,
     /// Relative tolerance of the adaptive solver (its absolute tolerances scale with
@@ -60,8 +61,7 @@ pub enum SolverArg {
 
 impl SimulateArgs {
     /// The plant solver of a run of `scenario`: the flags where given, else the
-    /// scenario file's `solver` and `solver_rtol`, else fixed (rtol 3e-3 for
-    /// adaptive). A `--solver-rtol` that is not a tolerance is refused (exit 2),
+    /// scenario file's `solver` and `solver_rtol`, else adaptive at rtol 3e-3. A `--solver-rtol` that is not a tolerance is refused (exit 2),
     /// whichever solver runs.
     pub fn plant_solver(&self, scenario: &Scenario) -> anyhow::Result<PlantSolver> {
         if let Some(rtol) = self.solver_rtol {

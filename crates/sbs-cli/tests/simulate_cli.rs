@@ -713,12 +713,13 @@ fn assert_relay_vs_ecu_table(html: &str) {
 
 #[test]
 fn solver_flag_selects_the_plant_integration_and_the_summary_records_it() {
-    // Default: the fixed 0.1 ms step, 10 per 1 ms logic step over the 6 s run.
-    let (_d, fixed) = simulate(&["turn-and-return"]);
+    // `--solver fixed`: the 0.1 ms step, 10 per 1 ms logic step over the 6 s run; the
+    // default is the adaptive solver (issue 17)
+    let (_d, fixed) = simulate(&["turn-and-return", "--solver", "fixed"]);
     assert_eq!(fixed["solver"], "fixed");
     assert_eq!(fixed["steps"].as_u64(), Some(60_000));
     assert_eq!(fixed["plant_step_s"].as_f64(), Some(1e-4));
-    let (_d, adaptive) = simulate(&["turn-and-return", "--solver", "adaptive"]);
+    let (_d, adaptive) = simulate(&["turn-and-return"]);
     assert_eq!(adaptive["solver"], "adaptive");
     assert_eq!(adaptive["solver_rtol"].as_f64(), Some(3e-3));
     assert!(adaptive["plant_step_s"].is_null());
@@ -786,18 +787,20 @@ fn the_scenario_files_solver_reaches_the_run_and_the_flags_win_over_it() {
     assert_eq!(loose["solver"], "adaptive");
     assert_eq!(loose["solver_rtol"].as_f64(), Some(1e-2));
     assert!(loose["steps"].as_u64().unwrap() < n, "{loose:#} against {n}");
-    // a file with only a tolerance runs fixed; `--solver adaptive` takes its tolerance
+    // a file with only a tolerance runs the default, adaptive, at it; `--solver
+    // fixed` runs the reference step and ignores it
     let (_f2, rtol_only) = turn_with_header("solver_rtol = 2e-4\n");
     let rtol_path = rtol_only.to_str().unwrap();
     let (_d, plain) = simulate(&[rtol_path]);
-    assert_eq!(plain["solver"], "fixed");
-    let (_d, chosen) = simulate(&[rtol_path, "--solver", "adaptive"]);
-    assert_eq!(chosen["solver"], "adaptive");
-    assert_eq!(chosen["solver_rtol"].as_f64(), Some(2e-4));
+    assert_eq!(plain["solver"], "adaptive");
+    assert_eq!(plain["solver_rtol"].as_f64(), Some(2e-4));
     assert_eq!(
-        chosen["steps"], from_file["steps"],
+        plain["steps"], from_file["steps"],
         "the same run as the file's own"
     );
+    let (_d, chosen) = simulate(&[rtol_path, "--solver", "fixed"]);
+    assert_eq!(chosen["solver"], "fixed");
+    assert!(chosen["solver_rtol"].is_null());
 }
 
 #[test]

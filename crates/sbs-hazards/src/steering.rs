@@ -442,6 +442,8 @@ pub fn scenario_toml(base: &Scenario, name: &str, property: Property, sequence: 
     o.push_str(&format!("duration_s = {:?}\n", end_ms as f64 / 1000.0));
     o.push_str(&format!("control = {}\n", toml_str(&base.control)));
     o.push_str(&format!("vehicle = {}\n", toml_str(&base.vehicle)));
+    // the integration the search confirmed it with, so that the replay is that run
+    o.push_str("solver = \"fixed\"\n");
     let mut t_ms = u64::from(WARM_UP_MS);
     let (mut lever, mut aux, mut set) = (String::new(), String::new(), String::new());
     for m in sequence {

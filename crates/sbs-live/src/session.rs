@@ -677,6 +677,9 @@ pub fn scenario_toml(s: &Scenario) -> String {
     o.push_str(&format!("engine = {}\n", s.engine));
     o.push_str(&format!("engine_speed_rpm = {}\n", f(s.engine_speed_rpm)));
     o.push_str(&format!("lever_move_time_s = {}\n", f(s.lever_move_time_s)));
+    // the session's own integration (a live session steps the fixed 0.1 ms plant
+    // whatever its scenario says), so that `sbs simulate` replays the session
+    o.push_str("solver = \"fixed\"\n");
     match &s.speed {
         Speed::Constant(v) => o.push_str(&format!("speed_kmh = {}\n", f(*v))),
         Speed::Timeline(pts) => {

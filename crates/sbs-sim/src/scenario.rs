@@ -8,7 +8,7 @@
 //! speed_kmh = 0.0               # or a [[speed]] timeline (t_s, speed_kmh)
 //! engine = true                 # main pump driven
 //! lever_move_time_s = 0.05      # how long one lever move takes (optional)
-//! solver = "adaptive"           # plant integration: fixed (default) | adaptive (optional)
+//! solver = "adaptive"           # plant integration: adaptive (default) | fixed (optional)
 //! solver_rtol = 3e-3            # the adaptive solver's relative tolerance (optional)
 //! [[lever]]
 //! t_s = 0.5
@@ -137,7 +137,7 @@ pub const MAX_SOLVER_RTOL: f64 = 0.1;
 
 /// The plant integration a scenario asks for, each part `None` where the file leaves
 /// the key out; [`SolverSetting::or`] puts command-line flags over it, and
-/// [`SolverSetting::plant_solver`] fills the defaults (fixed; rtol 3e-3).
+/// [`SolverSetting::plant_solver`] fills the defaults (adaptive, rtol 3e-3).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SolverSetting {
     /// `solver`.
@@ -157,12 +157,15 @@ impl SolverSetting {
         }
     }
 
-    /// The solver to run: [`PlantSolver::Fixed`] unless the setting says adaptive,
-    /// whose tolerance defaults to [`crate::system::DEFAULT_SOLVER_RTOL`] (3e-3).
+    /// The solver to run: the adaptive one (issue 17: the default, within every
+    /// accuracy bound of the 10 µs reference and faster; tests/solver_accuracy.rs)
+    /// with its tolerance defaulting to [`crate::system::DEFAULT_SOLVER_RTOL`]
+    /// (3e-3), unless the setting says `fixed` (the 0.1 ms reference step the golden
+    /// figures pin).
     pub fn plant_solver(self) -> PlantSolver {
         match self.kind {
-            None | Some(SolverKind::Fixed) => PlantSolver::Fixed,
-            Some(SolverKind::Adaptive) => {
+            Some(SolverKind::Fixed) => PlantSolver::Fixed,
+            None | Some(SolverKind::Adaptive) => {
                 PlantSolver::adaptive(self.rtol.unwrap_or(crate::system::DEFAULT_SOLVER_RTOL))
             }
         }

@@ -143,8 +143,8 @@ pub const SCENARIO_KEYS: &[ScenarioKey] = &[
         "solver",
         "",
         Kind::Choice(&SolverKind::NAMES),
-        "`fixed`",
-        "how the plant is integrated (docs/performance.md, issue 17): `fixed`, 0.1 ms steps, the reference the golden figures pin; `adaptive`, error-controlled steps; `sbs simulate --solver` overrides it",
+        "`adaptive`",
+        "how the plant is integrated (docs/performance.md, issue 17): `adaptive`, error-controlled steps with the quiet stretches run ahead of the controller, within every accuracy bound of a 10 µs reference; `fixed`, 0.1 ms steps, the reference the golden figures pin; `sbs simulate --solver` overrides it",
     ),
     key(
         "",
@@ -306,7 +306,11 @@ mod tests {
             scenario_key("", "aux_control").unwrap().default,
             format!("`{}`", crate::runner::DEFAULT_AUX_CIRCUIT)
         );
-        assert_eq!(scenario_key("", "solver").unwrap().default, "`fixed`");
+        assert_eq!(scenario_key("", "solver").unwrap().default, "`adaptive`");
+        assert_eq!(
+            crate::scenario::SolverSetting::default().plant_solver().name(),
+            "adaptive"
+        );
         assert_eq!(crate::system::PlantSolver::default().name(), "fixed");
         assert_eq!(scenario_key("", "solver_rtol").unwrap().default, "0.003");
         assert_eq!(crate::system::DEFAULT_SOLVER_RTOL, 0.003);

@@ -345,7 +345,9 @@ impl Config {
         let _ = write!(
             t,
             "name = {}\ndescription = {}\nduration_s = {DURATION_S:?}\ncontrol = {}\nvehicle = \"vehicle.toml\"\n\
-             speed_kmh = 0.0\nengine = true\n\n[[lever]]\nt_s = {TURN_AT_S:?}\nposition = \"{side}\"\n\n\
+             speed_kmh = 0.0\nengine = true\n\
+             # the study's own integration, so that `sbs simulate` reproduces its figures\n\
+             solver = \"fixed\"\n\n[[lever]]\nt_s = {TURN_AT_S:?}\nposition = \"{side}\"\n\n\
              [[lever]]\nt_s = {RELEASE_AT_S:?}\nposition = \"neutral\"\n",
             q(name),
             q(&format!(

@@ -379,7 +379,10 @@ struct StepConsts {
     main_closed_leak: u64,
     /// Which of the lags below are computed for `h_s` ([`Self::MAIN_LAG`], ...): a
     /// step of a plant at rest needs none of them, and the adaptive integrator's
-    /// step sizes rarely repeat, so they are not computed with the rest.
+    /// step sizes rarely repeat, so they are not computed with the rest. The step
+    /// does not test this: [`Plant::ready_lags`] computes them wherever a spool or
+    /// a shut-off valve may start to move (a new step size, new coil commands, a
+    /// new state), and a valve at rest on its command stays there.
     lags_ready: u8,
     main_lag: SecondOrderLag,
     aux_lag: SecondOrderLag,
@@ -435,50 +438,21 @@ impl StepConsts {
         }
     }
 
-    /// The main spool's lag over the step.
-    #[inline(always)]
-    fn main_lag(&mut self, hp: &HydraulicsParams) -> &SecondOrderLag {
-        if self.lags_ready & Self::MAIN_LAG == 0 {
-            self.compute_lag(hp, Self::MAIN_LAG);
-        }
-        &self.main_lag
-    }
-
-    /// The aux spool's lag over the step.
-    #[inline(always)]
-    fn aux_lag(&mut self, hp: &HydraulicsParams) -> &SecondOrderLag {
-        if self.lags_ready & Self::AUX_LAG == 0 {
-            self.compute_lag(hp, Self::AUX_LAG);
-        }
-        &self.aux_lag
-    }
-
-    /// The shut-off valves' decay over the step.
-    #[inline(always)]
-    fn shutoff_decay(&mut self, hp: &HydraulicsParams) -> f64 {
-        if self.lags_ready & Self::SHUTOFF == 0 {
-            self.compute_lag(hp, Self::SHUTOFF);
-        }
-        self.shutoff_decay
-    }
-
-    /// Compute one of the lags for `h_s`.
-    #[cold]
+    /// Compute the lags in `which` (a set of [`Self::MAIN_LAG`], ...) for `h_s`.
     #[inline(never)]
-    fn compute_lag(&mut self, hp: &HydraulicsParams, which: u8) {
+    fn compute_lags(&mut self, hp: &HydraulicsParams, which: u8) {
         let h = self.h_s;
-        match which {
-            Self::MAIN_LAG => {
-                let v = &hp.main_valve;
-                self.main_lag =
-                    SecondOrderLag::new(v.spool_natural_frequency_rad_per_s, v.spool_damping_ratio, h)
-            }
-            Self::AUX_LAG => {
-                let v = &hp.aux_valve;
-                self.aux_lag =
-                    SecondOrderLag::new(v.spool_natural_frequency_rad_per_s, v.spool_damping_ratio, h)
-            }
-            _ => self.shutoff_decay = libm::exp(-h / hp.shutoff_time_constant_s),
+        if which & Self::MAIN_LAG != 0 {
+            let v = &hp.main_valve;
+            self.main_lag =
+                SecondOrderLag::new(v.spool_natural_frequency_rad_per_s, v.spool_damping_ratio, h);
+        }
+        if which & Self::AUX_LAG != 0 {
+            let v = &hp.aux_valve;
+            self.aux_lag = SecondOrderLag::new(v.spool_natural_frequency_rad_per_s, v.spool_damping_ratio, h);
+        }
+        if which & Self::SHUTOFF != 0 {
+            self.shutoff_decay = libm::exp(-h / hp.shutoff_time_constant_s);
         }
         self.lags_ready |= which;
     }
@@ -868,6 +842,7 @@ impl Plant {
         if key != self.areas.key {
             self.refresh_areas(key);
         }
+        self.ready_lags();
     }
 
     /// What the plant changes as it runs ([`PlantSnapshot`]), to return to with
@@ -909,6 +884,7 @@ impl Plant {
         self.faults = s.faults;
         self.fx = s.fx;
         self.sync_main_closed();
+        self.ready_lags();
     }
 
     /// The state.
@@ -1401,6 +1377,7 @@ impl Plant {
     pub fn set_armatures(&mut self, armatures: Armatures) {
         self.armatures = armatures;
         self.commands_cached = self.commands(&armatures);
+        self.ready_lags();
     }
 
     /// Time derivatives of [`PlantState::to_array`] at `state` (the continuous model;
@@ -1511,6 +1488,46 @@ impl Plant {
             let hp = &self.params.hydraulics;
             self.step_consts.fill(hp, &self.c, self.areas.main_leak, h);
         }
+        self.ready_lags();
+    }
+
+    /// Which lags ([`StepConsts::MAIN_LAG`], ...) a step from the current state with
+    /// the current coil commands moves: a spool not at rest on its command
+    /// ([`SecondOrderLag::step`] returns at once for one that is), a shut-off valve
+    /// not on its target.
+    #[inline]
+    fn lags_needed(&self) -> u8 {
+        let (um, ua, u1, u2) = self.commands_cached;
+        let st = &self.state;
+        let moving = |x: f64, v: f64, u: f64| !(x == u && v == 0.0);
+        (moving(st.main_spool, st.main_spool_rate_per_s, um) as u8 * StepConsts::MAIN_LAG)
+            | (moving(st.aux_spool, st.aux_spool_rate_per_s, ua) as u8 * StepConsts::AUX_LAG)
+            | (((st.v1_closure != u1) | (st.v2_closure != u2)) as u8 * StepConsts::SHUTOFF)
+    }
+
+    /// Compute the lags the next step needs and the step constants lack. Called
+    /// wherever a valve may start to move: a new step size ([`Self::change_step`]),
+    /// new coil commands, a new state ([`Self::set_state`], [`Self::restore`],
+    /// [`Self::set_armatures`]). Between those a valve at rest stays at rest (its
+    /// command is held, and the lags leave a valve on its command where it is), so
+    /// the step itself does not test for them: the fixed step's code is as before.
+    #[inline]
+    fn ready_lags(&mut self) {
+        let missing = self.lags_needed() & !self.step_consts.lags_ready;
+        if missing != 0 {
+            self.step_consts.compute_lags(&self.params.hydraulics, missing);
+        }
+    }
+
+    /// Debug builds: the lags a step is about to use are ready ([`Self::ready_lags`]).
+    #[inline(always)]
+    fn debug_assert_lags_ready(&self) {
+        let needed = self.lags_needed();
+        debug_assert!(
+            self.step_consts.lags_ready & needed == needed,
+            "lags needed {needed:#b}, ready {:#b}",
+            self.step_consts.lags_ready
+        );
     }
 
     /// Empty both slots of step constants, so the next step computes its own (tests
@@ -1571,8 +1588,14 @@ impl Plant {
             // The hysteresis only moves when a current changes: with the same
             // current, the latch maps a state to itself.
             self.armatures = self.latched(&self.armatures, u);
-            self.commands_cached = self.commands(&self.armatures);
             self.commands_key = ckey;
+            let commands = self.commands(&self.armatures);
+            // Mostly the same (a coil current moved without its armature): only a
+            // new command can set a valve at rest moving.
+            if commands != self.commands_cached {
+                self.commands_cached = commands;
+                self.ready_lags();
+            }
         }
         true
     }
@@ -1596,6 +1619,7 @@ impl Plant {
     /// booked in the oil ledger, then the valve lags (exact), the aux motor
     /// (implicit in its back-EMF) and the vehicle.
     fn integrate_general(&mut self, h: f64, u: &PlantInputs) {
+        self.debug_assert_lags_ready();
         let e = self.evaluate(
             &self.state,
             u,
@@ -1704,13 +1728,14 @@ impl Plant {
     fn advance_valve_lags(&mut self) {
         let (um, ua, u1, u2) = self.commands_cached;
         let st = &mut self.state;
-        let sc = &mut self.step_consts;
-        let hp = &self.params.hydraulics;
-        sc.main_lag(hp)
+        let sc = &self.step_consts;
+        sc.main_lag
             .step(&mut st.main_spool, &mut st.main_spool_rate_per_s, um);
-        sc.aux_lag(hp)
+        sc.aux_lag
             .step(&mut st.aux_spool, &mut st.aux_spool_rate_per_s, ua);
-        let decay = sc.shutoff_decay(hp);
+        // A stale decay (a valve at rest, `Plant::ready_lags`) is finite, and
+        // (target − target)·decay = 0 gives the target.
+        let decay = sc.shutoff_decay;
         let lag = |closure: &mut f64, target: f64| {
             let dc = (*closure - target) * decay;
             *closure = if libm::fabs(dc) < 1e-9 {

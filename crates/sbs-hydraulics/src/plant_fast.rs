@@ -399,6 +399,7 @@ impl Plant {
         h: f64,
         u: &PlantInputs,
     ) {
+        self.debug_assert_lags_ready();
         let rod = self.step_consts.rod;
         let e = self.evaluate_fast::<AUX_IDLE, MAIN_CLOSED>(
             &self.state,
@@ -665,41 +666,31 @@ impl Plant {
             | ns.main_spool_rate_per_s.to_bits()
             | (ns.aux_spool.to_bits() ^ ua.to_bits())
             | ns.aux_spool_rate_per_s.to_bits();
-        let hp = &self.params.hydraulics;
-        let sc = &mut self.step_consts;
+        let sc = &self.step_consts;
         if resting != 0 {
-            // A spool at rest on its command is left as it is (`SecondOrderLag::step`
-            // would return at once), without its lag computed for this step size.
-            let at_rest = |x: f64, v: f64, u: f64| x == u && v == 0.0;
-            if !at_rest(ns.main_spool, ns.main_spool_rate_per_s, um) {
-                sc.main_lag(hp)
-                    .step(&mut ns.main_spool, &mut ns.main_spool_rate_per_s, um);
-            }
-            if !at_rest(ns.aux_spool, ns.aux_spool_rate_per_s, ua) {
-                sc.aux_lag(hp)
-                    .step(&mut ns.aux_spool, &mut ns.aux_spool_rate_per_s, ua);
-            }
+            sc.main_lag
+                .step(&mut ns.main_spool, &mut ns.main_spool_rate_per_s, um);
+            sc.aux_lag
+                .step(&mut ns.aux_spool, &mut ns.aux_spool_rate_per_s, ua);
         }
         // Snap onto the target once within 1e-9 (areas are cached while it rests).
-        // At rest on the target the update would give `us` again: skipped (and the
-        // decay not computed for this step size).
-        if (ns.v1_closure != u1) | (ns.v2_closure != u2) {
-            let decay = sc.shutoff_decay(hp);
-            let lag = |closure: &mut f64, target: f64| {
-                if *closure != target {
-                    let dc = (*closure - target) * decay;
-                    *closure = if libm::fabs(dc) < 1e-9 {
-                        target
-                    } else {
-                        target + dc
-                    };
-                }
-            };
-            lag(&mut ns.v1_closure, u1);
-            lag(&mut ns.v2_closure, u2);
-        }
+        // At rest on the target the update would give `us` again: skipped.
+        let decay = sc.shutoff_decay;
+        let lag = |closure: &mut f64, target: f64| {
+            if *closure != target {
+                let dc = (*closure - target) * decay;
+                *closure = if libm::fabs(dc) < 1e-9 {
+                    target
+                } else {
+                    target + dc
+                };
+            }
+        };
+        lag(&mut ns.v1_closure, u1);
+        lag(&mut ns.v2_closure, u2);
 
         // Auxiliary motor: J ω̇ = k (V − k ω)/R − T_pump, implicit in the back-EMF.
+        let hp = &self.params.hydraulics;
         let (km, ir, j) = (self.c.motor_k, self.c.inv_resistance, hp.aux_motor_inertia_kg_m2);
         // AUX_IDLE: ω = 0, V = 0, no pump torque: the update gives 0.
         ns.aux_motor_speed_rad_per_s = if AUX_IDLE {

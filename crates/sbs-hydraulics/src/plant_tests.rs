@@ -1385,3 +1385,71 @@ fn restored_plant_steps_as_a_clone_taken_at_the_snapshot() {
         }
     }
 }
+
+#[test]
+fn valve_lags_are_ready_whenever_a_valve_may_start_to_move() {
+    // The step computes a spool's or the shut-off valves' lag for its step size only
+    // once one moves (`Plant::ready_lags`), and does not test for it itself: each way
+    // a valve at rest can be set moving without a new step size must provide it. A
+    // plant at rest (no lag computed yet) is set moving by `set_state`, by
+    // `set_armatures` and by `restore`, then steps as one that recomputes every step
+    // constant at every step (in a debug build a missing lag also trips the step's
+    // assertion).
+    let h = 1e-4;
+    let rest = inputs(0.0, 0.0);
+    let at_rest = || {
+        let mut p = Plant::new(cache_params()).unwrap();
+        for _ in 0..20 {
+            p.step(h, &rest);
+        }
+        assert_eq!(p.step_consts.lags_ready, 0, "no valve has moved yet");
+        p
+    };
+    let mut by_state = at_rest();
+    let mut st = *by_state.state();
+    (st.main_spool, st.aux_spool, st.v1_closure) = (0.3, -0.2, 0.5);
+    by_state.set_state(st);
+
+    let mut by_armatures = at_rest();
+    by_armatures.set_armatures(Armatures {
+        sa: true,
+        aux_right: true,
+        v2: true,
+        ..Armatures::default()
+    });
+
+    // Snapshot with the main spool moving; on at rest (the spool put on its command)
+    // with a step size of its own; back.
+    let mut by_restore = Plant::new(cache_params()).unwrap();
+    let left = inputs(RATED, 0.0);
+    for _ in 0..5 {
+        by_restore.step(h, &left);
+    }
+    let snapshot = by_restore.snapshot();
+    let mut st = *by_restore.state();
+    (st.main_spool, st.main_spool_rate_per_s) = (1.0, 0.0);
+    by_restore.set_state(st);
+    let h_away = 0.7 * h;
+    by_restore.step(h_away, &left);
+    assert_eq!(by_restore.step_consts.lags_ready, 0);
+    by_restore.restore(&snapshot);
+
+    let all = StepConsts::MAIN_LAG | StepConsts::AUX_LAG | StepConsts::SHUTOFF;
+    for (what, mut plant, u, h, moving) in [
+        ("set_state", by_state, rest, h, all),
+        ("set_armatures", by_armatures, rest, h, all),
+        ("restore", by_restore, left, h_away, StepConsts::MAIN_LAG),
+    ] {
+        let mut recomputed = plant.clone();
+        for k in 0..300 {
+            plant.step(h, &u);
+            recomputed.forget_step_constants();
+            recomputed.step(h, &u);
+            assert_eq!(observable(&plant), observable(&recomputed), "{what}, step {k}");
+        }
+        assert_eq!(
+            plant.step_consts.lags_ready, moving,
+            "{what}: the valves that moved"
+        );
+    }
+}

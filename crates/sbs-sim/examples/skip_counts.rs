@@ -2,7 +2,8 @@
 //! benchmark, with what the integration did: plant steps, evaluations, ticks skipped
 //! and stretches rolled back (docs/performance.md, "Quiet stretches"). With an argument
 //! (`fixed`, `adaptive`, `skip`) it runs only the configuration whose name contains it
-//! (for `valgrind --tool=callgrind`).
+//! (for `valgrind --tool=callgrind`); a second argument names a built-in scenario to
+//! run instead (`skip_counts skip mixed-60s`, the benchmark's other run).
 use sbs_sim::runner::prepare;
 use sbs_sim::system::{PlantSolver, Steps};
 use sbs_sim::Scenario;
@@ -10,7 +11,10 @@ use sbs_sim::Scenario;
 const SCENARIO: &str = include_str!("../benches/turn-and-return-10s.toml");
 
 fn main() {
-    let scenario = Scenario::parse(SCENARIO, "skip_counts").expect("the benchmark scenario parses");
+    let scenario = match std::env::args().nth(2) {
+        Some(name) => Scenario::load(&name).expect("a built-in scenario"),
+        None => Scenario::parse(SCENARIO, "skip_counts").expect("the benchmark scenario parses"),
+    };
     let prepared = prepare(&scenario, None, None).expect("the built-in parts fit");
     let adaptive = PlantSolver::adaptive(1e-3);
     let mut reference = None;

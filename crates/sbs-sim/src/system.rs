@@ -1729,8 +1729,9 @@ impl System {
     fn run_ahead(&mut self, ticks: u64, rec: &mut Recording) -> Result<(), Divergence> {
         let from = self.tick;
         let end = from + ticks;
+        // what a stretch changes (the plant through its snapshot: not its parameters)
         let backup = (
-            self.plant.clone(),
+            self.plant.snapshot(),
             self.adaptive,
             self.machine.coils,
             self.last_plant_inputs,
@@ -1749,7 +1750,7 @@ impl System {
         let mut ended = false;
         while self.tick < end && !ended {
             let c0 = self.tick;
-            let start = (self.plant.clone(), self.adaptive, self.machine.coils, still);
+            let start = (self.plant.snapshot(), self.adaptive, self.machine.coils, still);
             let template = self.row();
             let mut c1 = (c0 + CHUNK_TICKS).min(end);
             // the lever's travel at each tick of the chunk if it moves (its contacts
@@ -1804,14 +1805,14 @@ impl System {
                         o.aux_motor_speed_rad_per_s != motor_speed || self.plant_sane(o, *t).is_err()
                     });
                 if bad {
+                    self.plant.restore(&backup.0);
                     (
-                        self.plant,
                         self.adaptive,
                         self.machine.coils,
                         self.last_plant_inputs,
                         self.out,
                         self.prev_out,
-                    ) = backup;
+                    ) = (backup.1, backup.2, backup.3, backup.4, backup.5);
                     self.tick = from;
                     return self.roll_back(c1 - from, |r| rec.push_row(r));
                 }
@@ -1843,8 +1844,8 @@ impl System {
                 match stop {
                     Some(k) if k < c1 => {
                         // an event before the chunk's end: back to its start, then to tick k
-                        (self.plant, self.adaptive, self.machine.coils, still) =
-                            (start.0.clone(), start.1, start.2, start.3);
+                        self.plant.restore(&start.0);
+                        (self.adaptive, self.machine.coils, still) = (start.1, start.2, start.3);
                         if k == c0 {
                             ended = true;
                             break;

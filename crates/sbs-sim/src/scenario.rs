@@ -1291,10 +1291,19 @@ engine = false
     }
 
     #[test]
-    fn the_solver_keys_parse_and_default_to_the_fixed_solver() {
+    fn the_solver_keys_parse_and_default_to_the_adaptive_solver() {
         let s = Scenario::parse(BASE, "t.toml").unwrap();
         assert_eq!(s.solver, SolverSetting::default());
-        assert_eq!(s.solver.plant_solver(), PlantSolver::Fixed);
+        assert_eq!(
+            s.solver.plant_solver(),
+            PlantSolver::adaptive(crate::system::DEFAULT_SOLVER_RTOL)
+        );
+        let fixed = Scenario::parse(
+            &BASE.replace("engine = true\n", "engine = true\nsolver = \"fixed\"\n"),
+            "t.toml",
+        )
+        .unwrap();
+        assert_eq!(fixed.solver.plant_solver(), PlantSolver::Fixed);
         let text = BASE.replace(
             "engine = true\n",
             "engine = true\nsolver = \"adaptive\"\nsolver_rtol = 2e-4\n",

@@ -94,6 +94,32 @@ impl CoilFault {
     }
 }
 
+/// Step each winding of `windings` not yet `settled` over `dt_s` with its voltage of
+/// `voltages_v`, V, and mark settled those the step left exactly as they were: a fixed
+/// point of the update under a held voltage, where every further step changes nothing
+/// either. With the voltages held, this gives the windings [`Winding::step`] tick by
+/// tick gives them, bit for bit, stepping only the ones still moving (a quiet stretch
+/// of the co-simulation, where the drives hold for hundreds of ticks). A slot without a
+/// winding counts as settled.
+pub fn step_unsettled<const N: usize>(
+    windings: &mut [Option<Winding>; N],
+    voltages_v: &[f64; N],
+    dt_s: f64,
+    settled: &mut [bool; N],
+) {
+    for ((w, v), done) in windings.iter_mut().zip(voltages_v).zip(settled.iter_mut()) {
+        match w {
+            Some(w) if !*done => {
+                let before = *w;
+                w.step(dt_s, *v);
+                *done = *w == before;
+            }
+            Some(_) => {}
+            None => *done = true,
+        }
+    }
+}
+
 /// A winding and its present current.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Winding {
@@ -225,6 +251,39 @@ impl Winding {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stepping_only_the_unsettled_windings_gives_the_windings_of_stepping_them_all() {
+        // one coil switched on (rising for tens of ticks), one off at rest, one empty
+        // slot: tick by tick against stepping every winding, bit for bit, and the
+        // rising one settles (reaches its fixed point) within the run
+        let p = WindingParams {
+            resistance_ohm: 18.0,
+            inductance_h: 0.18,
+            supply_frequency_hz: 0.0,
+            turn_off_clamp_v: Some(0.7),
+        };
+        let mut all = [Some(Winding::new(p)), Some(Winding::new(p)), None];
+        let mut some = all;
+        let v = [24.0, 0.0, 0.0];
+        let mut settled = [false; 3];
+        let mut settled_at = None;
+        for k in 0..3000 {
+            for (w, v) in all.iter_mut().zip(v) {
+                if let Some(w) = w {
+                    w.step(1e-3, v);
+                }
+            }
+            step_unsettled(&mut some, &v, 1e-3, &mut settled);
+            assert_eq!(all, some, "tick {k}");
+            if settled[0] && settled_at.is_none() {
+                settled_at = Some(k);
+            }
+        }
+        assert!(settled[1] && settled[2]);
+        let k = settled_at.expect("the rising current reaches its fixed point");
+        assert!((100..3000).contains(&k), "{k}");
+    }
 
     const COIL: WindingParams = WindingParams {
         resistance_ohm: 18.0,

@@ -10,5 +10,8 @@ fn main() {
     st.skip_quiet = skip;
     let r = p.run(st, |_| {}).unwrap();
     let l = r.rows.last().unwrap();
-    println!("{:?} {:?} x {} y {} psi {}", r.integration, r.summary.centring_error_deg, l.x_m, l.y_m, l.heading_deg);
+    println!(
+        "{:?} {:?} x {} y {} psi {}",
+        r.integration, r.summary.centring_error_deg, l.x_m, l.y_m, l.heading_deg
+    );
 }

@@ -16,7 +16,7 @@ use crate::scenario::Speed;
 use crate::trace::TraceRow;
 use sbs_control::{Coil, COILS};
 use sbs_hydraulics::plant::PlantOutputs;
-use sbs_machine::winding::Winding;
+use sbs_machine::winding::{step_unsettled, Winding};
 
 /// One chunk of ticks the plant ran ahead of the controller: ticks `c0`..`c1` (their
 /// controller steps skipped), rows `c0 + 1`..=`c1`.
@@ -217,21 +217,14 @@ impl AheadChunk {
     /// Call `f` with each of the chunk's rows, `c0 + 1` to `c1`.
     fn for_each_row(&self, speed: &Speed, f: &mut impl FnMut(&TraceRow)) {
         let mut windings = self.windings;
-        let mut still = false;
+        let mut settled = [false; COILS];
         let mut cursor = 0;
         let t0 = self.samples[0].0;
         let mut row = self.template;
         for j in self.c0..self.c1 {
             // tick j: the windings over it, then the row at its end
-            if !still {
-                let before = windings;
-                for (w, v) in windings.iter_mut().zip(self.voltages_v) {
-                    if let Some(w) = w {
-                        w.step(self.dt_s, v);
-                    }
-                }
-                // a fixed point of the update: it stays there
-                still = windings == before;
+            if !settled.iter().all(|&s| s) {
+                step_unsettled(&mut windings, &self.voltages_v, self.dt_s, &mut settled);
                 set_current_fields(&mut row, &windings);
             }
             let k = j + 1;

@@ -51,6 +51,7 @@ use sbs_hydraulics::params::PlantParams;
 use sbs_hydraulics::plant::{Plant, PlantInputs, PlantOutputs};
 use sbs_hydraulics::{Adaptive, PlantFault};
 pub use sbs_hydraulics::{AdaptiveStats, AdaptiveTolerances};
+use sbs_machine::winding::step_unsettled;
 use sbs_machine::{Button, CoilFault, Machine, SHORTED_COIL_RESISTANCE_OHM};
 
 /// Resistance the wiring sees across an open motor winding, Ω (the insulation's:
@@ -1638,23 +1639,36 @@ impl System {
                 return 0;
             };
             let contacts = (last.b1, last.b2);
-            let mut at_rest_until_s = f64::NEG_INFINITY;
-            while n < max {
-                let t = (self.tick + n) as f64 * dt;
-                // as `apply_events` takes them: due within half a tick
-                if next_event_s < t + 0.5 * dt {
+            // the first tick (from now) at which `due` holds, `due` true from there on:
+            // a guess from the times, then moved onto the exact boundary
+            let tick = self.tick;
+            let first = |due: &dyn Fn(f64) -> bool, guess_s: f64| -> u64 {
+                let at = |m: u64| due((tick + m) as f64 * dt);
+                let g = ((guess_s / dt).floor() - tick as f64).clamp(0.0, max as f64);
+                let mut m = g as u64;
+                while m > 0 && at(m - 1) {
+                    m -= 1;
+                }
+                while m < max && !at(m) {
+                    m += 1;
+                }
+                m
+            };
+            // as `apply_events` takes them: due within half a tick
+            let event_at = first(&|t| next_event_s < t + 0.5 * dt, next_event_s - 0.5 * dt);
+            while n < event_at {
+                let t = (tick + n) as f64 * dt;
+                let (mm, rate) = self.lever.at(t);
+                if self.machine.switch_box.contacts(mm) != contacts {
                     break;
                 }
-                if t >= at_rest_until_s {
-                    let (mm, rate) = self.lever.at(t);
-                    if self.machine.switch_box.contacts(mm) != contacts {
-                        break;
-                    }
-                    if rate == 0.0 {
-                        at_rest_until_s = self.lever.next_command_after_s(t);
-                    }
+                if rate == 0.0 {
+                    // at rest until its next command: the ticks before it need no look
+                    let next_s = self.lever.next_command_after_s(t);
+                    n = n.max(first(&|u| u >= next_s, next_s)).min(event_at).max(n + 1);
+                } else {
+                    n += 1;
                 }
-                n += 1;
             }
         } else {
             // the lever at rest where it stood over the last tick, until its next command
@@ -1746,11 +1760,11 @@ impl System {
         let mut chunks: Vec<AheadChunk> = Vec::new();
         let mut runs: Vec<(u64, f64)> = Vec::new();
         // the windings at a fixed point of their update: driving them changes nothing
-        let mut still = false;
+        let mut settled = [false; sbs_control::COILS];
         let mut ended = false;
         while self.tick < end && !ended {
             let c0 = self.tick;
-            let start = (self.plant.snapshot(), self.adaptive, self.machine.coils, still);
+            let start = (self.plant.snapshot(), self.adaptive, self.machine.coils, settled);
             let template = self.row();
             let mut c1 = (c0 + CHUNK_TICKS).min(end);
             // the lever's travel at each tick of the chunk if it moves (its contacts
@@ -1820,11 +1834,9 @@ impl System {
                 let mut stop = None;
                 let mut cursor = 0;
                 for j in c0..c1 {
-                    if !still {
-                        let before = self.machine.coils;
-                        self.machine
-                            .drive(&self.outputs, self.bus_v(), self.aux_bus_v(), dt);
-                        still = self.machine.coils == before;
+                    if !settled.iter().all(|&s| s) {
+                        // Machine::drive with the held drives, the settled windings left out
+                        step_unsettled(&mut self.machine.coils, &voltages_v, dt, &mut settled);
                         if self.plant.armatures_after(&self.plant_inputs(j as f64 * dt)) != armatures {
                             stop = Some(j);
                             break;
@@ -1845,7 +1857,7 @@ impl System {
                     Some(k) if k < c1 => {
                         // an event before the chunk's end: back to its start, then to tick k
                         self.plant.restore(&start.0);
-                        (self.adaptive, self.machine.coils, still) = (start.1, start.2, start.3);
+                        (self.adaptive, self.machine.coils, settled) = (start.1, start.2, start.3);
                         if k == c0 {
                             ended = true;
                             break;

@@ -44,7 +44,7 @@ mod common;
 
 use sbs_control::Drive;
 use sbs_sim::runner::prepare;
-use sbs_sim::system::{AdaptiveTolerances, IntegrationCounts, PlantSolver, Steps};
+use sbs_sim::system::{IntegrationCounts, PlantSolver, Steps};
 use sbs_sim::trace::{summarize, Summary, TraceRow};
 use sbs_sim::Scenario;
 

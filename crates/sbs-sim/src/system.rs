@@ -85,15 +85,29 @@ pub enum PlantSolver {
 /// ([`AdaptiveTolerances::default`], 1e-3), which its tests pin.
 pub const DEFAULT_SOLVER_RTOL: f64 = 3e-3;
 
+/// The co-simulation's longest adaptive plant step, s: 50 ms (the plant alone keeps
+/// 20 ms, [`AdaptiveTolerances::max_step_s`]). It matters only inside quiet stretches,
+/// where the plant runs ahead across ticks; the error control, which covers the
+/// vehicle's position and heading, takes the steps there down wherever the oil or the
+/// wheels move. At rest the longer step takes a fifth fewer plant evaluations on
+/// `mixed-60s` (and a quarter on the benchmark's turn) with the accuracy test's
+/// figures unchanged to their printed digits. What it costs is in the rows between two
+/// accepted states, interpolated linearly: a path driven at 10 km/h is a chord of
+/// 0.14 m per step, which shortens a 4.8 m circle's path radius by 3e-5 (1.3e-4 at
+/// 0.1 s steps, measured on `circle-10kmh`: 4.78618 m against 4.78682 m at 20 ms).
+pub const DEFAULT_MAX_STEP_S: f64 = 0.05;
+
 impl PlantSolver {
     /// The adaptive solver with the plant's default tolerances
     /// ([`AdaptiveTolerances::default`]) but `rtol`, the absolute tolerances scaled
-    /// with it (those of [`sbs_hydraulics::adaptive::ABS_TOL`] at rtol 1e-3; steps
-    /// are at most one logic step in the co-simulation).
+    /// with it (those of [`sbs_hydraulics::adaptive::ABS_TOL`] at rtol 1e-3), and the
+    /// co-simulation's longest step [`DEFAULT_MAX_STEP_S`] (outside quiet stretches a
+    /// step never spans more than one logic step).
     pub fn adaptive(rtol: f64) -> Self {
         PlantSolver::Adaptive(AdaptiveTolerances {
             rtol,
             atol_scale: rtol / AdaptiveTolerances::default().rtol,
+            max_step_s: DEFAULT_MAX_STEP_S,
             ..AdaptiveTolerances::default()
         })
     }
@@ -2047,9 +2061,9 @@ impl System {
 /// (0.005 m/s on that ramp).
 const RAMP_PIECE_TICKS: u64 = 10;
 
-/// Plant ticks advanced at once by the adaptive solver in a quiet stretch: 0.1 s,
-/// five of its longest steps (20 ms), so a chunk ends on a step of full length; a
-/// photo-sensor edge inside a chunk costs re-integrating at most this much.
+/// Plant ticks advanced at once by the adaptive solver in a quiet stretch: 0.1 s, two
+/// of its longest steps ([`DEFAULT_MAX_STEP_S`]), so a chunk ends on a step of full
+/// length; a photo-sensor edge inside a chunk costs re-integrating at most this much.
 const CHUNK_TICKS: u64 = 100;
 
 fn circuit_of(r: &mut RelayController, c: FaultCircuit) -> &mut sbs_circuit::Circuit {

@@ -148,23 +148,30 @@ pub(crate) fn ring_from(samples: &[(f64, PlantOutputs)], cursor: &mut usize, t_s
 /// pressures, the valves, the vehicle, the motor, the relief), for a machine that
 /// fits the auxiliary motor or not.
 pub(crate) fn set_plant_fields(row: &mut TraceRow, o: &PlantOutputs, motor_fitted: bool) {
-    row.wheel_angle_deg = 0.5 * (o.wheel_angle_left_rad + o.wheel_angle_right_rad).to_degrees();
+    set_summary_plant_fields(row, o);
     row.wheel_left_deg = o.wheel_angle_left_rad.to_degrees();
     row.wheel_right_deg = o.wheel_angle_right_rad.to_degrees();
-    row.cylinder_position_mm = o.cylinder_position_m * 1000.0;
-    row.pump_pressure_bar = o.pump_pressure_pa / 1e5;
     row.chamber_a_bar = o.chamber_a_pa / 1e5;
     row.chamber_b_bar = o.chamber_b_pa / 1e5;
     row.aux_motor_on = motor_fitted && o.aux_motor_current_a.abs() > 0.5;
+    row.v1_closure = o.v1_closure;
+    row.v2_closure = o.v2_closure;
+    row.main_spool = o.main_spool;
+    row.aux_motor_a = o.aux_motor_current_a;
+}
+
+/// The part of [`set_plant_fields`] a [`crate::trace::SummaryBuilder`] reads: the
+/// mean wheel angle, the rod, the pump and auxiliary pressures, the vehicle's path,
+/// the single-track angle and the relief's power.
+fn set_summary_plant_fields(row: &mut TraceRow, o: &PlantOutputs) {
+    row.wheel_angle_deg = 0.5 * (o.wheel_angle_left_rad + o.wheel_angle_right_rad).to_degrees();
+    row.cylinder_position_mm = o.cylinder_position_m * 1000.0;
+    row.pump_pressure_bar = o.pump_pressure_pa / 1e5;
     row.x_m = o.vehicle_x_m;
     row.y_m = o.vehicle_y_m;
     row.heading_deg = o.heading_rad.to_degrees();
     row.aux_pressure_bar = o.aux_pressure_pa / 1e5;
-    row.v1_closure = o.v1_closure;
-    row.v2_closure = o.v2_closure;
-    row.main_spool = o.main_spool;
     row.single_track_deg = o.wheel_angle_mean_rad.to_degrees();
-    row.aux_motor_a = o.aux_motor_current_a;
     row.relief_power_w = o.relief_power_w;
 }
 
@@ -180,7 +187,13 @@ pub(crate) fn set_current_fields(row: &mut TraceRow, windings: &[Option<Winding>
 /// The outputs a trace row reads ([`set_plant_fields`]), interpolated between the
 /// accepted states around plant time `t_s` as [`interpolate_from`] does (the same
 /// arithmetic on those fields, so the same bits); the others are the earlier state's.
-fn row_outputs_from(samples: &[(f64, PlantOutputs)], cursor: &mut usize, t_s: f64) -> PlantOutputs {
+/// With `summary_only`, only those [`set_summary_plant_fields`] reads.
+fn row_outputs_from(
+    samples: &[(f64, PlantOutputs)],
+    cursor: &mut usize,
+    t_s: f64,
+    summary_only: bool,
+) -> PlantOutputs {
     let last = samples.len() - 1;
     while *cursor < last && samples[*cursor + 1].0 <= t_s {
         *cursor += 1;
@@ -191,7 +204,7 @@ fn row_outputs_from(samples: &[(f64, PlantOutputs)], cursor: &mut usize, t_s: f6
     let ((ta, a), (tb, b)) = (&samples[*cursor], &samples[*cursor + 1]);
     let w = ((t_s - ta) / (tb - ta)).clamp(0.0, 1.0);
     let l = |x: f64, y: f64| if x == y { x } else { x + (y - x) * w };
-    PlantOutputs {
+    let summary = PlantOutputs {
         time_s: t_s,
         cylinder_position_m: l(a.cylinder_position_m, b.cylinder_position_m),
         wheel_angle_left_rad: l(a.wheel_angle_left_rad, b.wheel_angle_left_rad),
@@ -199,23 +212,31 @@ fn row_outputs_from(samples: &[(f64, PlantOutputs)], cursor: &mut usize, t_s: f6
         wheel_angle_mean_rad: l(a.wheel_angle_mean_rad, b.wheel_angle_mean_rad),
         pump_pressure_pa: l(a.pump_pressure_pa, b.pump_pressure_pa),
         aux_pressure_pa: l(a.aux_pressure_pa, b.aux_pressure_pa),
-        chamber_a_pa: l(a.chamber_a_pa, b.chamber_a_pa),
-        chamber_b_pa: l(a.chamber_b_pa, b.chamber_b_pa),
         relief_power_w: l(a.relief_power_w, b.relief_power_w),
-        aux_motor_current_a: l(a.aux_motor_current_a, b.aux_motor_current_a),
-        main_spool: l(a.main_spool, b.main_spool),
-        v1_closure: l(a.v1_closure, b.v1_closure),
-        v2_closure: l(a.v2_closure, b.v2_closure),
         vehicle_x_m: l(a.vehicle_x_m, b.vehicle_x_m),
         vehicle_y_m: l(a.vehicle_y_m, b.vehicle_y_m),
         heading_rad: l(a.heading_rad, b.heading_rad),
         ..*a
+    };
+    if summary_only {
+        return summary;
+    }
+    PlantOutputs {
+        chamber_a_pa: l(a.chamber_a_pa, b.chamber_a_pa),
+        chamber_b_pa: l(a.chamber_b_pa, b.chamber_b_pa),
+        aux_motor_current_a: l(a.aux_motor_current_a, b.aux_motor_current_a),
+        main_spool: l(a.main_spool, b.main_spool),
+        v1_closure: l(a.v1_closure, b.v1_closure),
+        v2_closure: l(a.v2_closure, b.v2_closure),
+        ..summary
     }
 }
 
 impl AheadChunk {
-    /// Call `f` with each of the chunk's rows, `c0 + 1` to `c1`.
-    fn for_each_row(&self, speed: &Speed, f: &mut impl FnMut(&TraceRow)) {
+    /// Call `f` with each of the chunk's rows, `c0 + 1` to `c1`; with `summary_only`,
+    /// rows whose fields are right only where a [`crate::trace::SummaryBuilder`]
+    /// reads them (the others as the chunk's first row has them).
+    fn for_each_row(&self, speed: &Speed, summary_only: bool, f: &mut impl FnMut(&TraceRow)) {
         let mut windings = self.windings;
         let mut settled = [false; COILS];
         let mut cursor = 0;
@@ -223,7 +244,7 @@ impl AheadChunk {
         let mut row = self.template;
         for j in self.c0..self.c1 {
             // tick j: the windings over it, then the row at its end
-            if !settled.iter().all(|&s| s) {
+            if !summary_only && !settled.iter().all(|&s| s) {
                 step_unsettled(&mut windings, &self.voltages_v, self.dt_s, &mut settled);
                 set_current_fields(&mut row, &windings);
             }
@@ -231,7 +252,12 @@ impl AheadChunk {
             let o = if k == self.c1 {
                 self.samples[self.samples.len() - 1].1
             } else {
-                row_outputs_from(&self.samples, &mut cursor, t0 + (k - self.c0) as f64 * self.dt_s)
+                row_outputs_from(
+                    &self.samples,
+                    &mut cursor,
+                    t0 + (k - self.c0) as f64 * self.dt_s,
+                    summary_only,
+                )
             };
             let t_s = k as f64 * self.dt_s;
             if let Some(&(mm, rate)) = self.lever.get((j - self.c0) as usize) {
@@ -240,8 +266,12 @@ impl AheadChunk {
                 row.driver_power_w = self.spring_n_per_m * (mm / 1000.0) * (rate / 1000.0);
             }
             row.t_s = t_s;
-            row.speed_kmh = speed.at_kmh(t_s);
-            set_plant_fields(&mut row, &o, self.motor_fitted);
+            if summary_only {
+                set_summary_plant_fields(&mut row, &o);
+            } else {
+                row.speed_kmh = speed.at_kmh(t_s);
+                set_plant_fields(&mut row, &o, self.motor_fitted);
+            }
             f(&row);
         }
     }
@@ -306,11 +336,26 @@ impl Recording {
 
     /// Call `f` with every row in time order, making the rows of the stretches as
     /// they are read.
-    pub fn for_each_row(&self, mut f: impl FnMut(&TraceRow)) {
+    pub fn for_each_row(&self, f: impl FnMut(&TraceRow)) {
+        self.each_row(false, f);
+    }
+
+    /// [`Recording::for_each_row`] for a [`crate::trace::SummaryBuilder`]: the rows of
+    /// the stretches right only in the fields the summary reads (the wheel angle, the
+    /// rod, the pump and auxiliary pressures, the driver's and the relief's power, the
+    /// vehicle's path and single-track angle, the diagnostics; the others as the
+    /// stretch's first row has them), made at about half the cost. The summary is the
+    /// full rows' bit for bit (test
+    /// `the_summary_of_the_lean_rows_is_the_summary_of_the_full_rows`).
+    pub fn for_each_summary_row(&self, f: impl FnMut(&TraceRow)) {
+        self.each_row(true, f);
+    }
+
+    fn each_row(&self, summary_only: bool, mut f: impl FnMut(&TraceRow)) {
         for s in &self.segments {
             match s {
                 Segment::Rows(rows) => rows.iter().for_each(&mut f),
-                Segment::Ahead(c) => c.for_each_row(&self.speed, &mut f),
+                Segment::Ahead(c) => c.for_each_row(&self.speed, summary_only, &mut f),
             }
         }
     }
@@ -392,7 +437,7 @@ mod tests {
             spring_n_per_m: 0.0,
         };
         let mut rows = vec![];
-        chunk.for_each_row(&Speed::Constant(4.0), &mut |r| rows.push(*r));
+        chunk.for_each_row(&Speed::Constant(4.0), false, &mut |r| rows.push(*r));
         assert_eq!(rows.len(), 10);
         for (i, r) in rows.iter().enumerate() {
             let t = (i + 1) as f64 * 1e-3;

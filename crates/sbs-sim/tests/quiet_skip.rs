@@ -219,3 +219,28 @@ fn a_recording_ending_in_a_stretch_reads_back_the_system_s_own_last_row() {
     assert_eq!(rows.last(), Some(&sys.row()));
     assert!(rows.windows(2).all(|w| (w[1].t_s - w[0].t_s - 1e-3).abs() < 1e-9));
 }
+
+#[test]
+fn the_summary_of_the_lean_rows_is_the_summary_of_the_full_rows() {
+    // the summary pass of a run reads the stretches' rows made only in the fields a
+    // summary reads: on runs with turns, holds, limits, a speed ramp and a fault, its
+    // summary must be the one of the full rows, bit for bit
+    for name in [
+        "mixed-60s",
+        "turn-and-return",
+        "fault-c1-welded",
+        "engine-off-aux",
+    ] {
+        let sc = Scenario::load(name).expect("built-in scenario");
+        let p = prepare(&sc, None, None).expect("prepares");
+        let r = p
+            .run(
+                Steps::with_solver(PlantSolver::adaptive(sbs_sim::system::DEFAULT_SOLVER_RTOL)),
+                |_| {},
+            )
+            .expect("runs");
+        assert!(r.integration.ticks_skipped > 0, "{name}");
+        let full = sbs_sim::trace::summarize(&p.scenario, &r.rows, p.plant.vehicle.wheelbase_m);
+        assert_eq!(r.summary, full, "{name}");
+    }
+}

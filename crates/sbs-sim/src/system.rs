@@ -89,9 +89,9 @@ pub const DEFAULT_SOLVER_RTOL: f64 = 3e-3;
 /// 20 ms, [`AdaptiveTolerances::max_step_s`]). It matters only inside quiet stretches,
 /// where the plant runs ahead across ticks; the error control, which covers the
 /// vehicle's position and heading, takes the steps there down wherever the oil or the
-/// wheels move. At rest the longer step takes a fifth fewer plant evaluations on
-/// `mixed-60s` (and a quarter on the benchmark's turn) with the accuracy test's
-/// figures unchanged to their printed digits. What it costs is in the rows between two
+/// wheels move. At rest the longer step takes 15 % fewer plant evaluations on
+/// `mixed-60s` (20 % on the benchmark's turn) with the accuracy test's figures
+/// unchanged to their printed digits. What it costs is in the rows between two
 /// accepted states, interpolated linearly: a path driven at 10 km/h is a chord of
 /// 0.14 m per step, which shortens a 4.8 m circle's path radius by 3e-5 (1.3e-4 at
 /// 0.1 s steps, measured on `circle-10kmh`: 4.78618 m against 4.78682 m at 20 ms).

@@ -251,12 +251,14 @@ fn check(scenario: &str, control: Option<&str>, rtol: f64) -> Verdict {
         _ => "—".into(),
     };
     let line = format!(
-        "{label}: trace error adaptive {:.3} %, with quiet stretches {:.3} %, fixed {:.3} % of the reference; limit Δ adaptive {} / {}, fixed {} / {}°; centring Δ adaptive {}, with quiet stretches {}, fixed {}°; largest edge shift adaptive {:.0} ms, with quiet stretches {:.0} ms, fixed {:.0} ms; steps fixed {}, adaptive {} ({} evaluations), with quiet stretches {} ({} evaluations, {} ticks skipped), events {} / {}{note}",
+        "{label}: trace error adaptive {:.3} %, with quiet stretches {:.3} %, fixed {:.3} % of the reference; limit Δ adaptive {} / {}, with quiet stretches {} / {}, fixed {} / {}°; centring Δ adaptive {}, with quiet stretches {}, fixed {}°; largest edge shift adaptive {:.0} ms, with quiet stretches {:.0} ms, fixed {:.0} ms; steps fixed {}, adaptive {} ({} evaluations), with quiet stretches {} ({} evaluations, {} ticks skipped), events {} / {}{note}",
         100.0 * trace_error(&r, &a),
         100.0 * trace_error(&r, &s),
         100.0 * trace_error(&r, &f),
         d(Some(r.summary.max_wheel_angle_deg), Some(a.summary.max_wheel_angle_deg)),
         d(Some(r.summary.min_wheel_angle_deg), Some(a.summary.min_wheel_angle_deg)),
+        d(Some(r.summary.max_wheel_angle_deg), Some(s.summary.max_wheel_angle_deg)),
+        d(Some(r.summary.min_wheel_angle_deg), Some(s.summary.min_wheel_angle_deg)),
         d(Some(r.summary.max_wheel_angle_deg), Some(f.summary.max_wheel_angle_deg)),
         d(Some(r.summary.min_wheel_angle_deg), Some(f.summary.min_wheel_angle_deg)),
         d(r.summary.centring_error_deg, a.summary.centring_error_deg),

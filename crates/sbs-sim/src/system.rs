@@ -1608,11 +1608,13 @@ impl System {
     /// promised quiet after its last step ([`Controller::quiet`]), no host input is
     /// set ([`System::set_external`]), the scenario sends no guidance stream, the
     /// plant may run ahead ([`System::runs_ahead`]) or else has settled
-    /// ([`System::settled`]), and no rollback happened within the back-off. It ends before the first tick at which a scenario event falls due
-    /// (aux switch, set, fault, the end of a supply drop), the lever is not where it
-    /// stood over the last tick (a lever command moves it), or the vehicle speed
-    /// differs from the last tick's; at most [`MAX_STRETCH_TICKS`], and none shorter
-    /// than [`MIN_STRETCH_TICKS`].
+    /// ([`System::settled`]), and no rollback happened within the back-off. It ends
+    /// before the first tick at which a scenario event falls due (aux switch, set,
+    /// fault, the end of a supply drop) and, run ahead, at which the lever sets other
+    /// switch contacts than the controller's last step saw; otherwise (the tick-by-tick
+    /// fast-forward) at which the lever is not where it stood over the last tick or the
+    /// vehicle speed differs from the last tick's. At most [`MAX_STRETCH_TICKS`], and
+    /// none shorter than [`MIN_STRETCH_TICKS`].
     fn quiet_ticks(&self, n_end: u64) -> u64 {
         if !self.steps.skip_quiet
             || self.tick < self.skip_retry_at
@@ -1730,12 +1732,14 @@ impl System {
     /// ([`crate::record`]: the integrator's states, made into rows when read).
     ///
     /// Inside it nothing the controller reads can change but a photo sensor's beam:
-    /// the lever and the scenario's events are constant ([`System::quiet_ticks`]), no
+    /// the switch contacts and the scenario's events are constant ([`System::quiet_ticks`]), no
     /// sensor response is pending, and the coil current sense, which may still be
-    /// settling, is not read. So the controller is not stepped, and the plant is
+    /// settling, is not read; a lever move inside it keeps the switch contacts. So
+    /// the controller is not stepped, and the plant is
     /// advanced with its inputs of the stretch's start, 0.1 s at a time
-    /// ([`CHUNK_TICKS`]), in runs of one vehicle speed (a speed ramp tick by tick, as
-    /// [`System::step`] holds it). That is exact while no armature would change: the
+    /// ([`CHUNK_TICKS`]), in runs of one vehicle speed (a speed ramp in pieces of
+    /// [`RAMP_PIECE_TICKS`] at their middle tick's speed). That is exact while no
+    /// armature would change (and but for the ramp's pieces): the
     /// plant reads the coil currents only through the armatures' latch. The windings
     /// are still driven tick by tick until they reach a fixed point of their update
     /// (their currents are in the rows, and a current that crosses a pick-up or

@@ -66,6 +66,25 @@ pub struct Recording {
     rows: usize,
 }
 
+/// The two accepted states of `samples` (in time order) around plant time `t_s` and
+/// the weight of the later one, found from `*cursor` on (so a walk in time order
+/// costs one comparison per sample); `None` at or past the last state.
+fn bracket<'a>(
+    samples: &'a [(f64, PlantOutputs)],
+    cursor: &mut usize,
+    t_s: f64,
+) -> Option<(&'a PlantOutputs, &'a PlantOutputs, f64)> {
+    let last = samples.len() - 1;
+    while *cursor < last && samples[*cursor + 1].0 <= t_s {
+        *cursor += 1;
+    }
+    if *cursor >= last {
+        return None;
+    }
+    let ((ta, a), (tb, b)) = (&samples[*cursor], &samples[*cursor + 1]);
+    Some((a, b, ((t_s - ta) / (tb - ta)).clamp(0.0, 1.0)))
+}
+
 /// The plant's outputs at plant time `t_s`, interpolated linearly between the two
 /// accepted states of `samples` (in time order) around it, found from `*cursor` on
 /// (so a walk in time order costs one comparison per sample); a quantity equal at
@@ -77,15 +96,9 @@ pub(crate) fn interpolate_from(
     cursor: &mut usize,
     t_s: f64,
 ) -> PlantOutputs {
-    let last = samples.len() - 1;
-    while *cursor < last && samples[*cursor + 1].0 <= t_s {
-        *cursor += 1;
-    }
-    if *cursor >= last {
-        return samples[last].1;
-    }
-    let ((ta, a), (tb, b)) = (&samples[*cursor], &samples[*cursor + 1]);
-    let w = ((t_s - ta) / (tb - ta)).clamp(0.0, 1.0);
+    let Some((a, b, w)) = bracket(samples, cursor, t_s) else {
+        return samples[samples.len() - 1].1;
+    };
     let l = |x: f64, y: f64| if x == y { x } else { x + (y - x) * w };
     PlantOutputs {
         time_s: t_s,
@@ -127,15 +140,9 @@ pub(crate) fn interpolate_from(
 /// The ring position at plant time `t_s`, interpolated as [`interpolate_from`] does
 /// (the same arithmetic, so the same bits): what a sensor check inside a stretch reads.
 pub(crate) fn ring_from(samples: &[(f64, PlantOutputs)], cursor: &mut usize, t_s: f64) -> f64 {
-    let last = samples.len() - 1;
-    while *cursor < last && samples[*cursor + 1].0 <= t_s {
-        *cursor += 1;
-    }
-    if *cursor >= last {
-        return samples[last].1.ring_position_m;
-    }
-    let ((ta, a), (tb, b)) = (&samples[*cursor], &samples[*cursor + 1]);
-    let w = ((t_s - ta) / (tb - ta)).clamp(0.0, 1.0);
+    let Some((a, b, w)) = bracket(samples, cursor, t_s) else {
+        return samples[samples.len() - 1].1.ring_position_m;
+    };
     let (x, y) = (a.ring_position_m, b.ring_position_m);
     if x == y {
         x
@@ -194,15 +201,9 @@ fn row_outputs_from(
     t_s: f64,
     summary_only: bool,
 ) -> PlantOutputs {
-    let last = samples.len() - 1;
-    while *cursor < last && samples[*cursor + 1].0 <= t_s {
-        *cursor += 1;
-    }
-    if *cursor >= last {
-        return samples[last].1;
-    }
-    let ((ta, a), (tb, b)) = (&samples[*cursor], &samples[*cursor + 1]);
-    let w = ((t_s - ta) / (tb - ta)).clamp(0.0, 1.0);
+    let Some((a, b, w)) = bracket(samples, cursor, t_s) else {
+        return samples[samples.len() - 1].1;
+    };
     let l = |x: f64, y: f64| if x == y { x } else { x + (y - x) * w };
     let summary = PlantOutputs {
         time_s: t_s,

@@ -229,13 +229,11 @@ impl Adaptive {
         // start, the two halves; back to the start again if the trial is rejected.
         // The plant's step constants for h and h/2 stay in its two slots across
         // the trials, computed once per step size.
+        // The whole step and the first half share the evaluation at the start.
         let start = plant.snapshot();
         let y0 = plant.state().to_array();
-        plant.step(h, u);
-        let y1 = plant.state().to_array();
-        plant.restore(&start);
+        let y1 = plant.step_whole_and_first_half(h, u, &start);
         let halves = plant;
-        halves.step(0.5 * h, u);
         halves.step(0.5 * h, u);
         self.stats.plant_steps += 3;
         let y2 = halves.state().to_array();

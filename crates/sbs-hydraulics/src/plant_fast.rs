@@ -137,6 +137,46 @@ impl MainClosed {
     }
 }
 
+/// A fast step's evaluation at its start state ([`Plant::evaluate_fast`]), with what
+/// the rod row's step-size terms are made of, so that another step size's are formed
+/// from it ([`Self::for_step`]).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct StartEval {
+    /// The flows, capacitances and forces, and the rod mass and impulse of the step
+    /// it was evaluated for.
+    pub(super) e: Eval,
+    /// The friction's smooth-sign slope at the rod velocity, s/m.
+    dsg: f64,
+    /// F_seal + scrub_each·n_sum: the friction forces the slope multiplies, N.
+    friction_force: f64,
+    /// The rod beyond an end stop (then [`Eval::force`] holds the stop's force).
+    beyond_stop: bool,
+}
+
+impl StartEval {
+    /// The same evaluation for the step of `rod` (rod velocity `v`, m/s): the rod
+    /// row's mass M = m + h·c_v + h·dsg·(F_seal + scrub_each·n_sum) [+ h·D + h²·K
+    /// beyond a stop], kg, and impulse h·(F − K·h·v) [K = 0 inside the stops], N·s,
+    /// by the expressions of [`Plant::evaluate_fast`] (the same bits as evaluating
+    /// for that step).
+    #[inline(always)]
+    pub(super) fn for_step(&self, hp: &crate::params::HydraulicsParams, rod: &RodStep, v: f64) -> Self {
+        let h_s = rod.h_s;
+        let mut rod_mass = rod.mass_base + (h_s * self.dsg) * self.friction_force;
+        let rod_impulse = if self.beyond_stop {
+            let (k_stop, d_stop) = (hp.end_stop_stiffness_n_per_m, hp.end_stop_damping_n_s_per_m);
+            rod_mass += h_s * d_stop + h_s * h_s * k_stop;
+            h_s * (self.e.force - k_stop * h_s * v)
+        } else {
+            h_s * self.e.force
+        };
+        let mut out = *self;
+        out.e.rod_mass = rod_mass;
+        out.e.rod_impulse = rod_impulse;
+        out
+    }
+}
+
 impl Plant {
     /// [`Plant::step`] for a healthy closed-centre plant (no extras): the variant
     /// for whether the aux circuit is idle and the main valve closed.
@@ -150,7 +190,101 @@ impl Plant {
         }
     }
 
-    /// Flows, capacitances and forces at a state.
+    /// The adaptive trial's first two plant steps from one start state: the whole
+    /// step `h` (its state returned, [`PlantState::to_array`]), back to `start` (a
+    /// snapshot of the plant as it is now), then the first half step `h`/2 — the
+    /// plant left after it. The same bits as `step(h)`, `to_array`,
+    /// `restore(start)`, `step(h / 2)`: both steps start from the same state with
+    /// the same inputs and caches, so on a fast path the evaluation at the start
+    /// ([`Self::evaluate_fast`], every flow, capacitance and force) is made once
+    /// and only the rod row's step-size terms are formed per step (test
+    /// `whole_and_first_half_give_the_bits_of_two_separate_steps`). A faulted or
+    /// non-closed-centre plant takes the two steps separately.
+    pub fn step_whole_and_first_half(
+        &mut self,
+        h: f64,
+        u: &PlantInputs,
+        start: &super::PlantSnapshot,
+    ) -> [f64; super::N_STATES] {
+        if !self.refresh_caches(h, u) || self.extras() {
+            // Nothing to share: a step that does nothing, or the general path.
+            if self.extras() {
+                self.step_faulted(h, u);
+            }
+            let y1 = self.state.to_array();
+            self.restore(start);
+            self.step(0.5 * h, u);
+            return y1;
+        }
+        match (self.aux_idle(u), self.main_closed()) {
+            (true, true) => self.whole_and_first_half::<true, true>(h, u, start),
+            (true, false) => self.whole_and_first_half::<true, false>(h, u, start),
+            (false, true) => self.whole_and_first_half::<false, true>(h, u, start),
+            (false, false) => self.whole_and_first_half::<false, false>(h, u, start),
+        }
+    }
+
+    /// [`Self::step_whole_and_first_half`] on one fast path (caches refreshed for
+    /// the whole step).
+    #[inline(never)]
+    fn whole_and_first_half<const AUX_IDLE: bool, const MAIN_CLOSED: bool>(
+        &mut self,
+        h: f64,
+        u: &PlantInputs,
+        start: &super::PlantSnapshot,
+    ) -> [f64; super::N_STATES] {
+        let e0 = self.evaluate_fast::<AUX_IDLE, MAIN_CLOSED>(
+            &self.state,
+            u,
+            self.pose,
+            self.road_load,
+            &self.areas,
+            &self.step_consts.rod,
+        );
+        self.integrate_fast_from::<AUX_IDLE, MAIN_CLOSED>(h, u, &e0);
+        let y1 = self.state.to_array();
+        // Back to the start: only what a fast step changes. The caches the whole
+        // step was refreshed to (valve areas, armatures, coil commands, road load)
+        // are those of this state and `u`, so `restore` and `refresh_caches` would
+        // bring them back to the same bits; only the step constants change, to h/2.
+        let s = start;
+        self.state = s.state;
+        self.pose = s.pose;
+        self.time_s = s.time_s;
+        self.ledger = s.ledger;
+        self.last = s.last;
+        let h2 = 0.5 * h;
+        if h2.to_bits() != self.step_consts.h_s.to_bits() {
+            if h2 == 0.0 {
+                // h/2 underflowed: that step does nothing.
+                return y1;
+            }
+            self.change_step(h2);
+        }
+        debug_assert!(
+            self.areas.key == Self::areas_key(&self.state)
+                && self.speed_cached.to_bits() == u.vehicle_speed_m_per_s.to_bits()
+                && self.commands_key[0] == u.sa_current_a.to_bits()
+                && self.commands_key[5] == u.v2_current_a.to_bits()
+                && !self.extras()
+                && self.aux_idle(u) == AUX_IDLE
+                && self.main_closed() == MAIN_CLOSED,
+            "the first half step has the whole step's caches and path"
+        );
+        let e_half = e0.for_step(
+            &self.params.hydraulics,
+            &self.step_consts.rod,
+            self.state.rod_velocity_m_per_s,
+        );
+        self.integrate_fast_from::<AUX_IDLE, MAIN_CLOSED>(h2, u, &e_half);
+        y1
+    }
+
+    /// Flows, capacitances and forces at a state, and the rod row's mass and
+    /// impulse for the step of `rod`. Only those two depend on the step size: the
+    /// adaptive trial's whole step and first half start from the same state and share
+    /// the rest, with the rod terms of the half formed by [`StartEval::for_step`]
+    /// ([`Plant::step_whole_and_first_half`]).
     #[inline(always)]
     pub(super) fn evaluate_fast<const AUX_IDLE: bool, const MAIN_CLOSED: bool>(
         &self,
@@ -160,7 +294,7 @@ impl Plant {
         road_load: RoadLoad,
         areas: &Areas,
         rod: &RodStep,
-    ) -> Eval {
+    ) -> StartEval {
         let h = &self.params.hydraulics;
         let c = &self.c;
         let (k, pt, spt) = (c.k, c.p_t, c.sqrt_p_t);
@@ -317,10 +451,15 @@ impl Plant {
         let mut force = c.area_a * pa - c.area_b * pb - seal - road;
         // M = m + h·c_v + h·dsg·(F_seal + scrub_each·n_sum) [+ h·D + h²·K beyond a
         // stop], the linkage ratio n_sum last (it ends the rod position's chain).
+        // The same expressions as StartEval::for_step, written out here so that the
+        // fixed step's code is as it was (the rod mass and impulse formed amid the
+        // evaluation, not after it: 2.7 % slower on the plant's turn, lowest of 30).
         let h_s = rod.h_s;
-        let mut rod_mass = rod.mass_base + (h_s * dsg) * (f_seal + scrub_each * n_sum);
+        let friction_force = f_seal + scrub_each * n_sum;
+        let mut rod_mass = rod.mass_base + (h_s * dsg) * friction_force;
         // Beyond a stop (one test for both; the penetration is then non-zero).
-        let rod_impulse = if libm::fabs(s) > half {
+        let beyond_stop = libm::fabs(s) > half;
+        let rod_impulse = if beyond_stop {
             let pen = if s > half { s - half } else { s + half };
             let (k_stop, d_stop) = (h.end_stop_stiffness_n_per_m, h.end_stop_damping_n_s_per_m);
             force -= k_stop * pen + d_stop * v;
@@ -330,7 +469,7 @@ impl Plant {
             h_s * force
         };
 
-        Eval {
+        let e = Eval {
             q_pump,
             q_rel,
             q_pa,
@@ -356,6 +495,12 @@ impl Plant {
             pump_torque,
             curvature,
             ..Eval::default()
+        };
+        StartEval {
+            e,
+            dsg,
+            friction_force,
+            beyond_stop,
         }
     }
 
@@ -399,16 +544,29 @@ impl Plant {
         h: f64,
         u: &PlantInputs,
     ) {
-        self.debug_assert_lags_ready();
-        let rod = self.step_consts.rod;
-        let e = self.evaluate_fast::<AUX_IDLE, MAIN_CLOSED>(
+        let start = self.evaluate_fast::<AUX_IDLE, MAIN_CLOSED>(
             &self.state,
             u,
             self.pose,
             self.road_load,
             &self.areas,
-            &rod,
+            &self.step_consts.rod,
         );
+        self.integrate_fast_from::<AUX_IDLE, MAIN_CLOSED>(h, u, &start);
+    }
+
+    /// [`Self::integrate_fast`] from the evaluation at the current state, `start`
+    /// ([`Self::evaluate_fast`] with the current caches and step constants).
+    #[inline(always)]
+    pub(super) fn integrate_fast_from<const AUX_IDLE: bool, const MAIN_CLOSED: bool>(
+        &mut self,
+        h: f64,
+        u: &PlantInputs,
+        start: &StartEval,
+    ) {
+        self.debug_assert_lags_ready();
+        let rod = self.step_consts.rod;
+        let e = &start.e;
         let (aa, ab) = (self.c.area_a, self.c.area_b);
         let v = self.state.rod_velocity_m_per_s;
 

@@ -1453,3 +1453,98 @@ fn valve_lags_are_ready_whenever_a_valve_may_start_to_move() {
         );
     }
 }
+
+/// The adaptive trial's first two steps taken the way it took them before
+/// [`Plant::step_whole_and_first_half`]: the whole step, back to `start`, the first half.
+fn whole_then_first_half_separately(
+    plant: &mut Plant,
+    h: f64,
+    u: &PlantInputs,
+    start: &PlantSnapshot,
+) -> [f64; N_STATES] {
+    plant.step(h, u);
+    let y1 = plant.state().to_array();
+    plant.restore(start);
+    plant.step(0.5 * h, u);
+    y1
+}
+
+#[test]
+fn whole_and_first_half_give_the_bits_of_two_separate_steps() {
+    // Sharing the start evaluation between the trial's whole step and first half
+    // (and skipping the restore of caches the whole step refreshed) must change no
+    // bit: from random states on every fast path (the rod past a stop too), with coil
+    // currents other than the plant's cached commands (so the snapshot's armatures
+    // and commands are not those of the step), with faults (the general path), and
+    // along the cache manoeuvre's trials (step sizes repeating and not, the shut-off
+    // valves moving), the whole step's state, the plant after the first half and the
+    // plant after the trial's second half and the next trial are the same as with
+    // `step`, `restore`, `step`.
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut r = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let bits = |y: [f64; N_STATES]| y.map(f64::to_bits);
+    let mut paths = [0u32; 5];
+    for kind in [CylinderKind::DoubleRod, CylinderKind::SingleRod] {
+        let mut p = PlantParams::default();
+        p.hydraulics.cylinder_kind = kind;
+        let base = Plant::new(p).unwrap();
+        for case in 0..4_000 {
+            let (st, u) = random_case(&base, case % 4, &mut r);
+            let mut shared = base.clone();
+            shared.set_state(st);
+            if case % 16 == 15 {
+                shared.set_fault(PlantFault::HoseABurst);
+            }
+            // A step size of the adaptive range, or a repeat of the last one.
+            let h = if case % 5 == 0 {
+                DT
+            } else {
+                5e-5 + 2e-2 * r() * r()
+            };
+            let mut separate = shared.clone();
+            {
+                let mut probe = shared.clone();
+                assert!(probe.refresh_caches(h, &u));
+                let path = (probe.aux_idle(&u) as usize) * 2 + probe.main_closed() as usize;
+                paths[if probe.extras() { 4 } else { path }] += 1;
+            }
+            let start = shared.snapshot();
+            let y1 = shared.step_whole_and_first_half(h, &u, &start);
+            let y1_ref = whole_then_first_half_separately(&mut separate, h, &u, &start);
+            assert_eq!(bits(y1), bits(y1_ref), "{kind:?} case {case}: whole step");
+            assert_eq!(
+                observable(&shared),
+                observable(&separate),
+                "{kind:?} case {case}: first half"
+            );
+            for plant in [&mut shared, &mut separate] {
+                plant.step(0.5 * h, &u);
+                plant.step(0.7 * h, &u);
+            }
+            assert_eq!(
+                observable(&shared),
+                observable(&separate),
+                "{kind:?} case {case}: after"
+            );
+        }
+    }
+    assert!(paths.iter().all(|&n| n > 200), "paths taken {paths:?}");
+
+    let mut shared = Plant::new(cache_params()).unwrap();
+    let mut separate = shared.clone();
+    for k in (0..CACHE_MANOEUVRE_STEPS).step_by(3) {
+        let (h, u) = cache_manoeuvre(k);
+        let start = shared.snapshot();
+        let y1 = shared.step_whole_and_first_half(h, &u, &start);
+        let y1_ref = whole_then_first_half_separately(&mut separate, h, &u, &start);
+        assert_eq!(bits(y1), bits(y1_ref), "manoeuvre step {k}: whole step");
+        shared.step(0.5 * h, &u);
+        separate.step(0.5 * h, &u);
+        assert_eq!(observable(&shared), observable(&separate), "manoeuvre step {k}");
+    }
+}

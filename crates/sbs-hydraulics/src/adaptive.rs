@@ -131,6 +131,25 @@ impl Adaptive {
         &self.stats
     }
 
+    /// Go back to `earlier` (a copy of this integrator taken before), keeping this
+    /// one's counters: the step size and the inputs it had then, for a caller that
+    /// puts the plant back to that moment too (the co-simulation's quiet stretches),
+    /// with the work done since still counted.
+    pub fn rewind_to(&mut self, earlier: &Adaptive) {
+        let stats = self.stats;
+        *self = *earlier;
+        self.stats = stats;
+    }
+
+    /// Make `h_s` the next trial's step (clamped to the smallest and largest step): a
+    /// caller that puts the plant back to one of its accepted states gives the step
+    /// accepted from there.
+    pub fn set_next_step_s(&mut self, h_s: f64) {
+        if h_s.is_finite() && h_s > 0.0 {
+            self.h_next_s = h_s.clamp(self.tol.min_step_s, self.tol.max_step_s);
+        }
+    }
+
     /// The step the next trial will take, s (before it is cut to the interval).
     pub fn next_step_s(&self) -> f64 {
         self.h_next_s
@@ -153,8 +172,26 @@ impl Adaptive {
         u: &PlantInputs,
         mut on_step: impl FnMut(&Plant),
     ) -> u32 {
+        self.advance_until(plant, duration_s, u, |p| {
+            on_step(p);
+            true
+        })
+        .0
+    }
+
+    /// [`Adaptive::advance_observed`] that stops after the first accepted step at
+    /// which `on_step` returns false (a caller that watches for an event in the
+    /// states: the co-simulation's photo-sensor edges); returns the steps accepted and
+    /// whether it stopped there, before the interval's end.
+    pub fn advance_until(
+        &mut self,
+        plant: &mut Plant,
+        duration_s: f64,
+        u: &PlantInputs,
+        mut on_step: impl FnMut(&Plant) -> bool,
+    ) -> (u32, bool) {
         if !(duration_s > 0.0 && duration_s.is_finite()) {
-            return 0;
+            return (0, false);
         }
         self.note_inputs(plant, u);
         let t_end = plant.time_s() + duration_s;
@@ -176,11 +213,14 @@ impl Adaptive {
                 true => {
                     accepted += 1;
                     self.stats.steps += 1;
-                    on_step(plant);
+                    let go_on = on_step(plant);
                     // A step cut to the interval's end does not shrink the next.
                     self.h_next_s = if last { h_new.max(self.h_next_s) } else { h_new };
                     if last {
                         break;
+                    }
+                    if !go_on {
+                        return (accepted, true);
                     }
                 }
                 false => {
@@ -189,7 +229,7 @@ impl Adaptive {
                 }
             }
         }
-        accepted
+        (accepted, false)
     }
 
     /// Restart at a small step if the inputs jumped since the last call: an armature

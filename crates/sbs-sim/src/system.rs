@@ -48,7 +48,7 @@ use sbs_circuit::netlist::{ContactKind, ElementKind};
 use sbs_circuit::{ContactorFault, DiodeFault, ElementId, Netlist};
 use sbs_control::{Coil, Controller, ControllerInputs, ControllerOutputs};
 use sbs_hydraulics::params::PlantParams;
-use sbs_hydraulics::plant::{Plant, PlantInputs, PlantOutputs};
+use sbs_hydraulics::plant::{Plant, PlantInputs, PlantOutputs, PlantSnapshot};
 use sbs_hydraulics::{Adaptive, PlantFault};
 pub use sbs_hydraulics::{AdaptiveStats, AdaptiveTolerances};
 use sbs_machine::winding::step_unsettled;
@@ -1320,35 +1320,23 @@ impl System {
     fn plant_inputs(&self, t: f64) -> PlantInputs {
         // valve → hydraulics → linkage → vehicle
         let m = &self.machine;
-        let cur = |c: Coil| m.coil_current_a(c).abs();
-        // Each shut-off solenoid drives its own valve (V1: A line, V2: B line); a
-        // circuit that fits only one of them drives both valves with it (one coil
-        // for both, as a single V of Fig 8 would).
-        let (v1_current_a, v2_current_a) = match (m.has_coil(Coil::V1), m.has_coil(Coil::V2)) {
-            (true, true) => (cur(Coil::V1), cur(Coil::V2)),
-            (true, false) => (cur(Coil::V1), cur(Coil::V1)),
-            (false, true) => (cur(Coil::V2), cur(Coil::V2)),
-            (false, false) => (0.0, 0.0),
-        };
-        PlantInputs {
-            sa_current_a: cur(Coil::Sa),
-            sb_current_a: cur(Coil::Sb),
-            aux_left_current_a: cur(Coil::AuxSa),
-            aux_right_current_a: cur(Coil::AuxSb),
-            v1_current_a,
-            v2_current_a,
-            aux_motor_voltage_v: if self.motor_open {
-                0.0
-            } else {
-                m.motor_voltage_v().max(0.0)
+        with_coil_currents(
+            &m.coils,
+            PlantInputs {
+                aux_motor_voltage_v: if self.motor_open {
+                    0.0
+                } else {
+                    m.motor_voltage_v().max(0.0)
+                },
+                engine_speed_rpm: if self.engine_on {
+                    self.engine_speed_rpm
+                } else {
+                    0.0
+                },
+                vehicle_speed_m_per_s: self.speed_kmh(t) / 3.6,
+                ..PlantInputs::default()
             },
-            engine_speed_rpm: if self.engine_on {
-                self.engine_speed_rpm
-            } else {
-                0.0
-            },
-            vehicle_speed_m_per_s: self.speed_kmh(t) / 3.6,
-        }
+        )
     }
 
     /// What the plant's integration did so far.
@@ -1776,7 +1764,7 @@ impl System {
         let dt = self.steps.logic_s;
         let voltages_v = Machine::coil_voltages_v(&self.outputs, self.bus_v(), self.aux_bus_v());
         let mut chunks: Vec<AheadChunk> = Vec::new();
-        let mut runs: Vec<(u64, f64)> = Vec::new();
+        let mut runs: Vec<(u64, u64, f64)> = Vec::new();
         // the windings at a fixed point of their update: driving them changes nothing
         let mut settled = [false; sbs_control::COILS];
         let mut ended = false;
@@ -1797,54 +1785,106 @@ impl System {
             } else {
                 (c0..c1).map(lever_at).collect()
             };
-            loop {
-                // the chunk's ticks in runs of one vehicle speed; a speed ramp in pieces
-                // of RAMP_PIECE_TICKS, each at the speed of its middle tick
-                let speed_at = |k: u64| self.speed_kmh(k as f64 * dt) / 3.6;
-                runs.clear();
-                let mut j = c0;
-                while j < c1 {
-                    let v = speed_at(j);
-                    let mut r = j + 1;
-                    while r < c1 && speed_at(r).to_bits() == v.to_bits() {
-                        r += 1;
+            // the chunk's ticks in runs of one vehicle speed (first tick, ticks, speed);
+            // a speed ramp in pieces of RAMP_PIECE_TICKS, each at its middle tick's speed
+            let speed_at = |k: u64| self.speed_kmh(k as f64 * dt) / 3.6;
+            runs.clear();
+            let mut j = c0;
+            while j < c1 {
+                let v = speed_at(j);
+                let mut r = j + 1;
+                while r < c1 && speed_at(r).to_bits() == v.to_bits() {
+                    r += 1;
+                }
+                if r > j + 1 || speed_at(j + 1).to_bits() == v.to_bits() {
+                    runs.push((j, r - j, v));
+                    j = r;
+                } else {
+                    let n = RAMP_PIECE_TICKS.min(c1 - j);
+                    runs.push((j, n, speed_at(j + n / 2)));
+                    j += n;
+                }
+            }
+            // the accepted states from the chunk's start, each with the plant's snapshot
+            let t0 = self.plant.time_s();
+            let plant_t = |k: u64| t0 + (k - c0) as f64 * dt;
+            let mut samples: Vec<(f64, PlantOutputs)> = vec![(t0, self.out)];
+            let mut snapshots: Vec<PlantSnapshot> = vec![start.0];
+            let mut checked = 1;
+            // An armature change does not depend on the plant's path (the windings'
+            // currents against the latch): the chunk ends at the first tick with one.
+            {
+                let (mut coils, mut done) = (self.machine.coils, settled);
+                for j in c0..c1 {
+                    if done.iter().all(|&s| s) {
+                        break;
                     }
-                    if r > j + 1 || speed_at(j + 1).to_bits() == v.to_bits() {
-                        runs.push((r - j, v));
-                        j = r;
-                    } else {
-                        let n = RAMP_PIECE_TICKS.min(c1 - j);
-                        runs.push((n, speed_at(j + n / 2)));
-                        j += n;
+                    step_unsettled(&mut coils, &voltages_v, dt, &mut done);
+                    if self.plant.armatures_after(&with_coil_currents(&coils, held)) != armatures {
+                        c1 = j;
+                        break;
                     }
                 }
+            }
+            if c1 == c0 {
+                break;
+            }
+            loop {
+                // Integrate from where the plant is to tick c1, stopping at the first
+                // accepted state in which a photo sensor would see the ring differently:
+                // then only to the first tick at or after it.
                 let Some(a) = &mut self.adaptive else {
                     return Ok(());
                 };
-                let mut samples: Vec<(f64, PlantOutputs)> = vec![(self.plant.time_s(), self.out)];
-                let t0 = self.plant.time_s();
-                for &(n, v) in &runs {
+                let machine = &self.machine;
+                let mut edge_at_s = None;
+                for &(r0, n, v) in &runs {
+                    let to_tick = (r0 + n).min(c1);
+                    let (from_s, to_s) = (plant_t(r0).max(self.plant.time_s()), plant_t(to_tick));
+                    if r0 >= c1 || to_s <= from_s {
+                        continue;
+                    }
                     let u = PlantInputs {
                         vehicle_speed_m_per_s: v,
                         ..held
                     };
-                    a.advance_observed(&mut self.plant, n as f64 * dt, &u, |p| {
-                        samples.push((p.time_s(), p.outputs()))
+                    let duration_s = to_s - self.plant.time_s();
+                    let (_, stopped) = a.advance_until(&mut self.plant, duration_s, &u, |p| {
+                        let o = p.outputs();
+                        samples.push((p.time_s(), o));
+                        snapshots.push(p.snapshot());
+                        edge_at_s.is_some() || machine.photo_holds_at(o.ring_position_m)
                     });
+                    if stopped && edge_at_s.is_none() {
+                        let t = self.plant.time_s();
+                        edge_at_s = Some(t);
+                        // the first tick at or after the state that sees it
+                        let k = c0 + ((t - t0) / dt).ceil().max(0.0) as u64;
+                        c1 = c1.min(k.max(c0 + 1));
+                        // the rest of this run up to it, without stopping
+                        let rest_s = plant_t(c1.min(to_tick)) - self.plant.time_s();
+                        a.advance_observed(&mut self.plant, rest_s, &u, |p| {
+                            samples.push((p.time_s(), p.outputs()));
+                            snapshots.push(p.snapshot());
+                        });
+                    }
                 }
                 let bad = *self.plant.armatures() != armatures
-                    || samples.iter().skip(1).any(|(t, o)| {
+                    || samples[checked..].iter().any(|(t, o)| {
                         o.aux_motor_speed_rad_per_s != motor_speed || self.plant_sane(o, *t).is_err()
                     });
+                checked = samples.len();
                 if bad {
                     self.plant.restore(&backup.0);
+                    if let (Some(a), Some(b)) = (&mut self.adaptive, &backup.1) {
+                        a.rewind_to(b);
+                    }
                     (
-                        self.adaptive,
                         self.machine.coils,
                         self.last_plant_inputs,
                         self.out,
                         self.prev_out,
-                    ) = (backup.1, backup.2, backup.3, backup.4, backup.5);
+                    ) = (backup.2, backup.3, backup.4, backup.5);
                     self.tick = from;
                     return self.roll_back(c1 - from, |r| rec.push_row(r));
                 }
@@ -1864,7 +1904,7 @@ impl System {
                     let ring_m = if k == c1 {
                         self.plant.outputs().ring_position_m
                     } else {
-                        ring_from(&samples, &mut cursor, t0 + (k - c0) as f64 * dt)
+                        ring_from(&samples, &mut cursor, plant_t(k))
                     };
                     if !self.machine.photo_holds_at(ring_m) {
                         stop = Some(k);
@@ -1873,10 +1913,23 @@ impl System {
                 }
                 match stop {
                     Some(k) if k < c1 => {
-                        // an event before the chunk's end: back to its start, then to tick k
-                        self.plant.restore(&start.0);
-                        (self.adaptive, self.machine.coils, settled) = (start.1, start.2, start.3);
+                        // An event before the chunk's end: back to the last accepted
+                        // state before its tick, and from there to the tick (the
+                        // windings back to the chunk's start, to be driven again).
+                        (self.machine.coils, settled) = (start.2, start.3);
+                        let i = samples.partition_point(|(t, _)| *t <= plant_t(k)).max(1) - 1;
+                        self.plant.restore(&snapshots[i]);
+                        // the step accepted from there is the one to try first
+                        if let (Some(a), Some(next)) = (&mut self.adaptive, samples.get(i + 1)) {
+                            a.set_next_step_s(next.0 - samples[i].0);
+                        }
+                        samples.truncate(i + 1);
+                        snapshots.truncate(i + 1);
+                        checked = checked.min(samples.len());
                         if k == c0 {
+                            if let (Some(a), Some(b)) = (&mut self.adaptive, &start.1) {
+                                a.rewind_to(b);
+                            }
                             ended = true;
                             break;
                         }
@@ -1892,7 +1945,7 @@ impl System {
                         self.prev_out = if c1 - c0 == 1 {
                             self.out
                         } else {
-                            interpolate_from(&samples, &mut cursor, t0 + (c1 - c0 - 1) as f64 * dt)
+                            interpolate_from(&samples, &mut cursor, plant_t(c1 - 1))
                         };
                         self.out = exact;
                         self.tick = c1;
@@ -2053,6 +2106,33 @@ impl System {
         self.counts.stretches += 1;
         self.skip_backoff_ticks = MIN_STRETCH_TICKS;
         Ok(())
+    }
+}
+
+/// `u` with the coil currents of the windings `coils` (indexed by [`Coil`]): the
+/// magnitudes the valve armatures see. Each shut-off solenoid drives its own valve (V1:
+/// A line, V2: B line); a circuit that fits only one of them drives both valves with
+/// it (one coil for both, as a single V of Fig 8 would).
+fn with_coil_currents(
+    coils: &[Option<sbs_machine::winding::Winding>; sbs_control::COILS],
+    u: PlantInputs,
+) -> PlantInputs {
+    let cur = |c: Coil| coils[c as usize].map_or(0.0, |w| w.current_a()).abs();
+    let fitted = |c: Coil| coils[c as usize].is_some();
+    let (v1_current_a, v2_current_a) = match (fitted(Coil::V1), fitted(Coil::V2)) {
+        (true, true) => (cur(Coil::V1), cur(Coil::V2)),
+        (true, false) => (cur(Coil::V1), cur(Coil::V1)),
+        (false, true) => (cur(Coil::V2), cur(Coil::V2)),
+        (false, false) => (0.0, 0.0),
+    };
+    PlantInputs {
+        sa_current_a: cur(Coil::Sa),
+        sb_current_a: cur(Coil::Sb),
+        aux_left_current_a: cur(Coil::AuxSa),
+        aux_right_current_a: cur(Coil::AuxSb),
+        v1_current_a,
+        v2_current_a,
+        ..u
     }
 }
 

@@ -1765,6 +1765,9 @@ impl System {
         let voltages_v = Machine::coil_voltages_v(&self.outputs, self.bus_v(), self.aux_bus_v());
         let mut chunks: Vec<AheadChunk> = Vec::new();
         let mut runs: Vec<(u64, u64, f64)> = Vec::new();
+        // the plant's snapshot at each accepted state of the chunk (a buffer kept
+        // across chunks: a resumption from the state before an event's tick)
+        let mut snapshots: Vec<PlantSnapshot> = Vec::with_capacity(64);
         // the windings at a fixed point of their update: driving them changes nothing
         let mut settled = [false; sbs_control::COILS];
         let mut ended = false;
@@ -1808,8 +1811,10 @@ impl System {
             // the accepted states from the chunk's start, each with the plant's snapshot
             let t0 = self.plant.time_s();
             let plant_t = |k: u64| t0 + (k - c0) as f64 * dt;
-            let mut samples: Vec<(f64, PlantOutputs)> = vec![(t0, self.out)];
-            let mut snapshots: Vec<PlantSnapshot> = vec![start.0];
+            let mut samples: Vec<(f64, PlantOutputs)> = Vec::with_capacity(32);
+            samples.push((t0, self.out));
+            snapshots.clear();
+            snapshots.push(start.0);
             let mut checked = 1;
             // An armature change does not depend on the plant's path (the windings'
             // currents against the latch): the chunk ends at the first tick with one.

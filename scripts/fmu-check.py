@@ -7,7 +7,7 @@ then:
 
 1. `fmpy.validation.validate_fmu` on `sbs fmu export`'s FMU finds no problem;
 2. FMPy simulates a turn-and-return with the input CSV of `sbs fmu crosscheck`, and
-   every output equals `sbs simulate turn-and-return`'s trace to 1e-9 relative (all
+   every output equals `sbs simulate turn-and-return --solver fixed`'s trace to 1e-9 relative (all
    but driver_power_w, see docs/fmu.md);
 3. `hydraulics.relief_pressure_bar` set through FMPy's start_values gives the run of
    the same change in a vehicle file (and a different run from the default);
@@ -48,7 +48,8 @@ def outside():
     fmu = os.path.join(WORK, "sbs.fmu")
     run(sbs, "fmu", "export", "--out", fmu)
     run(sbs, "fmu", "crosscheck", "--out", os.path.join(WORK, "xc"))
-    run(sbs, "simulate", "turn-and-return", "--out", os.path.join(WORK, "sim"))
+    # the FMU steps the fixed 0.1 ms plant: compare with sbs simulate on that step
+    run(sbs, "simulate", "turn-and-return", "--solver", "fixed", "--out", os.path.join(WORK, "sim"))
     # the same relief change in a vehicle file
     shown = subprocess.run([sbs, "vehicle", "show"], check=True, capture_output=True, text=True).stdout
     lines, changed = [], 0
@@ -64,7 +65,7 @@ def outside():
     low = os.path.join(WORK, "low-relief.toml")
     with open(low, "w") as f:
         f.write("\n".join(lines) + "\n")
-    run(sbs, "simulate", "turn-and-return", "--vehicle", low, "--out", os.path.join(WORK, "sim-low"))
+    run(sbs, "simulate", "turn-and-return", "--solver", "fixed", "--vehicle", low, "--out", os.path.join(WORK, "sim-low"))
     run(PY, os.path.abspath(__file__), "--inside")
 
 

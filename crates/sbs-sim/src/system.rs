@@ -33,7 +33,7 @@
 //! steps, and with the adaptive solver runs the plant ahead across many ticks, the
 //! rows in between interpolated, whether the wheels move or not; the first tick at
 //! which a photo sensor's beam or a valve armature would change ends the stretch there
-//! ([`System::run_ahead`]). Anything else that changes inside a stretch rolls it back
+//! (`System::run_ahead`). Anything else that changes inside a stretch rolls it back
 //! and redoes it tick by tick (docs/performance.md, "Quiet stretches").
 
 use crate::fault::{CircuitFaultKind, Fault, MachineFault};
@@ -1734,11 +1734,14 @@ impl System {
     /// drop-out threshold is an event).
     ///
     /// Events are located, not sampled: the first tick at which an armature would
-    /// change under that tick's currents, or at which a sensor would see the ring,
-    /// interpolated linearly between the integrator's accepted states, differently
-    /// ([`Machine::photo_holds_at`]), ends the chunk there; the plant and the windings
-    /// go back to the chunk's start and the plant is integrated to that tick. The
-    /// stretch ends there, and [`System::step`] takes the tick (unless the photo
+    /// change under that tick's currents (found from the windings before the plant is
+    /// integrated), or at which a sensor would see the ring, interpolated linearly
+    /// between the integrator's accepted states, differently
+    /// ([`Machine::photo_holds_at`]; the integration stops at the first accepted state
+    /// that sees it, [`Adaptive::advance_until`]), ends the chunk there; an event at an
+    /// earlier tick than the integration reached is reached from the last accepted
+    /// state before it (its [`PlantSnapshot`]), the windings driven again from the
+    /// chunk's start. The stretch ends there, and [`System::step`] takes the tick (unless the photo
     /// sensors see no change in the integrator's own state there, when it goes on).
     /// The plant's sanity is checked on the accepted states (enough:
     /// [`System::plant_sane`]); a state that fails, an armature the plant changes

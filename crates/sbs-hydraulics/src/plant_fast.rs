@@ -196,7 +196,7 @@ impl Plant {
     /// plant left after it. The same bits as `step(h)`, `to_array`,
     /// `restore(start)`, `step(h / 2)`: both steps start from the same state with
     /// the same inputs and caches, so on a fast path the evaluation at the start
-    /// ([`Self::evaluate_fast`], every flow, capacitance and force) is made once
+    /// (`evaluate_fast`, every flow, capacitance and force) is made once
     /// and only the rod row's step-size terms are formed per step (test
     /// `whole_and_first_half_give_the_bits_of_two_separate_steps`). A faulted or
     /// non-closed-centre plant takes the two steps separately.

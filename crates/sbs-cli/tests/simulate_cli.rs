@@ -75,6 +75,20 @@ impl Trace {
 }
 
 /// Run `sbs simulate` with `args` into a fresh directory; return it with the summary.
+/// `sbs simulate FILE --out DIR/o` run in `dir`, which must be refused with exit code
+/// 2 and write nothing; its stderr.
+fn simulate_refused(file: &std::path::Path, dir: &std::path::Path) -> String {
+    let out = dir.join("o");
+    let o = sbs(
+        &["simulate", file.to_str().unwrap(), "--out", out.to_str().unwrap()],
+        dir,
+    );
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(!out.exists(), "nothing written");
+    e
+}
+
 fn simulate(args: &[&str]) -> (tempfile::TempDir, Json) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
@@ -555,19 +569,12 @@ fn bad_scenario_files_get_located_errors_exit_2_and_nothing_written() {
         let dir = tempfile::tempdir().unwrap();
         let f = dir.path().join("bad.toml");
         std::fs::write(&f, &text).unwrap();
-        let out = dir.path().join("o");
-        let o = sbs(
-            &["simulate", f.to_str().unwrap(), "--out", out.to_str().unwrap()],
-            dir.path(),
-        );
-        let e = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{e}");
+        let e = simulate_refused(&f, dir.path());
         if line > 0 {
             assert!(e.contains(&format!("bad.toml:{line}:")), "line {line}: {e}");
         }
         assert!(e.contains(key), "{key}: {e}");
         assert!(e.contains(expected), "{expected}: {e}");
-        assert!(!out.exists(), "nothing written");
     }
     let dir = tempfile::tempdir().unwrap();
     let o = sbs(&["simulate", "no-such-scenario", "--out", "o"], dir.path());
@@ -817,20 +824,13 @@ fn a_bad_solver_in_the_scenario_file_is_located_exit_2_and_nothing_written() {
         ("solver_rtol = \"tight\"\n", 10, 15, "solver_rtol", "0 < x ≤ 0.1"),
     ] {
         let (dir, f) = turn_with_header(lines);
-        let out = dir.path().join("o");
-        let o = sbs(
-            &["simulate", f.to_str().unwrap(), "--out", out.to_str().unwrap()],
-            dir.path(),
-        );
-        let e = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{e}");
+        let e = simulate_refused(&f, dir.path());
         assert!(
             e.contains(&format!("s.toml:{line}:{column}: key `{key}`")),
             "{lines}: {e}"
         );
         assert!(e.contains(expected), "{expected}: {e}");
         assert!(!e.contains("panicked"), "{e}");
-        assert!(!out.exists(), "nothing written");
     }
 }
 

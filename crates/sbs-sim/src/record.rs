@@ -96,44 +96,9 @@ pub(crate) fn interpolate_from(
     cursor: &mut usize,
     t_s: f64,
 ) -> PlantOutputs {
-    let Some((a, b, w)) = bracket(samples, cursor, t_s) else {
-        return samples[samples.len() - 1].1;
-    };
-    let l = |x: f64, y: f64| if x == y { x } else { x + (y - x) * w };
-    PlantOutputs {
-        time_s: t_s,
-        cylinder_position_m: l(a.cylinder_position_m, b.cylinder_position_m),
-        cylinder_velocity_m_per_s: l(a.cylinder_velocity_m_per_s, b.cylinder_velocity_m_per_s),
-        ring_position_m: l(a.ring_position_m, b.ring_position_m),
-        target_in_front: a.target_in_front,
-        wheel_angle_left_rad: l(a.wheel_angle_left_rad, b.wheel_angle_left_rad),
-        wheel_angle_right_rad: l(a.wheel_angle_right_rad, b.wheel_angle_right_rad),
-        wheel_angle_mean_rad: l(a.wheel_angle_mean_rad, b.wheel_angle_mean_rad),
-        pump_pressure_pa: l(a.pump_pressure_pa, b.pump_pressure_pa),
-        aux_pressure_pa: l(a.aux_pressure_pa, b.aux_pressure_pa),
-        chamber_a_pa: l(a.chamber_a_pa, b.chamber_a_pa),
-        chamber_b_pa: l(a.chamber_b_pa, b.chamber_b_pa),
-        pump_flow_m3_per_s: l(a.pump_flow_m3_per_s, b.pump_flow_m3_per_s),
-        relief_flow_m3_per_s: l(a.relief_flow_m3_per_s, b.relief_flow_m3_per_s),
-        pump_power_w: l(a.pump_power_w, b.pump_power_w),
-        relief_power_w: l(a.relief_power_w, b.relief_power_w),
-        flow_into_a_m3_per_s: l(a.flow_into_a_m3_per_s, b.flow_into_a_m3_per_s),
-        flow_into_b_m3_per_s: l(a.flow_into_b_m3_per_s, b.flow_into_b_m3_per_s),
-        tank_return_m3_per_s: l(a.tank_return_m3_per_s, b.tank_return_m3_per_s),
-        unloading_flow_m3_per_s: l(a.unloading_flow_m3_per_s, b.unloading_flow_m3_per_s),
-        leak_flow_m3_per_s: l(a.leak_flow_m3_per_s, b.leak_flow_m3_per_s),
-        aux_pump_flow_m3_per_s: l(a.aux_pump_flow_m3_per_s, b.aux_pump_flow_m3_per_s),
-        aux_motor_current_a: l(a.aux_motor_current_a, b.aux_motor_current_a),
-        aux_motor_speed_rad_per_s: l(a.aux_motor_speed_rad_per_s, b.aux_motor_speed_rad_per_s),
-        main_spool: l(a.main_spool, b.main_spool),
-        aux_spool: l(a.aux_spool, b.aux_spool),
-        v1_closure: l(a.v1_closure, b.v1_closure),
-        v2_closure: l(a.v2_closure, b.v2_closure),
-        secondary_reservoir_m3: l(a.secondary_reservoir_m3, b.secondary_reservoir_m3),
-        vehicle_x_m: l(a.vehicle_x_m, b.vehicle_x_m),
-        vehicle_y_m: l(a.vehicle_y_m, b.vehicle_y_m),
-        heading_rad: l(a.heading_rad, b.heading_rad),
-        turning_radius_m: l(a.turning_radius_m, b.turning_radius_m),
+    match bracket(samples, cursor, t_s) {
+        Some((a, b, w)) => lerp_outputs(a, b, w, t_s, Fields::All),
+        None => samples[samples.len() - 1].1,
     }
 }
 
@@ -143,7 +108,12 @@ pub(crate) fn ring_from(samples: &[(f64, PlantOutputs)], cursor: &mut usize, t_s
     let Some((a, b, w)) = bracket(samples, cursor, t_s) else {
         return samples[samples.len() - 1].1.ring_position_m;
     };
-    let (x, y) = (a.ring_position_m, b.ring_position_m);
+    lerp(a.ring_position_m, b.ring_position_m, w)
+}
+
+/// `x` to `y` at weight `w` of `y`; `x` itself when the two are equal (an infinite
+/// turning radius stays infinite, a held value keeps its bits).
+fn lerp(x: f64, y: f64, w: f64) -> f64 {
     if x == y {
         x
     } else {
@@ -191,21 +161,25 @@ pub(crate) fn set_current_fields(row: &mut TraceRow, windings: &[Option<Winding>
     row.aux_sb_a = cur(Coil::AuxSb);
 }
 
-/// The outputs a trace row reads ([`set_plant_fields`]), interpolated between the
-/// accepted states around plant time `t_s` as [`interpolate_from`] does (the same
-/// arithmetic on those fields, so the same bits); the others are the earlier state's.
-/// With `summary_only`, only those [`set_summary_plant_fields`] reads.
-fn row_outputs_from(
-    samples: &[(f64, PlantOutputs)],
-    cursor: &mut usize,
-    t_s: f64,
-    summary_only: bool,
-) -> PlantOutputs {
-    let Some((a, b, w)) = bracket(samples, cursor, t_s) else {
-        return samples[samples.len() - 1].1;
-    };
-    let l = |x: f64, y: f64| if x == y { x } else { x + (y - x) * w };
-    let summary = PlantOutputs {
+/// Which outputs [`lerp_outputs`] interpolates; each takes the ones before it.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Fields {
+    /// Those [`set_summary_plant_fields`] reads.
+    Summary,
+    /// Those [`set_plant_fields`] reads.
+    Row,
+    /// Every one.
+    All,
+}
+
+/// The outputs at plant time `t_s` between the accepted states `a` and `b`, `w` the
+/// weight of `b`: linear in each of `fields` (a quantity equal at both ends taken as
+/// it is: an infinite turning radius stays infinite), the others and the ring's
+/// in-front flags as `a` has them. One arithmetic for every caller, so the same
+/// field gets the same bits whichever set is asked for.
+fn lerp_outputs(a: &PlantOutputs, b: &PlantOutputs, w: f64, t_s: f64, fields: Fields) -> PlantOutputs {
+    let l = |x: f64, y: f64| lerp(x, y, w);
+    let mut o = PlantOutputs {
         time_s: t_s,
         cylinder_position_m: l(a.cylinder_position_m, b.cylinder_position_m),
         wheel_angle_left_rad: l(a.wheel_angle_left_rad, b.wheel_angle_left_rad),
@@ -219,17 +193,51 @@ fn row_outputs_from(
         heading_rad: l(a.heading_rad, b.heading_rad),
         ..*a
     };
-    if summary_only {
-        return summary;
+    if fields >= Fields::Row {
+        o.chamber_a_pa = l(a.chamber_a_pa, b.chamber_a_pa);
+        o.chamber_b_pa = l(a.chamber_b_pa, b.chamber_b_pa);
+        o.aux_motor_current_a = l(a.aux_motor_current_a, b.aux_motor_current_a);
+        o.main_spool = l(a.main_spool, b.main_spool);
+        o.v1_closure = l(a.v1_closure, b.v1_closure);
+        o.v2_closure = l(a.v2_closure, b.v2_closure);
     }
-    PlantOutputs {
-        chamber_a_pa: l(a.chamber_a_pa, b.chamber_a_pa),
-        chamber_b_pa: l(a.chamber_b_pa, b.chamber_b_pa),
-        aux_motor_current_a: l(a.aux_motor_current_a, b.aux_motor_current_a),
-        main_spool: l(a.main_spool, b.main_spool),
-        v1_closure: l(a.v1_closure, b.v1_closure),
-        v2_closure: l(a.v2_closure, b.v2_closure),
-        ..summary
+    if fields == Fields::All {
+        o.cylinder_velocity_m_per_s = l(a.cylinder_velocity_m_per_s, b.cylinder_velocity_m_per_s);
+        o.ring_position_m = l(a.ring_position_m, b.ring_position_m);
+        o.pump_flow_m3_per_s = l(a.pump_flow_m3_per_s, b.pump_flow_m3_per_s);
+        o.relief_flow_m3_per_s = l(a.relief_flow_m3_per_s, b.relief_flow_m3_per_s);
+        o.pump_power_w = l(a.pump_power_w, b.pump_power_w);
+        o.flow_into_a_m3_per_s = l(a.flow_into_a_m3_per_s, b.flow_into_a_m3_per_s);
+        o.flow_into_b_m3_per_s = l(a.flow_into_b_m3_per_s, b.flow_into_b_m3_per_s);
+        o.tank_return_m3_per_s = l(a.tank_return_m3_per_s, b.tank_return_m3_per_s);
+        o.unloading_flow_m3_per_s = l(a.unloading_flow_m3_per_s, b.unloading_flow_m3_per_s);
+        o.leak_flow_m3_per_s = l(a.leak_flow_m3_per_s, b.leak_flow_m3_per_s);
+        o.aux_pump_flow_m3_per_s = l(a.aux_pump_flow_m3_per_s, b.aux_pump_flow_m3_per_s);
+        o.aux_motor_speed_rad_per_s = l(a.aux_motor_speed_rad_per_s, b.aux_motor_speed_rad_per_s);
+        o.aux_spool = l(a.aux_spool, b.aux_spool);
+        o.secondary_reservoir_m3 = l(a.secondary_reservoir_m3, b.secondary_reservoir_m3);
+        o.turning_radius_m = l(a.turning_radius_m, b.turning_radius_m);
+    }
+    o
+}
+
+/// The outputs a trace row reads ([`set_plant_fields`]; with `summary_only`, those
+/// [`set_summary_plant_fields`] reads) at plant time `t_s`, as [`interpolate_from`]
+/// gives them.
+fn row_outputs_from(
+    samples: &[(f64, PlantOutputs)],
+    cursor: &mut usize,
+    t_s: f64,
+    summary_only: bool,
+) -> PlantOutputs {
+    let fields = if summary_only {
+        Fields::Summary
+    } else {
+        Fields::Row
+    };
+    match bracket(samples, cursor, t_s) {
+        Some((a, b, w)) => lerp_outputs(a, b, w, t_s, fields),
+        None => samples[samples.len() - 1].1,
     }
 }
 

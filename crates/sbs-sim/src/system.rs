@@ -93,8 +93,9 @@ pub const DEFAULT_SOLVER_RTOL: f64 = 3e-3;
 /// `mixed-60s` (20 % on the benchmark's turn) with the accuracy test's figures
 /// unchanged to their printed digits. What it costs is in the rows between two
 /// accepted states, interpolated linearly: a path driven at 10 km/h is a chord of
-/// 0.14 m per step, which shortens a 4.8 m circle's path radius by 3e-5 (1.3e-4 at
-/// 0.1 s steps, measured on `circle-10kmh`: 4.78618 m against 4.78682 m at 20 ms).
+/// 0.14 m per step, which shortens a 4.8 m circle's path radius by 3e-5 (measured on
+/// `circle-10kmh`'s `path_radius_m`: 4.78668 m against 4.78682 m at 20 ms, and
+/// 4.78618 m at 0.1 s steps).
 pub const DEFAULT_MAX_STEP_S: f64 = 0.05;
 
 impl PlantSolver {
@@ -124,11 +125,14 @@ impl PlantSolver {
 /// What the plant's integration did over a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct IntegrationCounts {
-    /// Plant steps accepted (fixed: every sub-step).
+    /// Plant steps accepted (fixed: every sub-step), those of a stretch run ahead
+    /// (`System::run_ahead`) integrated past an event and redone included; a stretch
+    /// of the tick-by-tick fast-forward that is rolled back takes its steps with it.
     pub steps: u64,
     /// Trial steps rejected by the error control (0 for the fixed solver).
     pub rejected: u64,
-    /// Plant steps evaluated (adaptive: three per trial; fixed: = `steps`).
+    /// Plant steps evaluated (adaptive: three per trial; fixed: = `steps`), counted as
+    /// `steps` are.
     pub plant_evaluations: u64,
     /// Discrete events: logic steps at which a valve armature picked up or released
     /// (what a lever command, a sensor edge or a contactor does to the plant), or a
@@ -1233,20 +1237,10 @@ impl System {
         let dt = self.steps.logic_s;
         let armatures = *self.plant.armatures();
         match &mut self.adaptive {
-            None => {
-                let h = dt / self.steps.plant_substeps as f64;
-                for _ in 0..self.steps.plant_substeps {
-                    self.plant.step(h, &inputs);
-                }
-                self.counts.steps += u64::from(self.steps.plant_substeps);
-                self.counts.plant_evaluations += u64::from(self.steps.plant_substeps);
-            }
+            None => self.step_plant_fixed(&inputs),
             Some(a) => {
                 a.advance(&mut self.plant, dt, &inputs);
-                let s = a.stats();
-                self.counts.steps = s.steps;
-                self.counts.rejected = s.rejected;
-                self.counts.plant_evaluations = s.plant_steps;
+                self.sync_adaptive_counts();
             }
         }
         if *self.plant.armatures() != armatures || events_before != self.events_applied() {
@@ -1255,6 +1249,29 @@ impl System {
         self.prev_out = self.out;
         self.out = self.plant.outputs();
         self.tick += 1;
+    }
+
+    /// One logic step of the plant with the fixed solver: [`Steps::plant_substeps`]
+    /// equal steps with `inputs` held, counted.
+    fn step_plant_fixed(&mut self, inputs: &PlantInputs) {
+        let n = self.steps.plant_substeps;
+        let h = self.steps.logic_s / n as f64;
+        for _ in 0..n {
+            self.plant.step(h, inputs);
+        }
+        self.counts.steps += u64::from(n);
+        self.counts.plant_evaluations += u64::from(n);
+    }
+
+    /// The integration counts from the adaptive integrator's counters (every step
+    /// and evaluation it did).
+    fn sync_adaptive_counts(&mut self) {
+        if let Some(a) = &self.adaptive {
+            let s = a.stats();
+            self.counts.steps = s.steps;
+            self.counts.rejected = s.rejected;
+            self.counts.plant_evaluations = s.plant_steps;
+        }
     }
 
     /// Scenario events applied so far (aux, set, fault entries).
@@ -1720,29 +1737,28 @@ impl System {
     /// ([`crate::record`]: the integrator's states, made into rows when read).
     ///
     /// Inside it nothing the controller reads can change but a photo sensor's beam:
-    /// the switch contacts and the scenario's events are constant ([`System::quiet_ticks`]), no
-    /// sensor response is pending, and the coil current sense, which may still be
-    /// settling, is not read; a lever move inside it keeps the switch contacts. So
-    /// the controller is not stepped, and the plant is
-    /// advanced with its inputs of the stretch's start, 0.1 s at a time
-    /// ([`CHUNK_TICKS`]), in runs of one vehicle speed (a speed ramp in pieces of
-    /// [`RAMP_PIECE_TICKS`] at their middle tick's speed). That is exact while no
-    /// armature would change (and but for the ramp's pieces): the
-    /// plant reads the coil currents only through the armatures' latch. The windings
-    /// are still driven tick by tick until they reach a fixed point of their update
-    /// (their currents are in the rows, and a current that crosses a pick-up or
-    /// drop-out threshold is an event).
+    /// the switch contacts (a lever move inside it keeps them) and the scenario's
+    /// events are constant ([`System::quiet_ticks`]), no sensor response is pending,
+    /// and the coil current sense, which may still be settling, is not read. So the
+    /// controller is not stepped, and the plant is advanced with its inputs of the
+    /// stretch's start, 0.1 s at a time ([`CHUNK_TICKS`]), in runs of one vehicle
+    /// speed (a speed ramp in pieces of [`RAMP_PIECE_TICKS`] at their middle tick's
+    /// speed). That is exact (but for the ramp's pieces) while no armature would
+    /// change: the plant reads the coil currents only through the armatures' latch.
+    /// The windings are still driven tick by tick until they reach a fixed point of
+    /// their update (their currents are in the rows, and a current that crosses a
+    /// pick-up or drop-out threshold is an event).
     ///
-    /// Events are located, not sampled: the first tick at which an armature would
-    /// change under that tick's currents (found from the windings before the plant is
-    /// integrated), or at which a sensor would see the ring, interpolated linearly
-    /// between the integrator's accepted states, differently
-    /// ([`Machine::photo_holds_at`]; the integration stops at the first accepted state
-    /// that sees it, [`Adaptive::advance_until`]), ends the chunk there; an event at an
-    /// earlier tick than the integration reached is reached from the last accepted
-    /// state before it (its [`PlantSnapshot`]), the windings driven again from the
-    /// chunk's start. The stretch ends there, and [`System::step`] takes the tick (unless the photo
-    /// sensors see no change in the integrator's own state there, when it goes on).
+    /// Events are located, not sampled. An armature change depends on the windings
+    /// alone: the first tick with one, found before the plant is integrated, ends the
+    /// chunk. A photo sensor that would see the ring, interpolated linearly between the
+    /// integrator's accepted states, differently ([`Machine::photo_holds_at`]) stops
+    /// the integration at the first accepted state that shows it
+    /// ([`Adaptive::advance_until`]), and the plant goes on only to the tick at or after
+    /// it; the first tick that sees the change ends the chunk, reached from the last
+    /// accepted state before it (its [`PlantSnapshot`]) if it is earlier. The stretch
+    /// ends there, and [`System::step`] takes the tick (unless the photo sensors see
+    /// no change in the integrator's own state there, when it goes on).
     /// The plant's sanity is checked on the accepted states (enough:
     /// [`System::plant_sane`]); a state that fails, an armature the plant changes
     /// itself or an auxiliary motor that does not stand still rolls the whole stretch
@@ -1776,7 +1792,7 @@ impl System {
         let mut ended = false;
         while self.tick < end && !ended {
             let c0 = self.tick;
-            let start = (self.plant.snapshot(), self.adaptive, self.machine.coils, settled);
+            let start = (self.plant.snapshot(), self.machine.coils);
             let template = self.row();
             let mut c1 = (c0 + CHUNK_TICKS).min(end);
             // the lever's travel at each tick of the chunk if it moves (its contacts
@@ -1896,19 +1912,11 @@ impl System {
                     self.tick = from;
                     return self.roll_back(c1 - from, |r| rec.push_row(r));
                 }
-                // tick j: its windings, then the sensing at the next tick
+                // the sensing at each tick after the chunk's first (the armatures
+                // cannot change before c1: found above)
                 let mut stop = None;
                 let mut cursor = 0;
-                for j in c0..c1 {
-                    if !settled.iter().all(|&s| s) {
-                        // Machine::drive with the held drives, the settled windings left out
-                        step_unsettled(&mut self.machine.coils, &voltages_v, dt, &mut settled);
-                        if self.plant.armatures_after(&self.plant_inputs(j as f64 * dt)) != armatures {
-                            stop = Some(j);
-                            break;
-                        }
-                    }
-                    let k = j + 1;
+                for k in c0 + 1..=c1 {
                     let ring_m = if k == c1 {
                         self.plant.outputs().ring_position_m
                     } else {
@@ -1922,9 +1930,7 @@ impl System {
                 match stop {
                     Some(k) if k < c1 => {
                         // An event before the chunk's end: back to the last accepted
-                        // state before its tick, and from there to the tick (the
-                        // windings back to the chunk's start, to be driven again).
-                        (self.machine.coils, settled) = (start.2, start.3);
+                        // state before its tick, and from there to the tick.
                         let i = samples.partition_point(|(t, _)| *t <= plant_t(k)).max(1) - 1;
                         self.plant.restore(&snapshots[i]);
                         // the step accepted from there is the one to try first
@@ -1934,16 +1940,17 @@ impl System {
                         samples.truncate(i + 1);
                         snapshots.truncate(i + 1);
                         checked = checked.min(samples.len());
-                        if k == c0 {
-                            if let (Some(a), Some(b)) = (&mut self.adaptive, &start.1) {
-                                a.rewind_to(b);
-                            }
-                            ended = true;
-                            break;
-                        }
                         c1 = k;
                     }
                     _ => {
+                        // the windings over the chunk's ticks (Machine::drive with the
+                        // held drives, the settled ones left out)
+                        for _ in c0..c1 {
+                            if settled.iter().all(|&s| s) {
+                                break;
+                            }
+                            step_unsettled(&mut self.machine.coils, &voltages_v, dt, &mut settled);
+                        }
                         // seen in the integrator's own state at c1: the next step senses it
                         ended = stop.is_some();
                         let exact = self.plant.outputs();
@@ -1964,7 +1971,7 @@ impl System {
                             samples,
                             template,
                             motor_fitted: self.machine.motor_fitted,
-                            windings: start.2,
+                            windings: start.1,
                             voltages_v,
                             lever: lever[..lever.len().min((c1 - c0) as usize)].to_vec(),
                             spring_n_per_m: self.spring_n_per_m,
@@ -1974,12 +1981,7 @@ impl System {
                 }
             }
         }
-        if let Some(a) = &self.adaptive {
-            let s = a.stats();
-            self.counts.steps = s.steps;
-            self.counts.rejected = s.rejected;
-            self.counts.plant_evaluations = s.plant_steps;
-        }
+        self.sync_adaptive_counts();
         // the plant's inputs and the lever as the last tick had them
         let last_s = self.tick.saturating_sub(1) as f64 * dt;
         self.last_plant_inputs = self.plant_inputs(last_s);
@@ -2065,12 +2067,7 @@ impl System {
             if same {
                 match &mut self.adaptive {
                     None => {
-                        let h = dt / self.steps.plant_substeps as f64;
-                        for _ in 0..self.steps.plant_substeps {
-                            self.plant.step(h, &held);
-                        }
-                        self.counts.steps += u64::from(self.steps.plant_substeps);
-                        self.counts.plant_evaluations += u64::from(self.steps.plant_substeps);
+                        self.step_plant_fixed(&held);
                         self.prev_out = self.out;
                         self.out = self.plant.outputs();
                     }
@@ -2084,11 +2081,8 @@ impl System {
                             a.advance_observed(&mut self.plant, len as f64 * dt, &held, |p| {
                                 samples.push((p.time_s(), p.outputs()))
                             });
-                            let s = a.stats();
-                            self.counts.steps = s.steps;
-                            self.counts.rejected = s.rejected;
-                            self.counts.plant_evaluations = s.plant_steps;
                             (chunk_from, chunk_to) = (j, j + len);
+                            self.sync_adaptive_counts();
                         }
                         self.prev_out = self.out;
                         self.out = if j + 1 == chunk_to {

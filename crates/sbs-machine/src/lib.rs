@@ -161,6 +161,13 @@ impl Machine {
         self.photo.iter().flatten().all(|s| s.holds_at(ring_m))
     }
 
+    /// True when every photo sensor holds at every ring position between `a_m` and
+    /// `b_m` ([`PhotoSensorModel::holds_over`]): a ring interpolated linearly between
+    /// two integrator states changes no output at any tick in between.
+    pub fn photo_holds_over(&self, a_m: f64, b_m: f64) -> bool {
+        self.photo.iter().flatten().all(|s| s.holds_over(a_m, b_m))
+    }
+
     /// True when a wheel-angle sensor or a main-line pressure sensor is fitted: signals
     /// that sample the plant's state itself rather than a beam edge.
     pub fn has_signal_sensors(&self) -> bool {

@@ -150,6 +150,35 @@ impl PhotoSensorModel {
         self.pending.is_none() && (self.fault.is_stuck() || self.beam_clear(ring_m) == self.closed)
     }
 
+    /// True when [`PhotoSensorModel::holds_at`] holds at every ring position between
+    /// `a_m` and `b_m` (either order, both included): what a caller that interpolates
+    /// the ring linearly between two integrator states (the co-simulation's quiet
+    /// stretches) asks once per interval instead of once per tick. Exact, not a
+    /// bound: [`PhotoSensorModel::beam_clear`]'s `|ring − position| > half window` is
+    /// monotone on each side of the beam, so over an interval it is decided at its
+    /// ends, and a clear beam holds only if the whole interval lies on one side.
+    pub fn holds_over(&self, a_m: f64, b_m: f64) -> bool {
+        if self.pending.is_some() {
+            return false;
+        }
+        if self.fault.is_stuck() {
+            return true;
+        }
+        let (lo, hi) = if a_m <= b_m { (a_m, b_m) } else { (b_m, a_m) };
+        if lo.is_nan() || hi.is_nan() {
+            // not a number: no promise
+            return false;
+        }
+        let p = self.effective_position_m();
+        if self.closed {
+            // clear all the way: wholly beyond the window's far edge on one side
+            (lo >= p && self.beam_clear(lo)) || (hi <= p && self.beam_clear(hi))
+        } else {
+            // in front all the way: both ends inside the window
+            !self.beam_clear(lo) && !self.beam_clear(hi)
+        }
+    }
+
     /// Run the response timer over `dt_s`.
     pub fn advance(&mut self, dt_s: f64) {
         if let Some((state, left)) = &mut self.pending {
@@ -244,6 +273,60 @@ mod tests {
             }
         }
         assert!(held > 100 && changed > 10, "{held} held, {changed} changed");
+    }
+
+    #[test]
+    fn holds_over_an_interval_exactly_when_it_holds_at_every_point_of_it() {
+        // intervals of ring positions around P3's window (edges at ±2 mm), from a
+        // sensor clear, in front, pending and faulty: holding over [a, b] must be
+        // holding at each of 401 points spread over it (the window's edges among
+        // them where they fall inside), and an interval that straddles the window
+        // from clear must not hold although both its ends do
+        let points = |a: f64, b: f64| {
+            (0..=400).map(move |j| (a + (b - a) * j as f64 / 400.0).clamp(a.min(b), a.max(b)))
+        };
+        let ends = [-6e-3, -2.5e-3, -2e-3, -1e-3, 0.0, 1.5e-3, 2e-3, 2.2e-3, 7e-3];
+        let faults = [
+            SensorFault::None,
+            SensorFault::StuckOpen,
+            SensorFault::Offset { shift_m: 1e-3 },
+        ];
+        let settled = |f: SensorFault, ring: f64| {
+            let mut s = PhotoSensorModel::new(P3);
+            s.set_fault(f);
+            s.sense(ring);
+            s.advance(1.0);
+            s
+        };
+        let mut pending = PhotoSensorModel::new(P3);
+        pending.sense(5e-3);
+        let sensors = faults
+            .iter()
+            .flat_map(|&f| [0.0, 5e-3, -5e-3].map(|ring| settled(f, ring)))
+            .chain([pending]);
+        let (mut held, mut not) = (0, 0);
+        for s in sensors {
+            for &a in &ends {
+                for &b in &ends {
+                    let everywhere = points(a, b)
+                        .chain(
+                            [-2e-3, 2e-3]
+                                .into_iter()
+                                .filter(|e| (a.min(b)..=a.max(b)).contains(e)),
+                        )
+                        .all(|r| s.holds_at(r));
+                    assert_eq!(s.holds_over(a, b), everywhere, "{s:?} over [{a}, {b}]");
+                    if everywhere {
+                        held += 1;
+                    } else {
+                        not += 1;
+                    }
+                }
+            }
+        }
+        assert!(held > 50 && not > 50, "{held} held, {not} not");
+        let clear = settled(SensorFault::None, 5e-3);
+        assert!(clear.holds_at(-6e-3) && clear.holds_at(7e-3) && !clear.holds_over(-6e-3, 7e-3));
     }
 
     #[test]

@@ -10,10 +10,12 @@
 //! `a_chunk_s_rows_interpolate_its_states_and_replay_its_windings`, and
 //! `a_recording_ending_in_a_stretch_reads_back_the_system_s_own_last_row` in
 //! tests/quiet_skip.rs), at a fraction of the memory; a run that only needs its
-//! summary never stores them.
+//! summary never makes them: its summary is made from the states themselves, each
+//! interval between two of them at the cost of its ends
+//! ([`Recording::summarize_into`]).
 
 use crate::scenario::Speed;
-use crate::trace::TraceRow;
+use crate::trace::{SummaryBuilder, TraceRow};
 use sbs_control::{Coil, COILS};
 use sbs_hydraulics::plant::PlantOutputs;
 use sbs_machine::winding::{step_unsettled, Winding};
@@ -242,6 +244,50 @@ fn row_outputs_from(
 }
 
 impl AheadChunk {
+    /// The chunk's rows into the summary `b`, without making each: between two
+    /// accepted states the rows the summary reads lie on a line
+    /// ([`SummaryBuilder::push_run`]), so each run of them costs its two ends. A chunk
+    /// in which the lever moves (the driver's power changes tick by tick) is pushed
+    /// row by row.
+    fn summarize_into(&self, speed: &Speed, b: &mut SummaryBuilder) {
+        if !self.lever.is_empty() {
+            self.for_each_row(speed, true, &mut |r| b.push(r));
+            return;
+        }
+        let t0 = self.samples[0].0;
+        let plant_t = |k: u64| t0 + (k - self.c0) as f64 * self.dt_s;
+        // the row of tick k between the accepted states i and i + 1, as
+        // `for_each_row` makes it (the same arithmetic: the same bits)
+        let row_between = |k: u64, i: usize| {
+            let ((ta, a), (tb, bs)) = (&self.samples[i], &self.samples[i + 1]);
+            let t_plant = plant_t(k);
+            let w = ((t_plant - ta) / (tb - ta)).clamp(0.0, 1.0);
+            let o = lerp_outputs(a, bs, w, t_plant, Fields::Summary);
+            let mut row = self.template;
+            row.t_s = k as f64 * self.dt_s;
+            set_summary_plant_fields(&mut row, &o);
+            row
+        };
+        // rows c0 + 1 ..= c1 − 1 by the interval of states they fall in (a row at a
+        // state's own time reads from the interval it begins), then row c1, the last
+        // state itself
+        let mut k = self.c0 + 1;
+        for i in 0..self.samples.len() - 1 {
+            let tb = self.samples[i + 1].0;
+            let from = k;
+            while k < self.c1 && plant_t(k) < tb {
+                k += 1;
+            }
+            if k > from {
+                b.push_run((k - from) as usize, |j| row_between(from + j as u64, i));
+            }
+        }
+        let mut row = self.template;
+        row.t_s = self.c1 as f64 * self.dt_s;
+        set_summary_plant_fields(&mut row, &self.samples[self.samples.len() - 1].1);
+        b.push(&row);
+    }
+
     /// Call `f` with each of the chunk's rows, `c0 + 1` to `c1`; with `summary_only`,
     /// rows whose fields are right only where a [`crate::trace::SummaryBuilder`]
     /// reads them (the others as the chunk's first row has them).
@@ -345,26 +391,24 @@ impl Recording {
 
     /// Call `f` with every row in time order, making the rows of the stretches as
     /// they are read.
-    pub fn for_each_row(&self, f: impl FnMut(&TraceRow)) {
-        self.each_row(false, f);
-    }
-
-    /// [`Recording::for_each_row`] for a [`crate::trace::SummaryBuilder`]: the rows of
-    /// the stretches right only in the fields the summary reads (the wheel angle, the
-    /// rod, the pump and auxiliary pressures, the driver's and the relief's power, the
-    /// vehicle's path and single-track angle, the diagnostics; the others as the
-    /// stretch's first row has them), made at about half the cost. The summary is the
-    /// full rows' bit for bit (test
-    /// `the_summary_of_the_lean_rows_is_the_summary_of_the_full_rows`).
-    pub fn for_each_summary_row(&self, f: impl FnMut(&TraceRow)) {
-        self.each_row(true, f);
-    }
-
-    fn each_row(&self, summary_only: bool, mut f: impl FnMut(&TraceRow)) {
+    pub fn for_each_row(&self, mut f: impl FnMut(&TraceRow)) {
         for s in &self.segments {
             match s {
                 Segment::Rows(rows) => rows.iter().for_each(&mut f),
-                Segment::Ahead(c) => c.for_each_row(&self.speed, summary_only, &mut f),
+                Segment::Ahead(c) => c.for_each_row(&self.speed, false, &mut f),
+            }
+        }
+    }
+
+    /// Every row into the summary `b`, the stretches' rows not each made
+    /// ([`SummaryBuilder::push_run`] over each interval between two of the
+    /// integrator's accepted states). The summary of the full rows up to the rounding
+    /// of its sums (test `the_summary_from_the_integrator_s_states_is_the_summary_of_the_full_rows`).
+    pub fn summarize_into(&self, b: &mut SummaryBuilder) {
+        for s in &self.segments {
+            match s {
+                Segment::Rows(rows) => rows.iter().for_each(|r| b.push(r)),
+                Segment::Ahead(c) => c.summarize_into(&self.speed, b),
             }
         }
     }

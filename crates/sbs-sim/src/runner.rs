@@ -367,7 +367,7 @@ impl Prepared {
             sys.plant().params().vehicle.wheelbase_m,
             recording.len(),
         );
-        recording.for_each_summary_row(|r| b.push(r));
+        recording.summarize_into(&mut b);
         let limit_overshoot_deg =
             overshoot_from_extremes(&self.plant, b.cylinder_extremes_mm(), b.wheel_extremes_deg());
         let summary = b.finish();

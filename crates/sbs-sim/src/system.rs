@@ -648,6 +648,10 @@ pub struct System {
     /// Ticks to wait after the next rollback (doubles on each, back to the minimum
     /// after a stretch that held).
     skip_backoff_ticks: u64,
+    /// The plant's snapshot at each accepted state of a stretch's chunk
+    /// ([`System::run_ahead`]): a buffer kept across chunks and stretches, so a run
+    /// allocates it once. Its contents between stretches mean nothing.
+    ahead_snapshots: Vec<PlantSnapshot>,
 }
 
 impl System {
@@ -822,6 +826,7 @@ impl System {
             prev_out: out,
             skip_retry_at: 0,
             skip_backoff_ticks: MIN_STRETCH_TICKS,
+            ahead_snapshots: Vec::new(),
         })
     }
 
@@ -898,6 +903,7 @@ impl System {
             prev_out: self.prev_out,
             skip_retry_at: self.skip_retry_at,
             skip_backoff_ticks: self.skip_backoff_ticks,
+            ahead_snapshots: Vec::new(),
         })
     }
 
@@ -1766,6 +1772,19 @@ impl System {
     /// windings, the sensors' memory of the ring and the tick changes in a stretch,
     /// so those are all a rollback restores.
     fn run_ahead(&mut self, ticks: u64, rec: &mut Recording) -> Result<(), Divergence> {
+        let mut snapshots = std::mem::take(&mut self.ahead_snapshots);
+        let result = self.run_ahead_with(ticks, rec, &mut snapshots);
+        self.ahead_snapshots = snapshots;
+        result
+    }
+
+    /// [`System::run_ahead`] with the buffer for the chunks' snapshots.
+    fn run_ahead_with(
+        &mut self,
+        ticks: u64,
+        rec: &mut Recording,
+        snapshots: &mut Vec<PlantSnapshot>,
+    ) -> Result<(), Divergence> {
         let from = self.tick;
         let end = from + ticks;
         // what a stretch changes (the plant through its snapshot: not its parameters)
@@ -1784,9 +1803,8 @@ impl System {
         let voltages_v = Machine::coil_voltages_v(&self.outputs, self.bus_v(), self.aux_bus_v());
         let mut chunks: Vec<AheadChunk> = Vec::new();
         let mut runs: Vec<(u64, u64, f64)> = Vec::new();
-        // the plant's snapshot at each accepted state of the chunk (a buffer kept
-        // across chunks: a resumption from the state before an event's tick)
-        let mut snapshots: Vec<PlantSnapshot> = Vec::with_capacity(64);
+        // `snapshots`: the plant's snapshot at each accepted state of the chunk (a
+        // resumption from the state before an event's tick)
         // the windings at a fixed point of their update: driving them changes nothing
         let mut settled = [false; sbs_control::COILS];
         let mut ended = false;
@@ -1862,6 +1880,11 @@ impl System {
                 };
                 let machine = &self.machine;
                 let mut edge_at_s = None;
+                // the ring at the last accepted state: an edge may lie anywhere between
+                // it and the next (the rows interpolate the ring linearly in between)
+                let mut ring_m = samples
+                    .last()
+                    .map_or(self.out.ring_position_m, |s| s.1.ring_position_m);
                 for &(r0, n, v) in &runs {
                     let to_tick = (r0 + n).min(c1);
                     let (from_s, to_s) = (plant_t(r0).max(self.plant.time_s()), plant_t(to_tick));
@@ -1877,7 +1900,9 @@ impl System {
                         let o = p.outputs();
                         samples.push((p.time_s(), o));
                         snapshots.push(p.snapshot());
-                        edge_at_s.is_some() || machine.photo_holds_at(o.ring_position_m)
+                        let holds = machine.photo_holds_over(ring_m, o.ring_position_m);
+                        ring_m = o.ring_position_m;
+                        edge_at_s.is_some() || holds
                     });
                     if stopped && edge_at_s.is_none() {
                         let t = self.plant.time_s();
@@ -1913,17 +1938,39 @@ impl System {
                     return self.roll_back(c1 - from, |r| rec.push_row(r));
                 }
                 // the sensing at each tick after the chunk's first (the armatures
-                // cannot change before c1: found above)
+                // cannot change before c1: found above), looked at tick by tick only
+                // between two accepted states over which a sensor may not hold
                 let mut stop = None;
                 let mut cursor = 0;
-                for k in c0 + 1..=c1 {
-                    let ring_m = if k == c1 {
-                        self.plant.outputs().ring_position_m
-                    } else {
-                        ring_from(&samples, &mut cursor, plant_t(k))
-                    };
-                    if !self.machine.photo_holds_at(ring_m) {
-                        stop = Some(k);
+                let mut k = c0 + 1;
+                for (i, pair) in samples.windows(2).enumerate() {
+                    let ((_, a), (tb, b)) = (&pair[0], &pair[1]);
+                    let last = i + 2 == samples.len();
+                    // the ticks read between these two states (the chunk's last tick is
+                    // the integrator's own last state)
+                    let inside = |k: u64| k < c1 && plant_t(k) < *tb || last && k == c1;
+                    if self
+                        .machine
+                        .photo_holds_over(a.ring_position_m, b.ring_position_m)
+                    {
+                        while k <= c1 && inside(k) {
+                            k += 1;
+                        }
+                        continue;
+                    }
+                    while k <= c1 && inside(k) {
+                        let ring_m = if k == c1 {
+                            self.plant.outputs().ring_position_m
+                        } else {
+                            ring_from(&samples, &mut cursor, plant_t(k))
+                        };
+                        if !self.machine.photo_holds_at(ring_m) {
+                            stop = Some(k);
+                            break;
+                        }
+                        k += 1;
+                    }
+                    if stop.is_some() {
                         break;
                     }
                 }

@@ -309,6 +309,76 @@ pub struct Summary {
     pub diagnostics: Vec<String>,
 }
 
+impl Summary {
+    /// The first figure in which this summary and `other` differ, by name, if any:
+    /// the extremes, the timings, the diagnostics and the simulated time exactly, the
+    /// figures summed over the rows (the driver's energy, the relief's heat and mean
+    /// power, the path and kinematic radii) within `rel` of their size. What a summary
+    /// made from the integrator's states ([`SummaryBuilder::push_run`]) is held to
+    /// against one made from every row: the same rows, summed in another order.
+    pub fn differs_from(&self, other: &Summary, rel: f64) -> Option<&'static str> {
+        let near = |a: f64, b: f64| a == b || (a - b).abs() <= rel * a.abs().max(b.abs());
+        let near_opt = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => near(a, b),
+            (a, b) => a == b,
+        };
+        let exact = [
+            (
+                "max_wheel_angle_deg",
+                self.max_wheel_angle_deg == other.max_wheel_angle_deg,
+            ),
+            (
+                "min_wheel_angle_deg",
+                self.min_wheel_angle_deg == other.min_wheel_angle_deg,
+            ),
+            (
+                "final_wheel_angle_deg",
+                self.final_wheel_angle_deg == other.final_wheel_angle_deg,
+            ),
+            (
+                "response_delay_s",
+                self.response_delay_s == other.response_delay_s,
+            ),
+            (
+                "centring_error_deg",
+                self.centring_error_deg == other.centring_error_deg,
+            ),
+            ("return_time_s", self.return_time_s == other.return_time_s),
+            (
+                "peak_pump_pressure_bar",
+                self.peak_pump_pressure_bar == other.peak_pump_pressure_bar,
+            ),
+            (
+                "peak_aux_pressure_bar",
+                self.peak_aux_pressure_bar == other.peak_aux_pressure_bar,
+            ),
+            ("simulated_s", self.simulated_s == other.simulated_s),
+            ("diagnostics", self.diagnostics == other.diagnostics),
+        ];
+        let summed = [
+            (
+                "driver_energy_j",
+                near(self.driver_energy_j, other.driver_energy_j),
+            ),
+            ("relief_heat_j", near(self.relief_heat_j, other.relief_heat_j)),
+            (
+                "mean_relief_power_w",
+                near(self.mean_relief_power_w, other.mean_relief_power_w),
+            ),
+            ("path_radius_m", near_opt(self.path_radius_m, other.path_radius_m)),
+            (
+                "kinematic_radius_m",
+                near_opt(self.kinematic_radius_m, other.kinematic_radius_m),
+            ),
+        ];
+        exact
+            .into_iter()
+            .chain(summed)
+            .find(|(_, same)| !same)
+            .map(|(name, _)| name)
+    }
+}
+
 /// The path over the last quarter of a run, accumulated row by row: the radius of
 /// the path (speed / heading rate) and wheelbase / tan δ at the mean single-track
 /// wheel angle, if the vehicle moves and turns.
@@ -521,6 +591,90 @@ impl SummaryBuilder {
         self.rows += 1;
     }
 
+    /// The next `n` rows (in time order), row `i` made by `row_at(i)`, when they lie
+    /// on one straight line: each field a summary reads is linear in the row's time
+    /// from row 0 to row `n − 1` but the driver's power and the diagnostics, which
+    /// are the same in all (the rows of one chunk between two of the integrator's
+    /// accepted states, [`crate::record`]). As [`SummaryBuilder::push`] of each row,
+    /// but computed from the run's two ends and its length, not from each row:
+    ///
+    /// - the extremes are at an end (a linear interpolation is monotone, in floating
+    ///   point too), so they are exactly those of the rows;
+    /// - the path in the last quarter is the chord from end to end, the mean
+    ///   single-track angle's sum is the arithmetic series', the relief's and the
+    ///   driver's energy the trapezoid over the whole run (exact on a line): equal to
+    ///   the rows' sums up to their rounding (≈ 1e-15 relative);
+    /// - the stop after the return is decided for the run from its rate, against
+    ///   [`STOPPED_RATE_DEG_S`] with a margin of 1e-6 of it that no row's rounding
+    ///   reaches; a run whose rate is within it is pushed row by row, as is a run over
+    ///   which the response search is open, the return command falls, or the last
+    ///   quarter begins.
+    ///
+    /// Test `a_straight_run_of_rows_summarises_as_its_rows_do`.
+    pub fn push_run(&mut self, n: usize, row_at: impl Fn(usize) -> TraceRow) {
+        if n <= 2 {
+            (0..n).for_each(|i| self.push(&row_at(i)));
+            return;
+        }
+        let first = row_at(0);
+        let last = row_at(n - 1);
+        let row_by_row = |b: &mut Self, from: usize| (from..n).for_each(|i| b.push(&row_at(i)));
+        let return_inside = self.last_return_s.is_some_and(|t| t > first.t_s && t <= last.t_s);
+        let tail_from = self.rows_expected * 3 / 4;
+        let tail_begins = self.rows < tail_from && self.rows + n > tail_from;
+        self.push(&first);
+        // The response search still open over the run: the angle moves monotonically
+        // along it, so its distance from the start angle is largest at an end; if both
+        // are short of the threshold no row between crosses it.
+        let response_open = self.response_delay_s.is_none()
+            && self.commands.first().is_some_and(|&c| last.t_s >= c)
+            && !self.response_start_deg.is_some_and(|start| {
+                (first.wheel_angle_deg - start).abs() < MOTION_THRESHOLD_DEG
+                    && (last.wheel_angle_deg - start).abs() < MOTION_THRESHOLD_DEG
+            });
+        if response_open || return_inside || tail_begins || first.diag != last.diag {
+            row_by_row(self, 1);
+            return;
+        }
+        // rows 1 ..= n − 1 and the pair before each, all on the line
+        let span_s = last.t_s - first.t_s;
+        if self.last_return_s.is_some_and(|t| first.t_s >= t) {
+            let rate = ((last.wheel_angle_deg - first.wheel_angle_deg) / span_s).abs();
+            if (rate - STOPPED_RATE_DEG_S).abs() <= 1e-6 * STOPPED_RATE_DEG_S || !rate.is_finite() {
+                row_by_row(self, 1);
+                return;
+            }
+            if rate > STOPPED_RATE_DEG_S {
+                self.moving_until = Some((last.t_s, last.wheel_angle_deg));
+            }
+        }
+        self.max_deg = self.max_deg.max(last.wheel_angle_deg);
+        self.min_deg = self.min_deg.min(last.wheel_angle_deg);
+        self.max_cylinder_mm = self.max_cylinder_mm.max(last.cylinder_position_mm);
+        self.min_cylinder_mm = self.min_cylinder_mm.min(last.cylinder_position_mm);
+        self.peak_pump_bar = self.peak_pump_bar.max(last.pump_pressure_bar);
+        self.peak_aux_bar = self.peak_aux_bar.max(last.aux_pressure_bar);
+        self.energy_j += first.driver_power_w.max(0.0) * span_s;
+        self.relief_heat_j += 0.5 * (first.relief_power_w + last.relief_power_w) * span_s;
+        if self.rows >= tail_from {
+            let t = &mut self.tail;
+            t.dist_m += (last.x_m - first.x_m).hypot(last.y_m - first.y_m);
+            // Σ over rows 1 ..= n − 1 of a line through rows 0 and n − 1
+            let inner = (n - 1) as f64;
+            t.single_track_sum_deg += inner * first.single_track_deg
+                + (last.single_track_deg - first.single_track_deg) * 0.5 * n as f64;
+            t.count += n - 1;
+            t.last = Some((last.t_s, last.heading_deg, last.x_m, last.y_m));
+        }
+        self.prev = Some(Prev {
+            t_s: last.t_s,
+            wheel_angle_deg: last.wheel_angle_deg,
+            driver_power_w: last.driver_power_w,
+            relief_power_w: last.relief_power_w,
+        });
+        self.rows += n - 1;
+    }
+
     /// The largest and smallest cylinder rod positions so far, mm.
     pub fn cylinder_extremes_mm(&self) -> (f64, f64) {
         (self.max_cylinder_mm, self.min_cylinder_mm)
@@ -644,6 +798,64 @@ mod tests {
                 }
             })
             .collect()
+    }
+
+    #[test]
+    fn a_straight_run_of_rows_summarises_as_its_rows_do() {
+        // the hand-made trace on a path in its last quarter, pushed in runs of many
+        // lengths that never span one of its kinks or jumps (the motion's start and
+        // end, the driver's power turning, the return's start and its stop): every
+        // figure as from the rows one by one, the sums to their rounding. The runs
+        // cross the first command, the response, the return command and the last
+        // quarter's start (pushed row by row there), and include the stop's
+        // creep at the threshold rate
+        let mut rows = trace();
+        for r in &mut rows {
+            r.x_m = 2.0 * r.t_s;
+            r.y_m = 0.5 * r.t_s;
+            r.heading_deg = 10.0 * r.t_s;
+            r.single_track_deg = 0.5 * r.wheel_angle_deg;
+            r.cylinder_position_mm = -r.wheel_angle_deg;
+        }
+        // a creep after the stop: exactly 1 °/s from 3.2 s (0.2° to 0.4°), then
+        // 2 °/s to 1.0° at 3.5 s; still after it (the stop)
+        for r in &mut rows[3200..] {
+            r.wheel_angle_deg = match r.t_s {
+                t if t < 3.4 => 0.2 + (t - 3.2),
+                // row 3700 (3.7 s) is the ramp's last
+                t if t < 3.7 + 1e-9 => 0.4 + 2.0 * (t - 3.4),
+                _ => 1.0,
+            };
+            r.single_track_deg = 0.5 * r.wheel_angle_deg;
+        }
+        let cuts = [550, 600, 1050, 2000, 2497, 3200, 3400, 3701];
+        let s = scenario(
+            "[[lever]]\nt_s = 0.5\nposition = \"left\"\n[[lever]]\nt_s = 2.0\nposition = \"neutral\"\n",
+        );
+        let by_row = summarize(&s, &rows, 1.82);
+        assert!(by_row.path_radius_m.is_some() && by_row.return_time_s.is_some());
+        for pattern in [&[1usize, 7, 50, 3, 120][..], &[2], &[400], &[13, 1]] {
+            let mut b = SummaryBuilder::new(&s, 1.82, rows.len());
+            let (mut i, mut p) = (0, 0);
+            while i < rows.len() {
+                let next_cut = cuts.iter().copied().find(|&c| c > i).unwrap_or(rows.len());
+                let n = pattern[p % pattern.len()].min(next_cut - i).min(rows.len() - i);
+                b.push_run(n, |j| rows[i + j]);
+                (i, p) = (i + n, p + 1);
+            }
+            let by_run = b.finish();
+            assert_eq!(
+                by_run.differs_from(&by_row, 1e-12),
+                None,
+                "{pattern:?}: {by_run:?}\n{by_row:?}"
+            );
+        }
+        // and the comparison itself sees a figure that moved
+        let moved = Summary {
+            relief_heat_j: by_row.relief_heat_j * (1.0 + 1e-9),
+            ..by_row.clone()
+        };
+        assert_eq!(moved.differs_from(&by_row, 1e-12), Some("relief_heat_j"));
     }
 
     #[test]

@@ -221,10 +221,11 @@ fn a_recording_ending_in_a_stretch_reads_back_the_system_s_own_last_row() {
 }
 
 #[test]
-fn the_summary_of_the_lean_rows_is_the_summary_of_the_full_rows() {
-    // the summary pass of a run reads the stretches' rows made only in the fields a
-    // summary reads: on runs with turns, holds, limits, a speed ramp and a fault, its
-    // summary must be the one of the full rows, bit for bit
+fn the_summary_from_the_integrator_s_states_is_the_summary_of_the_full_rows() {
+    // the summary of a run is made from the stretches' accepted states, not from
+    // their rows (SummaryBuilder::push_run): on runs with turns, holds, limits, a
+    // speed ramp and a fault, it must be the one of the full rows, every extreme,
+    // timing and code exactly, the sums to their rounding
     for name in [
         "mixed-60s",
         "turn-and-return",
@@ -241,6 +242,11 @@ fn the_summary_of_the_lean_rows_is_the_summary_of_the_full_rows() {
             .expect("runs");
         assert!(r.integration.ticks_skipped > 0, "{name}");
         let full = sbs_sim::trace::summarize(&p.scenario, &r.rows, p.plant.vehicle.wheelbase_m);
-        assert_eq!(r.summary, full, "{name}");
+        assert_eq!(
+            r.summary.differs_from(&full, 1e-12),
+            None,
+            "{name}: {:?}\n{full:?}",
+            r.summary
+        );
     }
 }

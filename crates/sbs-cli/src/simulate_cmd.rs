@@ -108,15 +108,21 @@ pub fn prepare_run(
     prepare(scenario, vehicle, control).map_err(|e| input_error(e.to_string()))
 }
 
-/// Run one prepared scenario, with progress on stderr for long runs. A run that
-/// diverges is an error (exit 1) naming the scenario, the control and the vehicle.
+/// How long a run goes before its progress is shown, s of wall time: a run done
+/// sooner (most are: milliseconds) prints nothing, and its `realtime_factor` does
+/// not time the terminal.
+const PROGRESS_AFTER_S: f64 = 1.0;
+
+/// Run one prepared scenario, with progress on stderr for long runs (every 5 s
+/// simulated, once the run has taken [`PROGRESS_AFTER_S`]). A run that diverges is an
+/// error (exit 1) naming the scenario, the control and the vehicle.
 pub fn run_timed(prepared: Prepared, steps: Steps) -> anyhow::Result<TimedRun> {
-    let long = prepared.scenario.duration_s >= 10.0;
     let label = format!("{} / {}", prepared.scenario.name, prepared.scenario.control);
     let duration = prepared.scenario.duration_s;
     let start = Instant::now();
     let result = prepared.run(steps, |t| {
-        if long && (t.round() as u64).is_multiple_of(5) {
+        // the CLI's own clock, outside the model: only whether to print
+        if (t.round() as u64).is_multiple_of(5) && start.elapsed().as_secs_f64() >= PROGRESS_AFTER_S {
             eprintln!("  {label}: {t:.0} of {duration:.0} s simulated");
         }
     });

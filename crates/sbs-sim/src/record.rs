@@ -245,47 +245,66 @@ fn row_outputs_from(
 
 impl AheadChunk {
     /// The chunk's rows into the summary `b`, without making each: between two
-    /// accepted states the rows the summary reads lie on a line
-    /// ([`SummaryBuilder::push_run`]), so each run of them costs its two ends. A chunk
-    /// in which the lever moves (the driver's power changes tick by tick) is pushed
-    /// row by row.
-    fn summarize_into(&self, speed: &Speed, b: &mut SummaryBuilder) {
-        if !self.lever.is_empty() {
-            self.for_each_row(speed, true, &mut |r| b.push(r));
-            return;
-        }
+    /// accepted states, and while the lever stands, the rows the summary reads lie on
+    /// a line ([`SummaryBuilder::push_run`]), so each run of them costs its two ends;
+    /// the rows of a moving lever (the driver's power changes tick by tick) are pushed
+    /// one by one.
+    fn summarize_into(&self, b: &mut SummaryBuilder) {
         let t0 = self.samples[0].0;
         let plant_t = |k: u64| t0 + (k - self.c0) as f64 * self.dt_s;
-        // the row of tick k between the accepted states i and i + 1, as
-        // `for_each_row` makes it (the same arithmetic: the same bits)
+        // the lever in the row of tick k (as tick k − 1 sensed it), if it moves in
+        // the chunk
+        let lever_of = |k: u64| self.lever.get((k - 1 - self.c0) as usize).copied();
+        // the row of tick k from the plant's outputs `o`, as `for_each_row` makes it
+        // (the same arithmetic: the same bits)
+        let row_of = |k: u64, o: &PlantOutputs| {
+            let mut row = self.template;
+            if let Some((mm, rate)) = lever_of(k) {
+                row.lever_travel_mm = mm;
+                row.driver_power_w = self.spring_n_per_m * (mm / 1000.0) * (rate / 1000.0);
+            }
+            row.t_s = k as f64 * self.dt_s;
+            set_summary_plant_fields(&mut row, o);
+            row
+        };
+        // ... between the accepted states i and i + 1
         let row_between = |k: u64, i: usize| {
             let ((ta, a), (tb, bs)) = (&self.samples[i], &self.samples[i + 1]);
             let t_plant = plant_t(k);
             let w = ((t_plant - ta) / (tb - ta)).clamp(0.0, 1.0);
-            let o = lerp_outputs(a, bs, w, t_plant, Fields::Summary);
-            let mut row = self.template;
-            row.t_s = k as f64 * self.dt_s;
-            set_summary_plant_fields(&mut row, &o);
-            row
+            row_of(k, &lerp_outputs(a, bs, w, t_plant, Fields::Summary))
+        };
+        let same_lever = |j: u64, k: u64| match (lever_of(j), lever_of(k)) {
+            (Some(x), Some(y)) => x.0.to_bits() == y.0.to_bits() && x.1.to_bits() == y.1.to_bits(),
+            (x, y) => x.is_none() && y.is_none(),
         };
         // rows c0 + 1 ..= c1 − 1 by the interval of states they fall in (a row at a
-        // state's own time reads from the interval it begins), then row c1, the last
-        // state itself
+        // state's own time reads from the interval it begins) and the lever's
+        // standing, then row c1, the last state itself
         let mut k = self.c0 + 1;
         for i in 0..self.samples.len() - 1 {
+            // the first tick (before c1) at or after the next state: a guess from the
+            // times, moved onto the exact boundary
             let tb = self.samples[i + 1].0;
-            let from = k;
-            while k < self.c1 && plant_t(k) < tb {
-                k += 1;
+            let guess = self.c0 as f64 + ((tb - t0) / self.dt_s).ceil();
+            let mut end = (guess.max(0.0) as u64).clamp(k, self.c1);
+            while end > k && plant_t(end - 1) >= tb {
+                end -= 1;
             }
-            if k > from {
+            while end < self.c1 && plant_t(end) < tb {
+                end += 1;
+            }
+            while k < end {
+                let from = k;
+                k = if self.lever.is_empty() {
+                    end
+                } else {
+                    (from + 1..end).find(|&j| !same_lever(from, j)).unwrap_or(end)
+                };
                 b.push_run((k - from) as usize, |j| row_between(from + j as u64, i));
             }
         }
-        let mut row = self.template;
-        row.t_s = self.c1 as f64 * self.dt_s;
-        set_summary_plant_fields(&mut row, &self.samples[self.samples.len() - 1].1);
-        b.push(&row);
+        b.push(&row_of(self.c1, &self.samples[self.samples.len() - 1].1));
     }
 
     /// Call `f` with each of the chunk's rows, `c0 + 1` to `c1`; with `summary_only`,
@@ -408,7 +427,7 @@ impl Recording {
         for s in &self.segments {
             match s {
                 Segment::Rows(rows) => rows.iter().for_each(|r| b.push(r)),
-                Segment::Ahead(c) => c.summarize_into(&self.speed, b),
+                Segment::Ahead(c) => c.summarize_into(b),
             }
         }
     }

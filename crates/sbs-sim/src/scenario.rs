@@ -264,6 +264,34 @@ impl Speed {
             }
         }
     }
+
+    /// The latest time up to which the speed stays what it is at `t_s`, s: every
+    /// [`Speed::at_kmh`] in [`t_s`, the returned time] gives its value, bit for bit
+    /// (a segment between two equal points interpolates to its start exactly);
+    /// infinite when it never changes again, `t_s` itself inside a ramp or at a step. What a caller
+    /// that groups many samples of one speed asks once instead of at each sample.
+    pub fn held_until_s(&self, t_s: f64) -> f64 {
+        let Speed::Timeline(pts) = self else {
+            return f64::INFINITY;
+        };
+        let v = self.at_kmh(t_s).to_bits();
+        // held before the first point
+        let mut until = t_s.max(pts[0].0);
+        for w in pts.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            // a window gives the times after its start up to its end; one of no
+            // length (a step) changes the speed right after it
+            if b.0 < until || (b.0 == until && a.0 < b.0) {
+                continue;
+            }
+            if a.1.to_bits() == v && b.1.to_bits() == v {
+                until = b.0;
+            } else {
+                return until;
+            }
+        }
+        f64::INFINITY
+    }
 }
 
 /// A validated scenario.
@@ -1406,5 +1434,39 @@ engine = false
         assert_eq!(s.at_kmh(0.0), 0.0);
         assert_eq!(s.at_kmh(2.0), 5.0);
         assert_eq!(s.at_kmh(9.0), 10.0);
+    }
+
+    #[test]
+    fn the_speed_is_held_exactly_to_where_held_until_says_and_no_further() {
+        // standstill to 2 s, a ramp to 10 km/h at 4 s, held to 6 s, a step to 5 km/h
+        // at 6 s (as a live host's speed step makes it), held to the end
+        let s = Speed::Timeline(vec![(0.0, 0.0), (2.0, 0.0), (4.0, 10.0), (6.0, 10.0), (6.0, 5.0)]);
+        let cases = [
+            (0.0, 2.0),
+            (1.3, 2.0),
+            (2.0, 2.0),
+            (3.0, 3.0),
+            (4.0, 6.0),
+            (5.5, 6.0),
+            (6.0, 6.0),
+        ];
+        for (t, want) in cases {
+            assert_eq!(s.held_until_s(t), want, "from {t} s");
+        }
+        assert_eq!(s.held_until_s(6.5), f64::INFINITY);
+        assert_eq!(Speed::Constant(3.0).held_until_s(1.0), f64::INFINITY);
+        // every sample up to it has the speed's bits, one just after it not
+        for j in 0..=700 {
+            let t = j as f64 * 0.01;
+            let (v, until) = (s.at_kmh(t).to_bits(), s.held_until_s(t));
+            let end = until.min(8.0);
+            for k in 0..=100 {
+                let u = t + (end - t) * k as f64 / 100.0;
+                assert_eq!(s.at_kmh(u.min(end)).to_bits(), v, "{u} s in [{t}, {until}]");
+            }
+            if until.is_finite() {
+                assert_ne!(s.at_kmh(until + 1e-9).to_bits(), v, "just after {until} from {t}");
+            }
+        }
     }
 }

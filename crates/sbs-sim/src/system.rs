@@ -1823,7 +1823,21 @@ impl System {
             {
                 Vec::new()
             } else {
-                (c0..c1).map(lever_at).collect()
+                // a lever at rest stays where it is until its next command
+                // (`LeverTimeline::next_command_after_s`): evaluated only while it moves
+                let mut v = Vec::with_capacity((c1 - c0) as usize);
+                while (v.len() as u64) < c1 - c0 {
+                    let j = c0 + v.len() as u64;
+                    let here = lever_at(j);
+                    v.push(here);
+                    if here.1 == 0.0 {
+                        let next_s = self.lever.next_command_after_s(j as f64 * dt);
+                        while (v.len() as u64) < c1 - c0 && ((c0 + v.len() as u64) as f64 * dt) < next_s {
+                            v.push(here);
+                        }
+                    }
+                }
+                v
             };
             // the chunk's ticks in runs of one vehicle speed (first tick, ticks, speed);
             // a speed ramp in pieces of RAMP_PIECE_TICKS, each at its middle tick's speed
@@ -1832,7 +1846,17 @@ impl System {
             let mut j = c0;
             while j < c1 {
                 let v = speed_at(j);
+                // the ticks the timeline holds the speed over (no host speed inside a
+                // stretch: `quiet_ticks`), then tick by tick to the run's exact end
+                let held_s = self.scenario.speed.held_until_s(j as f64 * dt);
                 let mut r = j + 1;
+                if held_s > (j + 1) as f64 * dt {
+                    let mut m = (held_s / dt).floor().min((c1 - 1) as f64) as u64;
+                    while m > j && m as f64 * dt > held_s {
+                        m -= 1;
+                    }
+                    r = r.max(m + 1);
+                }
                 while r < c1 && speed_at(r).to_bits() == v.to_bits() {
                     r += 1;
                 }

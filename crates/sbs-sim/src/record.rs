@@ -30,9 +30,10 @@ pub(crate) struct AheadChunk {
     pub c1: u64,
     /// Logic step, s.
     pub dt_s: f64,
-    /// The integrator's accepted states, (plant time, outputs), from the one at tick
-    /// `c0` (at plant time `samples[0].0`) to the one at tick `c1` (the last).
-    pub samples: Vec<(f64, PlantOutputs)>,
+    /// The integrator's accepted states the rows read, (plant time, the outputs a
+    /// row reads), from the one at tick `c0` (at plant time `samples[0].0`) to the one
+    /// at tick `c1` (the last).
+    pub samples: Vec<(f64, RowOutputs)>,
     /// The row's fields that held over the chunk (lever, contactors, supply, lamp,
     /// diagnostics), as at tick `c0`.
     pub template: TraceRow,
@@ -71,11 +72,7 @@ pub struct Recording {
 /// The two accepted states of `samples` (in time order) around plant time `t_s` and
 /// the weight of the later one, found from `*cursor` on (so a walk in time order
 /// costs one comparison per sample); `None` at or past the last state.
-fn bracket<'a>(
-    samples: &'a [(f64, PlantOutputs)],
-    cursor: &mut usize,
-    t_s: f64,
-) -> Option<(&'a PlantOutputs, &'a PlantOutputs, f64)> {
+fn bracket<'a, T>(samples: &'a [(f64, T)], cursor: &mut usize, t_s: f64) -> Option<(&'a T, &'a T, f64)> {
     let last = samples.len() - 1;
     while *cursor < last && samples[*cursor + 1].0 <= t_s {
         *cursor += 1;
@@ -99,7 +96,7 @@ pub(crate) fn interpolate_from(
     t_s: f64,
 ) -> PlantOutputs {
     match bracket(samples, cursor, t_s) {
-        Some((a, b, w)) => lerp_outputs(a, b, w, t_s, Fields::All),
+        Some((a, b, w)) => lerp_outputs(a, b, w, t_s),
         None => samples[samples.len() - 1].1,
     }
 }
@@ -123,10 +120,89 @@ fn lerp(x: f64, y: f64, w: f64) -> f64 {
     }
 }
 
+/// What a trace row reads of the plant's outputs: the part of [`PlantOutputs`] a
+/// stretch's chunk keeps of each accepted state (16 of its 33 numbers: a long run's
+/// record is mostly these, and memory first touched costs a page fault each 4 KiB,
+/// docs/performance.md, "Third stage").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RowOutputs {
+    cylinder_position_m: f64,
+    wheel_angle_left_rad: f64,
+    wheel_angle_right_rad: f64,
+    wheel_angle_mean_rad: f64,
+    pump_pressure_pa: f64,
+    aux_pressure_pa: f64,
+    relief_power_w: f64,
+    vehicle_x_m: f64,
+    vehicle_y_m: f64,
+    heading_rad: f64,
+    chamber_a_pa: f64,
+    chamber_b_pa: f64,
+    aux_motor_current_a: f64,
+    main_spool: f64,
+    v1_closure: f64,
+    v2_closure: f64,
+}
+
+impl From<&PlantOutputs> for RowOutputs {
+    fn from(o: &PlantOutputs) -> Self {
+        Self {
+            cylinder_position_m: o.cylinder_position_m,
+            wheel_angle_left_rad: o.wheel_angle_left_rad,
+            wheel_angle_right_rad: o.wheel_angle_right_rad,
+            wheel_angle_mean_rad: o.wheel_angle_mean_rad,
+            pump_pressure_pa: o.pump_pressure_pa,
+            aux_pressure_pa: o.aux_pressure_pa,
+            relief_power_w: o.relief_power_w,
+            vehicle_x_m: o.vehicle_x_m,
+            vehicle_y_m: o.vehicle_y_m,
+            heading_rad: o.heading_rad,
+            chamber_a_pa: o.chamber_a_pa,
+            chamber_b_pa: o.chamber_b_pa,
+            aux_motor_current_a: o.aux_motor_current_a,
+            main_spool: o.main_spool,
+            v1_closure: o.v1_closure,
+            v2_closure: o.v2_closure,
+        }
+    }
+}
+
+impl RowOutputs {
+    /// `self` to `b` at weight `w` of `b`, each field as [`lerp_outputs`] takes it (the
+    /// same arithmetic: the same bits); with `summary_only`, only the fields a
+    /// [`crate::trace::SummaryBuilder`] reads ([`set_summary_plant_fields`]), the others
+    /// as `self` has them.
+    fn lerp(&self, b: &Self, w: f64, summary_only: bool) -> Self {
+        let l = |x: f64, y: f64| lerp(x, y, w);
+        let mut o = Self {
+            cylinder_position_m: l(self.cylinder_position_m, b.cylinder_position_m),
+            wheel_angle_left_rad: l(self.wheel_angle_left_rad, b.wheel_angle_left_rad),
+            wheel_angle_right_rad: l(self.wheel_angle_right_rad, b.wheel_angle_right_rad),
+            wheel_angle_mean_rad: l(self.wheel_angle_mean_rad, b.wheel_angle_mean_rad),
+            pump_pressure_pa: l(self.pump_pressure_pa, b.pump_pressure_pa),
+            aux_pressure_pa: l(self.aux_pressure_pa, b.aux_pressure_pa),
+            relief_power_w: l(self.relief_power_w, b.relief_power_w),
+            vehicle_x_m: l(self.vehicle_x_m, b.vehicle_x_m),
+            vehicle_y_m: l(self.vehicle_y_m, b.vehicle_y_m),
+            heading_rad: l(self.heading_rad, b.heading_rad),
+            ..*self
+        };
+        if !summary_only {
+            o.chamber_a_pa = l(self.chamber_a_pa, b.chamber_a_pa);
+            o.chamber_b_pa = l(self.chamber_b_pa, b.chamber_b_pa);
+            o.aux_motor_current_a = l(self.aux_motor_current_a, b.aux_motor_current_a);
+            o.main_spool = l(self.main_spool, b.main_spool);
+            o.v1_closure = l(self.v1_closure, b.v1_closure);
+            o.v2_closure = l(self.v2_closure, b.v2_closure);
+        }
+        o
+    }
+}
+
 /// The fields of a trace row the plant's outputs `o` give (the wheels, the rod, the
 /// pressures, the valves, the vehicle, the motor, the relief), for a machine that
 /// fits the auxiliary motor or not.
-pub(crate) fn set_plant_fields(row: &mut TraceRow, o: &PlantOutputs, motor_fitted: bool) {
+pub(crate) fn set_plant_fields(row: &mut TraceRow, o: &RowOutputs, motor_fitted: bool) {
     set_summary_plant_fields(row, o);
     row.wheel_left_deg = o.wheel_angle_left_rad.to_degrees();
     row.wheel_right_deg = o.wheel_angle_right_rad.to_degrees();
@@ -142,7 +218,7 @@ pub(crate) fn set_plant_fields(row: &mut TraceRow, o: &PlantOutputs, motor_fitte
 /// The part of [`set_plant_fields`] a [`crate::trace::SummaryBuilder`] reads: the
 /// mean wheel angle, the rod, the pump and auxiliary pressures, the vehicle's path,
 /// the single-track angle and the relief's power.
-fn set_summary_plant_fields(row: &mut TraceRow, o: &PlantOutputs) {
+fn set_summary_plant_fields(row: &mut TraceRow, o: &RowOutputs) {
     row.wheel_angle_deg = 0.5 * (o.wheel_angle_left_rad + o.wheel_angle_right_rad).to_degrees();
     row.cylinder_position_mm = o.cylinder_position_m * 1000.0;
     row.pump_pressure_bar = o.pump_pressure_pa / 1e5;
@@ -163,25 +239,14 @@ pub(crate) fn set_current_fields(row: &mut TraceRow, windings: &[Option<Winding>
     row.aux_sb_a = cur(Coil::AuxSb);
 }
 
-/// Which outputs [`lerp_outputs`] interpolates; each takes the ones before it.
-#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-enum Fields {
-    /// Those [`set_summary_plant_fields`] reads.
-    Summary,
-    /// Those [`set_plant_fields`] reads.
-    Row,
-    /// Every one.
-    All,
-}
-
 /// The outputs at plant time `t_s` between the accepted states `a` and `b`, `w` the
-/// weight of `b`: linear in each of `fields` (a quantity equal at both ends taken as
-/// it is: an infinite turning radius stays infinite), the others and the ring's
-/// in-front flags as `a` has them. One arithmetic for every caller, so the same
-/// field gets the same bits whichever set is asked for.
-fn lerp_outputs(a: &PlantOutputs, b: &PlantOutputs, w: f64, t_s: f64, fields: Fields) -> PlantOutputs {
+/// weight of `b`: linear in each (a quantity equal at both ends taken as it is: an
+/// infinite turning radius stays infinite), the ring's in-front flags as `a` has them.
+/// Each field by the arithmetic [`RowOutputs::lerp`] uses, so a row gets the same bits
+/// from a full state as from the part a chunk keeps.
+fn lerp_outputs(a: &PlantOutputs, b: &PlantOutputs, w: f64, t_s: f64) -> PlantOutputs {
     let l = |x: f64, y: f64| lerp(x, y, w);
-    let mut o = PlantOutputs {
+    PlantOutputs {
         time_s: t_s,
         cylinder_position_m: l(a.cylinder_position_m, b.cylinder_position_m),
         wheel_angle_left_rad: l(a.wheel_angle_left_rad, b.wheel_angle_left_rad),
@@ -193,52 +258,42 @@ fn lerp_outputs(a: &PlantOutputs, b: &PlantOutputs, w: f64, t_s: f64, fields: Fi
         vehicle_x_m: l(a.vehicle_x_m, b.vehicle_x_m),
         vehicle_y_m: l(a.vehicle_y_m, b.vehicle_y_m),
         heading_rad: l(a.heading_rad, b.heading_rad),
+        chamber_a_pa: l(a.chamber_a_pa, b.chamber_a_pa),
+        chamber_b_pa: l(a.chamber_b_pa, b.chamber_b_pa),
+        aux_motor_current_a: l(a.aux_motor_current_a, b.aux_motor_current_a),
+        main_spool: l(a.main_spool, b.main_spool),
+        v1_closure: l(a.v1_closure, b.v1_closure),
+        v2_closure: l(a.v2_closure, b.v2_closure),
+        cylinder_velocity_m_per_s: l(a.cylinder_velocity_m_per_s, b.cylinder_velocity_m_per_s),
+        ring_position_m: l(a.ring_position_m, b.ring_position_m),
+        pump_flow_m3_per_s: l(a.pump_flow_m3_per_s, b.pump_flow_m3_per_s),
+        relief_flow_m3_per_s: l(a.relief_flow_m3_per_s, b.relief_flow_m3_per_s),
+        pump_power_w: l(a.pump_power_w, b.pump_power_w),
+        flow_into_a_m3_per_s: l(a.flow_into_a_m3_per_s, b.flow_into_a_m3_per_s),
+        flow_into_b_m3_per_s: l(a.flow_into_b_m3_per_s, b.flow_into_b_m3_per_s),
+        tank_return_m3_per_s: l(a.tank_return_m3_per_s, b.tank_return_m3_per_s),
+        unloading_flow_m3_per_s: l(a.unloading_flow_m3_per_s, b.unloading_flow_m3_per_s),
+        leak_flow_m3_per_s: l(a.leak_flow_m3_per_s, b.leak_flow_m3_per_s),
+        aux_pump_flow_m3_per_s: l(a.aux_pump_flow_m3_per_s, b.aux_pump_flow_m3_per_s),
+        aux_motor_speed_rad_per_s: l(a.aux_motor_speed_rad_per_s, b.aux_motor_speed_rad_per_s),
+        aux_spool: l(a.aux_spool, b.aux_spool),
+        secondary_reservoir_m3: l(a.secondary_reservoir_m3, b.secondary_reservoir_m3),
+        turning_radius_m: l(a.turning_radius_m, b.turning_radius_m),
         ..*a
-    };
-    if fields >= Fields::Row {
-        o.chamber_a_pa = l(a.chamber_a_pa, b.chamber_a_pa);
-        o.chamber_b_pa = l(a.chamber_b_pa, b.chamber_b_pa);
-        o.aux_motor_current_a = l(a.aux_motor_current_a, b.aux_motor_current_a);
-        o.main_spool = l(a.main_spool, b.main_spool);
-        o.v1_closure = l(a.v1_closure, b.v1_closure);
-        o.v2_closure = l(a.v2_closure, b.v2_closure);
     }
-    if fields == Fields::All {
-        o.cylinder_velocity_m_per_s = l(a.cylinder_velocity_m_per_s, b.cylinder_velocity_m_per_s);
-        o.ring_position_m = l(a.ring_position_m, b.ring_position_m);
-        o.pump_flow_m3_per_s = l(a.pump_flow_m3_per_s, b.pump_flow_m3_per_s);
-        o.relief_flow_m3_per_s = l(a.relief_flow_m3_per_s, b.relief_flow_m3_per_s);
-        o.pump_power_w = l(a.pump_power_w, b.pump_power_w);
-        o.flow_into_a_m3_per_s = l(a.flow_into_a_m3_per_s, b.flow_into_a_m3_per_s);
-        o.flow_into_b_m3_per_s = l(a.flow_into_b_m3_per_s, b.flow_into_b_m3_per_s);
-        o.tank_return_m3_per_s = l(a.tank_return_m3_per_s, b.tank_return_m3_per_s);
-        o.unloading_flow_m3_per_s = l(a.unloading_flow_m3_per_s, b.unloading_flow_m3_per_s);
-        o.leak_flow_m3_per_s = l(a.leak_flow_m3_per_s, b.leak_flow_m3_per_s);
-        o.aux_pump_flow_m3_per_s = l(a.aux_pump_flow_m3_per_s, b.aux_pump_flow_m3_per_s);
-        o.aux_motor_speed_rad_per_s = l(a.aux_motor_speed_rad_per_s, b.aux_motor_speed_rad_per_s);
-        o.aux_spool = l(a.aux_spool, b.aux_spool);
-        o.secondary_reservoir_m3 = l(a.secondary_reservoir_m3, b.secondary_reservoir_m3);
-        o.turning_radius_m = l(a.turning_radius_m, b.turning_radius_m);
-    }
-    o
 }
 
 /// The outputs a trace row reads ([`set_plant_fields`]; with `summary_only`, those
-/// [`set_summary_plant_fields`] reads) at plant time `t_s`, as [`interpolate_from`]
-/// gives them.
+/// [`set_summary_plant_fields`] reads) at plant time `t_s`, interpolated between the
+/// kept states `samples` as [`interpolate_from`] does.
 fn row_outputs_from(
-    samples: &[(f64, PlantOutputs)],
+    samples: &[(f64, RowOutputs)],
     cursor: &mut usize,
     t_s: f64,
     summary_only: bool,
-) -> PlantOutputs {
-    let fields = if summary_only {
-        Fields::Summary
-    } else {
-        Fields::Row
-    };
+) -> RowOutputs {
     match bracket(samples, cursor, t_s) {
-        Some((a, b, w)) => lerp_outputs(a, b, w, t_s, fields),
+        Some((a, b, w)) => a.lerp(b, w, summary_only),
         None => samples[samples.len() - 1].1,
     }
 }
@@ -257,7 +312,7 @@ impl AheadChunk {
         let lever_of = |k: u64| self.lever.get((k - 1 - self.c0) as usize).copied();
         // the row of tick k from the plant's outputs `o`, as `for_each_row` makes it
         // (the same arithmetic: the same bits)
-        let row_of = |k: u64, o: &PlantOutputs| {
+        let row_of = |k: u64, o: &RowOutputs| {
             let mut row = self.template;
             if let Some((mm, rate)) = lever_of(k) {
                 row.lever_travel_mm = mm;
@@ -272,7 +327,7 @@ impl AheadChunk {
             let ((ta, a), (tb, bs)) = (&self.samples[i], &self.samples[i + 1]);
             let t_plant = plant_t(k);
             let w = ((t_plant - ta) / (tb - ta)).clamp(0.0, 1.0);
-            row_of(k, &lerp_outputs(a, bs, w, t_plant, Fields::Summary))
+            row_of(k, &a.lerp(bs, w, true))
         };
         let same_lever = |j: u64, k: u64| match (lever_of(j), lever_of(k)) {
             (Some(x), Some(y)) => x.0.to_bits() == y.0.to_bits() && x.1.to_bits() == y.1.to_bits(),
@@ -496,7 +551,9 @@ mod tests {
             c0: 0,
             c1: 10,
             dt_s: 1e-3,
-            samples: vec![(0.0, state(1.0)), (3.5e-3, state(2.0)), (10e-3, state(5.0))],
+            samples: [(0.0, 1.0), (3.5e-3, 2.0), (10e-3, 5.0)]
+                .map(|(t, x)| (t, (&state(x)).into()))
+                .to_vec(),
             template: TraceRow {
                 lever_travel_mm: 7.0,
                 c1_on: true,

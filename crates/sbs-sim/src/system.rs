@@ -39,7 +39,7 @@
 use crate::fault::{CircuitFaultKind, Fault, MachineFault};
 use crate::lever::{LeverGeometry, LeverTimeline};
 use crate::record::{
-    interpolate_from, ring_from, set_current_fields, set_plant_fields, AheadChunk, Recording,
+    interpolate_from, ring_from, set_current_fields, set_plant_fields, AheadChunk, Recording, RowOutputs,
 };
 use crate::relay::{Hardware, RelayController};
 use crate::scenario::{AuxEvent, AuxPress, FaultCircuit, FaultEvent, LeverEvent, Scenario, SetEvent, Speed};
@@ -648,10 +648,74 @@ pub struct System {
     /// Ticks to wait after the next rollback (doubles on each, back to the minimum
     /// after a stretch that held).
     skip_backoff_ticks: u64,
-    /// The plant's snapshot at each accepted state of a stretch's chunk
-    /// ([`System::run_ahead`]): a buffer kept across chunks and stretches, so a run
-    /// allocates it once. Its contents between stretches mean nothing.
-    ahead_snapshots: Vec<PlantSnapshot>,
+    /// The buffers of a stretch's chunk ([`System::run_ahead`]), kept across chunks and
+    /// stretches so a run allocates them once. Their contents between stretches mean
+    /// nothing.
+    ahead_scratch: AheadScratch,
+}
+
+/// What [`System::run_ahead`] builds a chunk in: the integrator's accepted states
+/// (plant time, outputs) and the plant's snapshot at each (a resumption from the state
+/// before an event's tick). A chunk keeps only the states its rows read
+/// ([`rows_read`]).
+#[derive(Debug, Default)]
+struct AheadScratch {
+    samples: Vec<(f64, PlantOutputs)>,
+    snapshots: Vec<PlantSnapshot>,
+    /// The states a chunk keeps, before they are copied to it at their number.
+    kept: Vec<(f64, RowOutputs)>,
+}
+
+/// Of the accepted states `samples` of a chunk from tick `c0` (at plant time
+/// `samples[0].0`) to tick `c1` (the last), `dt_s` per tick, those its rows read: the
+/// first and the last, and each state that begins or ends the interval a tick's row
+/// is interpolated in ([`crate::record`]'s bracket: the last state at or before the
+/// tick and the one after it), each only in the fields a row reads ([`RowOutputs`]).
+/// Dropping the others changes no row, since each row's two states stay neighbours;
+/// in a switching transient, with several steps per tick, most states are dropped
+/// (docs/performance.md, "Third stage").
+fn rows_read(
+    samples: &[(f64, PlantOutputs)],
+    c0: u64,
+    c1: u64,
+    dt_s: f64,
+    kept: &mut Vec<(f64, RowOutputs)>,
+) -> Vec<(f64, RowOutputs)> {
+    let t0 = samples[0].0;
+    let last = samples.len() - 1;
+    let plant_t = |k: u64| t0 + (k - c0) as f64 * dt_s;
+    kept.clear();
+    let mut pushed = None;
+    let mut keep = |i: usize, kept: &mut Vec<(f64, RowOutputs)>| {
+        if pushed.is_none_or(|p| p < i) {
+            kept.push((samples[i].0, (&samples[i].1).into()));
+            pushed = Some(i);
+        }
+    };
+    keep(0, kept);
+    // k: the first tick whose row reads from state i on (its time at or after it)
+    let mut k = c0 + 1;
+    for i in 0..last {
+        let tb = samples[i + 1].0;
+        if k >= c1 || plant_t(k) >= tb {
+            // no row in this interval: its states are kept only for a neighbour's
+            continue;
+        }
+        keep(i, kept);
+        keep(i + 1, kept);
+        // on to the first tick at or after state i + 1: a guess from the times, moved
+        // onto the exact boundary
+        let guess = (c0 as f64 + ((tb - t0) / dt_s).ceil()).max(0.0) as u64;
+        k = guess.clamp(k + 1, c1);
+        while k > c0 + 1 && plant_t(k - 1) >= tb {
+            k -= 1;
+        }
+        while k < c1 && plant_t(k) < tb {
+            k += 1;
+        }
+    }
+    keep(last, kept);
+    kept.to_vec()
 }
 
 impl System {
@@ -826,7 +890,7 @@ impl System {
             prev_out: out,
             skip_retry_at: 0,
             skip_backoff_ticks: MIN_STRETCH_TICKS,
-            ahead_snapshots: Vec::new(),
+            ahead_scratch: AheadScratch::default(),
         })
     }
 
@@ -903,7 +967,7 @@ impl System {
             prev_out: self.prev_out,
             skip_retry_at: self.skip_retry_at,
             skip_backoff_ticks: self.skip_backoff_ticks,
-            ahead_snapshots: Vec::new(),
+            ahead_scratch: AheadScratch::default(),
         })
     }
 
@@ -1393,7 +1457,7 @@ impl System {
             diag: self.outputs.diagnostics,
             ..TraceRow::default()
         };
-        set_plant_fields(&mut row, o, m.motor_fitted);
+        set_plant_fields(&mut row, &o.into(), m.motor_fitted);
         set_current_fields(&mut row, &m.coils);
         row
     }
@@ -1772,19 +1836,24 @@ impl System {
     /// windings, the sensors' memory of the ring and the tick changes in a stretch,
     /// so those are all a rollback restores.
     fn run_ahead(&mut self, ticks: u64, rec: &mut Recording) -> Result<(), Divergence> {
-        let mut snapshots = std::mem::take(&mut self.ahead_snapshots);
-        let result = self.run_ahead_with(ticks, rec, &mut snapshots);
-        self.ahead_snapshots = snapshots;
+        let mut scratch = std::mem::take(&mut self.ahead_scratch);
+        let result = self.run_ahead_with(ticks, rec, &mut scratch);
+        self.ahead_scratch = scratch;
         result
     }
 
-    /// [`System::run_ahead`] with the buffer for the chunks' snapshots.
+    /// [`System::run_ahead`] with the buffers a chunk is built in.
     fn run_ahead_with(
         &mut self,
         ticks: u64,
         rec: &mut Recording,
-        snapshots: &mut Vec<PlantSnapshot>,
+        scratch: &mut AheadScratch,
     ) -> Result<(), Divergence> {
+        let AheadScratch {
+            samples,
+            snapshots,
+            kept,
+        } = scratch;
         let from = self.tick;
         let end = from + ticks;
         // what a stretch changes (the plant through its snapshot: not its parameters)
@@ -1872,7 +1941,7 @@ impl System {
             // the accepted states from the chunk's start, each with the plant's snapshot
             let t0 = self.plant.time_s();
             let plant_t = |k: u64| t0 + (k - c0) as f64 * dt;
-            let mut samples: Vec<(f64, PlantOutputs)> = Vec::with_capacity(32);
+            samples.clear();
             samples.push((t0, self.out));
             snapshots.clear();
             snapshots.push(start.0);
@@ -1986,7 +2055,7 @@ impl System {
                         let ring_m = if k == c1 {
                             self.plant.outputs().ring_position_m
                         } else {
-                            ring_from(&samples, &mut cursor, plant_t(k))
+                            ring_from(samples, &mut cursor, plant_t(k))
                         };
                         if !self.machine.photo_holds_at(ring_m) {
                             stop = Some(k);
@@ -2031,7 +2100,7 @@ impl System {
                         self.prev_out = if c1 - c0 == 1 {
                             self.out
                         } else {
-                            interpolate_from(&samples, &mut cursor, plant_t(c1 - 1))
+                            interpolate_from(samples, &mut cursor, plant_t(c1 - 1))
                         };
                         self.out = exact;
                         self.tick = c1;
@@ -2039,7 +2108,7 @@ impl System {
                             c0,
                             c1,
                             dt_s: dt,
-                            samples,
+                            samples: rows_read(samples, c0, c1, dt, kept),
                             template,
                             motor_fitted: self.machine.motor_fitted,
                             windings: start.1,

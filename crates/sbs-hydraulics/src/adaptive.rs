@@ -26,7 +26,7 @@
 //! outputs' flows are those of the two half steps (so the ledger closes to the
 //! extrapolation's O(h²), not to round-off as in the fixed step).
 
-use crate::plant::{Armatures, Plant, PlantInputs, PlantState, N_STATES};
+use crate::plant::{Armatures, Plant, PlantInputs, PlantSnapshot, PlantState, N_STATES};
 
 /// Tolerances and step limits of the adaptive plant integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -172,7 +172,7 @@ impl Adaptive {
         u: &PlantInputs,
         mut on_step: impl FnMut(&Plant),
     ) -> u32 {
-        self.advance_until(plant, duration_s, u, |p| {
+        self.advance_until(plant, duration_s, u, |p, _| {
             on_step(p);
             true
         })
@@ -182,13 +182,16 @@ impl Adaptive {
     /// [`Adaptive::advance_observed`] that stops after the first accepted step at
     /// which `on_step` returns false (a caller that watches for an event in the
     /// states: the co-simulation's photo-sensor edges); returns the steps accepted and
-    /// whether it stopped there, before the interval's end.
+    /// whether it stopped there, before the interval's end. `on_step` also gets the
+    /// plant's snapshot at the step's start (taken for the trial anyway): what a
+    /// caller that finds its event inside the step resumes from, without a snapshot
+    /// of its own at every step.
     pub fn advance_until(
         &mut self,
         plant: &mut Plant,
         duration_s: f64,
         u: &PlantInputs,
-        mut on_step: impl FnMut(&Plant) -> bool,
+        mut on_step: impl FnMut(&Plant, &PlantSnapshot) -> bool,
     ) -> (u32, bool) {
         if !(duration_s > 0.0 && duration_s.is_finite()) {
             return (0, false);
@@ -208,12 +211,13 @@ impl Adaptive {
             if last {
                 h = left;
             }
-            let (ok, h_new) = self.trial(plant, h, u);
+            let start = plant.snapshot();
+            let (ok, h_new) = self.trial(plant, h, u, &start);
             match ok {
                 true => {
                     accepted += 1;
                     self.stats.steps += 1;
-                    let go_on = on_step(plant);
+                    let go_on = on_step(plant, &start);
                     // A step cut to the interval's end does not shrink the next.
                     self.h_next_s = if last { h_new.max(self.h_next_s) } else { h_new };
                     if last {
@@ -261,24 +265,24 @@ impl Adaptive {
         self.last_inputs = Some((key, speed));
     }
 
-    /// One trial step of `h`: `plant` advanced to the extrapolated state if accepted
-    /// (true), left as it was if not; and the step to try next.
-    fn trial(&mut self, plant: &mut Plant, h: f64, u: &PlantInputs) -> (bool, f64) {
+    /// One trial step of `h` from `start`, the plant's snapshot now: `plant` advanced
+    /// to the extrapolated state if accepted (true), left as it was if not; and the
+    /// step to try next.
+    fn trial(&mut self, plant: &mut Plant, h: f64, u: &PlantInputs, start: &PlantSnapshot) -> (bool, f64) {
         // All three steps in place, from one copy of what a step changes (not the
         // whole plant, whose parameters never change): the whole step, back to the
         // start, the two halves; back to the start again if the trial is rejected.
         // The plant's step constants for h and h/2 stay in its two slots across
         // the trials, computed once per step size.
         // The whole step and the first half share the evaluation at the start.
-        let start = plant.snapshot();
         let y0 = plant.state().to_array();
-        let y1 = plant.step_whole_and_first_half(h, u, &start);
+        let y1 = plant.step_whole_and_first_half(h, u, start);
         let halves = plant;
         halves.step(0.5 * h, u);
         self.stats.plant_steps += 3;
         let y2 = halves.state().to_array();
         let reject = |halves: &mut Plant, h_next: f64| {
-            halves.restore(&start);
+            halves.restore(start);
             (false, h_next)
         };
         let mut err = 0.0f64;

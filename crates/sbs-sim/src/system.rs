@@ -655,13 +655,16 @@ pub struct System {
 }
 
 /// What [`System::run_ahead`] builds a chunk in: the integrator's accepted states
-/// (plant time, outputs) and the plant's snapshot at each (a resumption from the state
-/// before an event's tick). A chunk keeps only the states its rows read
-/// ([`rows_read`]).
+/// (plant time, outputs) and the plant's snapshot at those an event's tick may be
+/// reached from (a resumption from the state before the tick). A chunk keeps only the
+/// states its rows read ([`rows_read`]).
 #[derive(Debug, Default)]
 struct AheadScratch {
     samples: Vec<(f64, PlantOutputs)>,
-    snapshots: Vec<PlantSnapshot>,
+    /// (index in `samples`, the plant's snapshot there), from the start of the first
+    /// step over which a photo sensor may not hold on: the states before it hold at
+    /// every tick, so no event's tick is reached from them.
+    snapshots: Vec<(usize, PlantSnapshot)>,
     /// The states a chunk keeps, before they are copied to it at their number.
     kept: Vec<(f64, RowOutputs)>,
 }
@@ -1488,22 +1491,41 @@ impl System {
         };
         const STIFF: &str = "hydraulics.bulk_modulus_mpa against the oil volumes (pump_line_volume_l, \
                              cylinder_dead_volume_l, aux_line_volume_l) and the plant step";
-        let finite = [
-            ("cylinder_position_mm", o.cylinder_position_m * 1e3, "mm"),
-            ("cylinder_velocity_m_per_s", o.cylinder_velocity_m_per_s, "m/s"),
-            ("wheel_left_deg", o.wheel_angle_left_rad.to_degrees(), "°"),
-            ("wheel_right_deg", o.wheel_angle_right_rad.to_degrees(), "°"),
-            ("pump_pressure_bar", o.pump_pressure_pa / 1e5, "bar"),
-            ("aux_pressure_bar", o.aux_pressure_pa / 1e5, "bar"),
-            ("chamber_a_bar", o.chamber_a_pa / 1e5, "bar"),
-            ("chamber_b_bar", o.chamber_b_pa / 1e5, "bar"),
-            ("aux_motor_speed_rad_per_s", o.aux_motor_speed_rad_per_s, "rad/s"),
-            ("x_m", o.vehicle_x_m, "m"),
-            ("y_m", o.vehicle_y_m, "m"),
-            ("heading_deg", o.heading_rad.to_degrees(), "°"),
+        // the common case at a glance: every raw value far inside the finite range
+        // (so each in its printed unit too); the names are made only otherwise
+        let raw = [
+            o.cylinder_position_m,
+            o.cylinder_velocity_m_per_s,
+            o.wheel_angle_left_rad,
+            o.wheel_angle_right_rad,
+            o.pump_pressure_pa,
+            o.aux_pressure_pa,
+            o.chamber_a_pa,
+            o.chamber_b_pa,
+            o.aux_motor_speed_rad_per_s,
+            o.vehicle_x_m,
+            o.vehicle_y_m,
+            o.heading_rad,
         ];
-        if let Some(&(q, v, unit)) = finite.iter().find(|(_, v, _)| !v.is_finite()) {
-            return Err(fail(q, v, unit, "not a finite number".into(), STIFF));
+        let plainly_finite = raw.iter().all(|v| v.abs() < 1e300);
+        if !plainly_finite {
+            let finite = [
+                ("cylinder_position_mm", o.cylinder_position_m * 1e3, "mm"),
+                ("cylinder_velocity_m_per_s", o.cylinder_velocity_m_per_s, "m/s"),
+                ("wheel_left_deg", o.wheel_angle_left_rad.to_degrees(), "°"),
+                ("wheel_right_deg", o.wheel_angle_right_rad.to_degrees(), "°"),
+                ("pump_pressure_bar", o.pump_pressure_pa / 1e5, "bar"),
+                ("aux_pressure_bar", o.aux_pressure_pa / 1e5, "bar"),
+                ("chamber_a_bar", o.chamber_a_pa / 1e5, "bar"),
+                ("chamber_b_bar", o.chamber_b_pa / 1e5, "bar"),
+                ("aux_motor_speed_rad_per_s", o.aux_motor_speed_rad_per_s, "rad/s"),
+                ("x_m", o.vehicle_x_m, "m"),
+                ("y_m", o.vehicle_y_m, "m"),
+                ("heading_deg", o.heading_rad.to_degrees(), "°"),
+            ];
+            if let Some(&(q, v, unit)) = finite.iter().find(|(_, v, _)| !v.is_finite()) {
+                return Err(fail(q, v, unit, "not a finite number".into(), STIFF));
+            }
         }
         let limit_bar = b.pressure_pa / 1e5;
         let why = || {
@@ -1872,8 +1894,6 @@ impl System {
         let voltages_v = Machine::coil_voltages_v(&self.outputs, self.bus_v(), self.aux_bus_v());
         let mut chunks: Vec<AheadChunk> = Vec::new();
         let mut runs: Vec<(u64, u64, f64)> = Vec::new();
-        // `snapshots`: the plant's snapshot at each accepted state of the chunk (a
-        // resumption from the state before an event's tick)
         // the windings at a fixed point of their update: driving them changes nothing
         let mut settled = [false; sbs_control::COILS];
         let mut ended = false;
@@ -1944,7 +1964,6 @@ impl System {
             samples.clear();
             samples.push((t0, self.out));
             snapshots.clear();
-            snapshots.push(start.0);
             let mut checked = 1;
             // An armature change does not depend on the plant's path (the windings'
             // currents against the latch): the chunk ends at the first tick with one.
@@ -1973,6 +1992,9 @@ impl System {
                 };
                 let machine = &self.machine;
                 let mut edge_at_s = None;
+                // whether a sensor may not hold between two of the new accepted states
+                // (then the ticks are looked at below; otherwise every tick holds)
+                let mut may_change = false;
                 // the ring at the last accepted state: an edge may lie anywhere between
                 // it and the next (the rows interpolate the ring linearly in between)
                 let mut ring_m = samples
@@ -1989,12 +2011,16 @@ impl System {
                         ..held
                     };
                     let duration_s = to_s - self.plant.time_s();
-                    let (_, stopped) = a.advance_until(&mut self.plant, duration_s, &u, |p| {
+                    let (_, stopped) = a.advance_until(&mut self.plant, duration_s, &u, |p, before| {
                         let o = p.outputs();
-                        samples.push((p.time_s(), o));
-                        snapshots.push(p.snapshot());
                         let holds = machine.photo_holds_over(ring_m, o.ring_position_m);
+                        if may_change || !holds {
+                            // an event's tick may be reached from the step's start
+                            snapshots.push((samples.len() - 1, *before));
+                        }
+                        samples.push((p.time_s(), o));
                         ring_m = o.ring_position_m;
+                        may_change |= !holds;
                         edge_at_s.is_some() || holds
                     });
                     if stopped && edge_at_s.is_none() {
@@ -2005,9 +2031,10 @@ impl System {
                         c1 = c1.min(k.max(c0 + 1));
                         // the rest of this run up to it, without stopping
                         let rest_s = plant_t(c1.min(to_tick)) - self.plant.time_s();
-                        a.advance_observed(&mut self.plant, rest_s, &u, |p| {
+                        a.advance_until(&mut self.plant, rest_s, &u, |p, before| {
+                            snapshots.push((samples.len() - 1, *before));
                             samples.push((p.time_s(), p.outputs()));
-                            snapshots.push(p.snapshot());
+                            true
                         });
                     }
                 }
@@ -2032,20 +2059,35 @@ impl System {
                 }
                 // the sensing at each tick after the chunk's first (the armatures
                 // cannot change before c1: found above), looked at tick by tick only
-                // between two accepted states over which a sensor may not hold
+                // between two accepted states over which a sensor may not hold (the
+                // ticks before the states just integrated were looked at already)
                 let mut stop = None;
                 let mut cursor = 0;
                 let mut k = c0 + 1;
                 for (i, pair) in samples.windows(2).enumerate() {
+                    if !may_change {
+                        break;
+                    }
                     let ((_, a), (tb, b)) = (&pair[0], &pair[1]);
                     let last = i + 2 == samples.len();
                     // the ticks read between these two states (the chunk's last tick is
                     // the integrator's own last state)
                     let inside = |k: u64| k < c1 && plant_t(k) < *tb || last && k == c1;
+                    if !(k <= c1 && inside(k)) {
+                        continue;
+                    }
                     if self
                         .machine
                         .photo_holds_over(a.ring_position_m, b.ring_position_m)
                     {
+                        // on to the first tick at or after the next state: a guess from
+                        // the times, moved onto the exact boundary
+                        let from = k;
+                        let guess = (c0 as f64 + ((*tb - t0) / dt).ceil()).max(0.0) as u64;
+                        k = guess.clamp(from + 1, c1 + 1);
+                        while k > from + 1 && !inside(k - 1) {
+                            k -= 1;
+                        }
                         while k <= c1 && inside(k) {
                             k += 1;
                         }
@@ -2072,13 +2114,20 @@ impl System {
                         // An event before the chunk's end: back to the last accepted
                         // state before its tick, and from there to the tick.
                         let i = samples.partition_point(|(t, _)| *t <= plant_t(k)).max(1) - 1;
-                        self.plant.restore(&snapshots[i]);
+                        // the tick's interval is one the scan looked into, at or after
+                        // the first that may not hold: its start has a snapshot
+                        let at = snapshots.partition_point(|(j, _)| *j < i);
+                        let snapshot = snapshots
+                            .get(at)
+                            .filter(|(j, _)| *j == i)
+                            .expect("a snapshot from the first step a sensor may not hold over on");
+                        self.plant.restore(&snapshot.1);
                         // the step accepted from there is the one to try first
                         if let (Some(a), Some(next)) = (&mut self.adaptive, samples.get(i + 1)) {
                             a.set_next_step_s(next.0 - samples[i].0);
                         }
                         samples.truncate(i + 1);
-                        snapshots.truncate(i + 1);
+                        snapshots.truncate(at + 1);
                         checked = checked.min(samples.len());
                         c1 = k;
                     }
@@ -2287,10 +2336,15 @@ fn with_coil_currents(
 /// (0.005 m/s on that ramp).
 const RAMP_PIECE_TICKS: u64 = 10;
 
-/// Plant ticks advanced at once by the adaptive solver in a quiet stretch: 0.1 s, two
+/// Plant ticks advanced at once by the adaptive solver in a quiet stretch: 0.2 s, four
 /// of its longest steps ([`DEFAULT_MAX_STEP_S`]), so a chunk ends on a step of full
-/// length; a photo-sensor edge inside a chunk costs re-integrating at most this much.
-const CHUNK_TICKS: u64 = 100;
+/// length. A photo-sensor edge inside a chunk costs no re-integration (it is reached
+/// from the last accepted state before its tick), so the length only trades the
+/// chunks' own cost (a record entry, the windings' pre-scan) against the buffer of
+/// the chunk's accepted states: 0.1 s took 1 % more instructions and 20 % more of
+/// the memory a cold run first touches on mixed-60s, 0.5 s 1 % more instructions
+/// (docs/performance.md, "Third stage").
+const CHUNK_TICKS: u64 = 200;
 
 fn circuit_of(r: &mut RelayController, c: FaultCircuit) -> &mut sbs_circuit::Circuit {
     match c {

@@ -39,8 +39,10 @@ pub(crate) struct AheadChunk {
     pub template: TraceRow,
     /// Whether the machine fits the auxiliary motor (the `aux_motor_on` column).
     pub motor_fitted: bool,
-    /// The coil windings before tick `c0`'s drive.
-    pub windings: [Option<Winding>; COILS],
+    /// The coil windings before tick `c0`'s drive; `None` when every one is at the
+    /// fixed point of its update (the rows keep the template's currents), as in most
+    /// chunks: so most keep no copy of them.
+    pub windings: Option<Box<[Option<Winding>; COILS]>>,
     /// The voltage across each winding over every tick of the chunk, V.
     pub voltages_v: [f64; COILS],
     /// The lever's travel, mm, and rate, mm/s, at each tick `c0`..`c1` when it moves
@@ -172,7 +174,7 @@ impl RowOutputs {
     /// same arithmetic: the same bits); with `summary_only`, only the fields a
     /// [`crate::trace::SummaryBuilder`] reads ([`set_summary_plant_fields`]), the others
     /// as `self` has them.
-    fn lerp(&self, b: &Self, w: f64, summary_only: bool) -> Self {
+    pub(crate) fn lerp(&self, b: &Self, w: f64, summary_only: bool) -> Self {
         let l = |x: f64, y: f64| lerp(x, y, w);
         let mut o = Self {
             cylinder_position_m: l(self.cylinder_position_m, b.cylinder_position_m),
@@ -283,17 +285,11 @@ fn lerp_outputs(a: &PlantOutputs, b: &PlantOutputs, w: f64, t_s: f64) -> PlantOu
     }
 }
 
-/// The outputs a trace row reads ([`set_plant_fields`]; with `summary_only`, those
-/// [`set_summary_plant_fields`] reads) at plant time `t_s`, interpolated between the
-/// kept states `samples` as [`interpolate_from`] does.
-fn row_outputs_from(
-    samples: &[(f64, RowOutputs)],
-    cursor: &mut usize,
-    t_s: f64,
-    summary_only: bool,
-) -> RowOutputs {
+/// The outputs a trace row reads ([`set_plant_fields`]) at plant time `t_s`,
+/// interpolated between the kept states `samples` as [`interpolate_from`] does.
+fn row_outputs_from(samples: &[(f64, RowOutputs)], cursor: &mut usize, t_s: f64) -> RowOutputs {
     match bracket(samples, cursor, t_s) {
-        Some((a, b, w)) => a.lerp(b, w, summary_only),
+        Some((a, b, w)) => a.lerp(b, w, false),
         None => samples[samples.len() - 1].1,
     }
 }
@@ -362,31 +358,27 @@ impl AheadChunk {
         b.push(&row_of(self.c1, &self.samples[self.samples.len() - 1].1));
     }
 
-    /// Call `f` with each of the chunk's rows, `c0 + 1` to `c1`; with `summary_only`,
-    /// rows whose fields are right only where a [`crate::trace::SummaryBuilder`]
-    /// reads them (the others as the chunk's first row has them).
-    fn for_each_row(&self, speed: &Speed, summary_only: bool, f: &mut impl FnMut(&TraceRow)) {
-        let mut windings = self.windings;
+    /// Call `f` with each of the chunk's rows, `c0 + 1` to `c1`.
+    fn for_each_row(&self, speed: &Speed, f: &mut impl FnMut(&TraceRow)) {
+        // windings at their fixed point keep the template's currents
+        let mut windings = self.windings.as_deref().copied();
         let mut settled = [false; COILS];
         let mut cursor = 0;
         let t0 = self.samples[0].0;
         let mut row = self.template;
         for j in self.c0..self.c1 {
             // tick j: the windings over it, then the row at its end
-            if !summary_only && !settled.iter().all(|&s| s) {
-                step_unsettled(&mut windings, &self.voltages_v, self.dt_s, &mut settled);
-                set_current_fields(&mut row, &windings);
+            if let Some(windings) = &mut windings {
+                if !settled.iter().all(|&s| s) {
+                    step_unsettled(windings, &self.voltages_v, self.dt_s, &mut settled);
+                    set_current_fields(&mut row, windings);
+                }
             }
             let k = j + 1;
             let o = if k == self.c1 {
                 self.samples[self.samples.len() - 1].1
             } else {
-                row_outputs_from(
-                    &self.samples,
-                    &mut cursor,
-                    t0 + (k - self.c0) as f64 * self.dt_s,
-                    summary_only,
-                )
+                row_outputs_from(&self.samples, &mut cursor, t0 + (k - self.c0) as f64 * self.dt_s)
             };
             let t_s = k as f64 * self.dt_s;
             if let Some(&(mm, rate)) = self.lever.get((j - self.c0) as usize) {
@@ -395,12 +387,8 @@ impl AheadChunk {
                 row.driver_power_w = self.spring_n_per_m * (mm / 1000.0) * (rate / 1000.0);
             }
             row.t_s = t_s;
-            if summary_only {
-                set_summary_plant_fields(&mut row, &o);
-            } else {
-                row.speed_kmh = speed.at_kmh(t_s);
-                set_plant_fields(&mut row, &o, self.motor_fitted);
-            }
+            row.speed_kmh = speed.at_kmh(t_s);
+            set_plant_fields(&mut row, &o, self.motor_fitted);
             f(&row);
         }
     }
@@ -469,7 +457,7 @@ impl Recording {
         for s in &self.segments {
             match s {
                 Segment::Rows(rows) => rows.iter().for_each(&mut f),
-                Segment::Ahead(c) => c.for_each_row(&self.speed, false, &mut f),
+                Segment::Ahead(c) => c.for_each_row(&self.speed, &mut f),
             }
         }
     }
@@ -560,13 +548,13 @@ mod tests {
                 ..TraceRow::default()
             },
             motor_fitted: false,
-            windings,
+            windings: Some(Box::new(windings)),
             voltages_v,
             lever: vec![],
             spring_n_per_m: 0.0,
         };
         let mut rows = vec![];
-        chunk.for_each_row(&Speed::Constant(4.0), false, &mut |r| rows.push(*r));
+        chunk.for_each_row(&Speed::Constant(4.0), &mut |r| rows.push(*r));
         assert_eq!(rows.len(), 10);
         for (i, r) in rows.iter().enumerate() {
             let t = (i + 1) as f64 * 1e-3;

@@ -670,13 +670,14 @@ struct AheadScratch {
 }
 
 /// Of the accepted states `samples` of a chunk from tick `c0` (at plant time
-/// `samples[0].0`) to tick `c1` (the last), `dt_s` per tick, those its rows read: the
-/// first and the last, and each state that begins or ends the interval a tick's row
-/// is interpolated in ([`crate::record`]'s bracket: the last state at or before the
-/// tick and the one after it), each only in the fields a row reads ([`RowOutputs`]).
-/// Dropping the others changes no row, since each row's two states stay neighbours;
-/// in a switching transient, with several steps per tick, most states are dropped
-/// (docs/performance.md, "Third stage").
+/// `samples[0].0`) to tick `c1` (the last), `dt_s` per tick, what its rows read, each
+/// only in the fields a row reads ([`RowOutputs`]): the first and the last state, the
+/// two states around each interval in which several ticks' rows are interpolated
+/// ([`crate::record`]'s bracket: the last state at or before the tick and the one
+/// after it), and for an interval with one tick only, that tick's row outputs as a
+/// state at its own time (a row read at a state's time is that state, bit for bit).
+/// So every row is what it was, and in a switching transient, with several steps per
+/// tick, a chunk keeps one state per tick (docs/performance.md, "Third stage").
 fn rows_read(
     samples: &[(f64, PlantOutputs)],
     c0: u64,
@@ -699,22 +700,34 @@ fn rows_read(
     // k: the first tick whose row reads from state i on (its time at or after it)
     let mut k = c0 + 1;
     for i in 0..last {
-        let tb = samples[i + 1].0;
+        let (ta, tb) = (samples[i].0, samples[i + 1].0);
         if k >= c1 || plant_t(k) >= tb {
             // no row in this interval: its states are kept only for a neighbour's
             continue;
         }
-        keep(i, kept);
-        keep(i + 1, kept);
+        let first = k;
         // on to the first tick at or after state i + 1: a guess from the times, moved
         // onto the exact boundary
         let guess = (c0 as f64 + ((tb - t0) / dt_s).ceil()).max(0.0) as u64;
         k = guess.clamp(k + 1, c1);
-        while k > c0 + 1 && plant_t(k - 1) >= tb {
+        while k > first + 1 && plant_t(k - 1) >= tb {
             k -= 1;
         }
         while k < c1 && plant_t(k) < tb {
             k += 1;
+        }
+        if k == first + 1 {
+            // one row: its outputs, as the reader would interpolate them
+            let t = plant_t(first);
+            let w = ((t - ta) / (tb - ta)).clamp(0.0, 1.0);
+            let (a, b) = (
+                RowOutputs::from(&samples[i].1),
+                RowOutputs::from(&samples[i + 1].1),
+            );
+            kept.push((t, a.lerp(&b, w, false)));
+        } else {
+            keep(i, kept);
+            keep(i + 1, kept);
         }
     }
     keep(last, kept);
@@ -1900,6 +1913,7 @@ impl System {
         while self.tick < end && !ended {
             let c0 = self.tick;
             let start = (self.plant.snapshot(), self.machine.coils);
+            let settled_at_start = settled.iter().all(|&s| s);
             let template = self.row();
             let mut c1 = (c0 + CHUNK_TICKS).min(end);
             // the lever's travel at each tick of the chunk if it moves (its contacts
@@ -2160,7 +2174,7 @@ impl System {
                             samples: rows_read(samples, c0, c1, dt, kept),
                             template,
                             motor_fitted: self.machine.motor_fitted,
-                            windings: start.1,
+                            windings: (!settled_at_start).then(|| Box::new(start.1)),
                             voltages_v,
                             lever: lever[..lever.len().min((c1 - c0) as usize)].to_vec(),
                             spring_n_per_m: self.spring_n_per_m,

@@ -14,6 +14,7 @@
 //! interval between two of them at the cost of its ends
 //! ([`Recording::summarize_into`]).
 
+use crate::lever::LeverTimeline;
 use crate::scenario::Speed;
 use crate::trace::{SummaryBuilder, TraceRow};
 use sbs_control::{Coil, COILS};
@@ -45,10 +46,10 @@ pub(crate) struct AheadChunk {
     pub windings: Option<Box<[Option<Winding>; COILS]>>,
     /// The voltage across each winding over every tick of the chunk, V.
     pub voltages_v: [f64; COILS],
-    /// The lever's travel, mm, and rate, mm/s, at each tick `c0`..`c1` when it moves
-    /// inside the chunk (without changing a switch contact); empty when it stands
-    /// where the template has it.
-    pub lever: Vec<(f64, f64)>,
+    /// The lever may move inside the chunk (without changing a switch contact): its
+    /// rows read it from the run's lever timeline ([`Recording`]), as the ticks sensed
+    /// it; otherwise it stands where the template has it.
+    pub lever_moves: bool,
     /// The push-button spring, N/m (the driver's power on a moving lever).
     pub spring_n_per_m: f64,
 }
@@ -68,6 +69,9 @@ pub struct Recording {
     segments: Vec<Segment>,
     /// The scenario's vehicle speed over time (the `speed_kmh` column of the chunks).
     speed: Speed,
+    /// The lever over time (the `lever_travel_mm` and `driver_power_w` columns of the
+    /// chunks in which it moves).
+    lever: LeverTimeline,
     rows: usize,
 }
 
@@ -294,18 +298,49 @@ fn row_outputs_from(samples: &[(f64, RowOutputs)], cursor: &mut usize, t_s: f64)
     }
 }
 
+/// The lever's travel, mm, and rate, mm/s, in the rows of ticks `from`..=`to` (the
+/// row of tick k shows it as tick k − 1 sensed it, at (k − 1)·`dt_s`), as (first
+/// tick, position) for each run of ticks one position holds over: a lever at rest
+/// stays where it is until its next command
+/// ([`LeverTimeline::next_command_after_s`]), a moving one changes every tick.
+fn lever_runs(lever: &LeverTimeline, from: u64, to: u64, dt_s: f64) -> Vec<(u64, (f64, f64))> {
+    let mut runs = Vec::new();
+    let mut k = from;
+    while k <= to {
+        let sensed_s = (k - 1) as f64 * dt_s;
+        let here = lever.at(sensed_s);
+        runs.push((k, here));
+        k += 1;
+        if here.1 == 0.0 {
+            let next_s = lever.next_command_after_s(sensed_s);
+            while k <= to && ((k - 1) as f64 * dt_s) < next_s {
+                k += 1;
+            }
+        }
+    }
+    runs
+}
+
 impl AheadChunk {
     /// The chunk's rows into the summary `b`, without making each: between two
     /// accepted states, and while the lever stands, the rows the summary reads lie on
     /// a line ([`SummaryBuilder::push_run`]), so each run of them costs its two ends;
     /// the rows of a moving lever (the driver's power changes tick by tick) are pushed
     /// one by one.
-    fn summarize_into(&self, b: &mut SummaryBuilder) {
+    fn summarize_into(&self, lever: &LeverTimeline, b: &mut SummaryBuilder) {
         let t0 = self.samples[0].0;
         let plant_t = |k: u64| t0 + (k - self.c0) as f64 * self.dt_s;
-        // the lever in the row of tick k (as tick k − 1 sensed it), if it moves in
-        // the chunk
-        let lever_of = |k: u64| self.lever.get((k - 1 - self.c0) as usize).copied();
+        // the lever in the rows of ticks c0 + 1 ..= c1, if it moves in the chunk: the
+        // ticks each position holds from (`lever_runs`)
+        let runs = if self.lever_moves {
+            lever_runs(lever, self.c0 + 1, self.c1, self.dt_s)
+        } else {
+            Vec::new()
+        };
+        let lever_of = |k: u64| {
+            let r = runs.partition_point(|(from, _)| *from <= k);
+            r.checked_sub(1).map(|r| runs[r].1)
+        };
         // the row of tick k from the plant's outputs `o`, as `for_each_row` makes it
         // (the same arithmetic: the same bits)
         let row_of = |k: u64, o: &RowOutputs| {
@@ -325,10 +360,6 @@ impl AheadChunk {
             let w = ((t_plant - ta) / (tb - ta)).clamp(0.0, 1.0);
             row_of(k, &a.lerp(bs, w, true))
         };
-        let same_lever = |j: u64, k: u64| match (lever_of(j), lever_of(k)) {
-            (Some(x), Some(y)) => x.0.to_bits() == y.0.to_bits() && x.1.to_bits() == y.1.to_bits(),
-            (x, y) => x.is_none() && y.is_none(),
-        };
         // rows c0 + 1 ..= c1 − 1 by the interval of states they fall in (a row at a
         // state's own time reads from the interval it begins) and the lever's
         // standing, then row c1, the last state itself
@@ -347,11 +378,9 @@ impl AheadChunk {
             }
             while k < end {
                 let from = k;
-                k = if self.lever.is_empty() {
-                    end
-                } else {
-                    (from + 1..end).find(|&j| !same_lever(from, j)).unwrap_or(end)
-                };
+                // on to the next position of the lever, if one starts before `end`
+                let next = runs.partition_point(|(first, _)| *first <= from);
+                k = runs.get(next).map_or(end, |(first, _)| (*first).min(end));
                 b.push_run((k - from) as usize, |j| row_between(from + j as u64, i));
             }
         }
@@ -359,7 +388,7 @@ impl AheadChunk {
     }
 
     /// Call `f` with each of the chunk's rows, `c0 + 1` to `c1`.
-    fn for_each_row(&self, speed: &Speed, f: &mut impl FnMut(&TraceRow)) {
+    fn for_each_row(&self, speed: &Speed, lever: &LeverTimeline, f: &mut impl FnMut(&TraceRow)) {
         // windings at their fixed point keep the template's currents
         let mut windings = self.windings.as_deref().copied();
         let mut settled = [false; COILS];
@@ -381,8 +410,9 @@ impl AheadChunk {
                 row_outputs_from(&self.samples, &mut cursor, t0 + (k - self.c0) as f64 * self.dt_s)
             };
             let t_s = k as f64 * self.dt_s;
-            if let Some(&(mm, rate)) = self.lever.get((j - self.c0) as usize) {
+            if self.lever_moves {
                 // the row after tick j shows the lever as tick j sensed it
+                let (mm, rate) = lever.at(j as f64 * self.dt_s);
                 row.lever_travel_mm = mm;
                 row.driver_power_w = self.spring_n_per_m * (mm / 1000.0) * (rate / 1000.0);
             }
@@ -395,12 +425,13 @@ impl AheadChunk {
 }
 
 impl Recording {
-    /// An empty record of a run on the scenario speed timeline `speed`, with room for
-    /// `capacity` rows stepped one by one.
-    pub(crate) fn new(speed: Speed, capacity: usize) -> Self {
+    /// An empty record of a run on the scenario speed timeline `speed` and the lever
+    /// timeline `lever`, with room for `capacity` rows stepped one by one.
+    pub(crate) fn new(speed: Speed, lever: LeverTimeline, capacity: usize) -> Self {
         Self {
             segments: vec![Segment::Rows(Vec::with_capacity(capacity))],
             speed,
+            lever,
             rows: 0,
         }
     }
@@ -457,7 +488,7 @@ impl Recording {
         for s in &self.segments {
             match s {
                 Segment::Rows(rows) => rows.iter().for_each(&mut f),
-                Segment::Ahead(c) => c.for_each_row(&self.speed, &mut f),
+                Segment::Ahead(c) => c.for_each_row(&self.speed, &self.lever, &mut f),
             }
         }
     }
@@ -470,7 +501,7 @@ impl Recording {
         for s in &self.segments {
             match s {
                 Segment::Rows(rows) => rows.iter().for_each(|r| b.push(r)),
-                Segment::Ahead(c) => c.summarize_into(b),
+                Segment::Ahead(c) => c.summarize_into(&self.lever, b),
             }
         }
     }
@@ -520,6 +551,22 @@ mod tests {
         }
     }
 
+    /// A lever timeline with no command: the lever at neutral throughout.
+    fn still_lever() -> LeverTimeline {
+        let s = crate::Scenario::parse(
+            "name = \"t\"\nduration_s = 1.0\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\n",
+            "t",
+        )
+        .expect("a scenario without commands");
+        LeverTimeline::new(
+            &s,
+            crate::lever::LeverGeometry {
+                full_mm: 10.0,
+                hold_mm: 4.5,
+            },
+        )
+    }
+
     #[test]
     fn a_chunk_s_rows_interpolate_its_states_and_replay_its_windings() {
         // ticks 0..10 of 1 ms; accepted states at 0, 3.5 and 10 ms on a plant whose
@@ -550,11 +597,11 @@ mod tests {
             motor_fitted: false,
             windings: Some(Box::new(windings)),
             voltages_v,
-            lever: vec![],
+            lever_moves: false,
             spring_n_per_m: 0.0,
         };
         let mut rows = vec![];
-        chunk.for_each_row(&Speed::Constant(4.0), &mut |r| rows.push(*r));
+        chunk.for_each_row(&Speed::Constant(4.0), &still_lever(), &mut |r| rows.push(*r));
         assert_eq!(rows.len(), 10);
         for (i, r) in rows.iter().enumerate() {
             let t = (i + 1) as f64 * 1e-3;
@@ -582,7 +629,7 @@ mod tests {
 
     #[test]
     fn a_record_counts_and_thins_its_rows() {
-        let mut rec = Recording::new(Speed::Constant(0.0), 4);
+        let mut rec = Recording::new(Speed::Constant(0.0), still_lever(), 4);
         for k in 0..5 {
             rec.push_row(TraceRow {
                 t_s: k as f64,

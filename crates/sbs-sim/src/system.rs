@@ -1657,7 +1657,7 @@ impl System {
     /// read, so a caller that needs only the summary never stores them.
     pub fn record(&mut self, mut progress: impl FnMut(f64)) -> Result<Recording, Divergence> {
         let n = (self.scenario.duration_s / self.steps.logic_s).round() as u64;
-        let mut rec = Recording::new(self.scenario.speed.clone(), n as usize + 1);
+        let mut rec = Recording::new(self.scenario.speed.clone(), self.lever.clone(), n as usize + 1);
         self.check_sane()?;
         rec.push_row(self.row());
         let per_second = (1.0 / self.steps.logic_s).round().max(1.0) as u64;
@@ -1916,32 +1916,12 @@ impl System {
             let settled_at_start = settled.iter().all(|&s| s);
             let template = self.row();
             let mut c1 = (c0 + CHUNK_TICKS).min(end);
-            // the lever's travel at each tick of the chunk if it moves (its contacts
-            // stay: `quiet_ticks`), none if it stands where the template has it
-            let lever_at = |j: u64| self.lever.at(j as f64 * dt);
-            let c0_s = c0 as f64 * dt;
-            let lever: Vec<(f64, f64)> = if lever_at(c0) == (self.lever_mm, self.lever_rate_mm_s)
-                && self.lever_rate_mm_s == 0.0
-                && self.lever.next_command_after_s(c0_s) >= (c1 - 1) as f64 * dt + 0.5 * dt
-            {
-                Vec::new()
-            } else {
-                // a lever at rest stays where it is until its next command
-                // (`LeverTimeline::next_command_after_s`): evaluated only while it moves
-                let mut v = Vec::with_capacity((c1 - c0) as usize);
-                while (v.len() as u64) < c1 - c0 {
-                    let j = c0 + v.len() as u64;
-                    let here = lever_at(j);
-                    v.push(here);
-                    if here.1 == 0.0 {
-                        let next_s = self.lever.next_command_after_s(j as f64 * dt);
-                        while (v.len() as u64) < c1 - c0 && ((c0 + v.len() as u64) as f64 * dt) < next_s {
-                            v.push(here);
-                        }
-                    }
-                }
-                v
-            };
+            // whether the lever may move inside the chunk (its contacts stay:
+            // `quiet_ticks`); not if it stands where the template has it until after
+            // the chunk's last tick
+            let lever_moves = !(self.lever_rate_mm_s == 0.0
+                && self.lever.at(c0 as f64 * dt) == (self.lever_mm, self.lever_rate_mm_s)
+                && self.lever.next_command_after_s(c0 as f64 * dt) >= (c1 - 1) as f64 * dt + 0.5 * dt);
             // the chunk's ticks in runs of one vehicle speed (first tick, ticks, speed);
             // a speed ramp in pieces of RAMP_PIECE_TICKS, each at its middle tick's speed
             let speed_at = |k: u64| self.speed_kmh(k as f64 * dt) / 3.6;
@@ -2176,7 +2156,7 @@ impl System {
                             motor_fitted: self.machine.motor_fitted,
                             windings: (!settled_at_start).then(|| Box::new(start.1)),
                             voltages_v,
-                            lever: lever[..lever.len().min((c1 - c0) as usize)].to_vec(),
+                            lever_moves,
                             spring_n_per_m: self.spring_n_per_m,
                         });
                         break;

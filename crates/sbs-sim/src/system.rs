@@ -1961,19 +1961,31 @@ impl System {
             let mut checked = 1;
             // An armature change does not depend on the plant's path (the windings'
             // currents against the latch): the chunk ends at the first tick with one.
-            {
+            // The windings after it, kept for the chunk's end if it ends there: (ticks
+            // stepped, the windings, their settled marks), or what holds from a fixed
+            // point on (every winding settled after that many ticks).
+            let prescan = {
                 let (mut coils, mut done) = (self.machine.coils, settled);
+                let mut stepped = 0;
+                let mut fixed = false;
                 for j in c0..c1 {
                     if done.iter().all(|&s| s) {
+                        fixed = true;
                         break;
                     }
                     step_unsettled(&mut coils, &voltages_v, dt, &mut done);
                     if self.plant.armatures_after(&with_coil_currents(&coils, held)) != armatures {
+                        // tick j's drive is the next chunk's: this one ends before it
+                        // (and its windings, one tick past, are not kept)
                         c1 = j;
+                        stepped = u64::MAX;
                         break;
                     }
+                    stepped += 1;
                 }
-            }
+                fixed = stepped != u64::MAX && (fixed || done.iter().all(|&s| s));
+                (stepped, fixed, coils, done)
+            };
             if c1 == c0 {
                 break;
             }
@@ -2127,12 +2139,18 @@ impl System {
                     }
                     _ => {
                         // the windings over the chunk's ticks (Machine::drive with the
-                        // held drives, the settled ones left out)
-                        for _ in c0..c1 {
-                            if settled.iter().all(|&s| s) {
-                                break;
+                        // held drives, the settled ones left out): the pre-scan's if it
+                        // stepped them as far (or to their fixed point)
+                        let (stepped, fixed, coils, done) = prescan;
+                        if stepped == c1 - c0 || (fixed && stepped <= c1 - c0) {
+                            (self.machine.coils, settled) = (coils, done);
+                        } else {
+                            for _ in c0..c1 {
+                                if settled.iter().all(|&s| s) {
+                                    break;
+                                }
+                                step_unsettled(&mut self.machine.coils, &voltages_v, dt, &mut settled);
                             }
-                            step_unsettled(&mut self.machine.coils, &voltages_v, dt, &mut settled);
                         }
                         // seen in the integrator's own state at c1: the next step senses it
                         ended = stop.is_some();

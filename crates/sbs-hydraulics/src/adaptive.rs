@@ -78,12 +78,13 @@ pub const ABS_TOL: [f64; N_STATES] = [
 ];
 
 /// Largest change of the vehicle speed between two calls that is not a jump, m/s:
-/// 0.05 m/s (0.18 km/h). A scenario's speed ramp sampled at the co-simulation's 1 ms
+/// 0.1 m/s (0.36 km/h). A scenario's speed ramp sampled at the co-simulation's 1 ms
 /// ticks changes by about 1e-3 m/s per tick (10 km/h over 3 s: 9.3e-4 m/s), and in its
-/// 10 ms pieces inside a quiet stretch by 1e-2 m/s, where a restart at the smallest
-/// step at every change would take a dozen plant steps each for nothing; a step
-/// change of the speed (a scenario that sets it at once) is far above it.
-pub const SPEED_JUMP_M_PER_S: f64 = 0.05;
+/// 50 ms pieces inside a quiet stretch by 0.046 m/s (a ramp of up to 2 m/s² stays
+/// below 0.1), where a restart at the smallest step at every change would take a dozen
+/// plant steps each for nothing; a step change of the speed (a scenario that sets it
+/// at once) is far above it.
+pub const SPEED_JUMP_M_PER_S: f64 = 0.1;
 
 /// What the adaptive integrator did so far.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -2340,13 +2340,16 @@ fn with_coil_currents(
 }
 
 /// Ticks of a vehicle-speed ramp the plant takes at one speed inside a quiet stretch
-/// (the speed of the piece's middle tick): 10 ms. Tick by tick, a ramp would cap the
-/// plant's steps at one tick; in 10 ms pieces at their middle speed the distance
-/// driven over a linear ramp is exact (the midpoint rule), where the tick-by-tick
-/// staircase runs 0.5·a·Δt behind (1.4 mm over mixed-60s's 0–10 km/h in 3 s), and
-/// the speed the road load sees is off the tick's by at most 5 ms of the ramp
-/// (0.005 m/s on that ramp).
-const RAMP_PIECE_TICKS: u64 = 10;
+/// (the speed of the piece's middle tick): 50 ms, one of the adaptive solver's longest
+/// steps ([`DEFAULT_MAX_STEP_S`]). Tick by tick, a ramp would cap the plant's steps at
+/// one tick; in pieces at their middle speed the distance driven over a linear ramp is
+/// exact (the midpoint rule) at any piece length, where the tick-by-tick staircase runs
+/// 0.5·a·Δt behind (1.4 mm over mixed-60s's 0–10 km/h in 3 s). The speed the road load
+/// sees is off the tick's by at most 25 ms of the ramp (0.023 m/s on that ramp).
+/// Measured on mixed-60s against `--solver fixed`: the path within 4.3 mm over the
+/// whole run with 10, 25 or 50 ms pieces alike, the wheel-angle trace within 0.013 %
+/// of the 10 µs reference with each; 50 ms takes 7 % fewer plant steps than 10 ms.
+const RAMP_PIECE_TICKS: u64 = 50;
 
 /// Plant ticks advanced at once by the adaptive solver in a quiet stretch: 0.2 s, four
 /// of its longest steps ([`DEFAULT_MAX_STEP_S`]), so a chunk ends on a step of full

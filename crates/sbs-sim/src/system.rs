@@ -1977,8 +1977,8 @@ impl System {
                     if self.plant.armatures_after(&with_coil_currents(&coils, held)) != armatures {
                         // tick j's drive is the next chunk's: this one ends before it
                         // (and its windings, one tick past, are not kept)
-                        c1 = j;
                         stepped = u64::MAX;
+                        c1 = j;
                         break;
                     }
                     stepped += 1;

@@ -1846,7 +1846,7 @@ impl System {
     /// events are constant ([`System::quiet_ticks`]), no sensor response is pending,
     /// and the coil current sense, which may still be settling, is not read. So the
     /// controller is not stepped, and the plant is advanced with its inputs of the
-    /// stretch's start, 0.1 s at a time ([`CHUNK_TICKS`]), in runs of one vehicle
+    /// stretch's start, 0.2 s at a time ([`CHUNK_TICKS`]), in runs of one vehicle
     /// speed (a speed ramp in pieces of [`RAMP_PIECE_TICKS`] at their middle tick's
     /// speed). That is exact (but for the ramp's pieces) while no armature would
     /// change: the plant reads the coil currents only through the armatures' latch.
@@ -1856,12 +1856,14 @@ impl System {
     ///
     /// Events are located, not sampled. An armature change depends on the windings
     /// alone: the first tick with one, found before the plant is integrated, ends the
-    /// chunk. A photo sensor that would see the ring, interpolated linearly between the
-    /// integrator's accepted states, differently ([`Machine::photo_holds_at`]) stops
-    /// the integration at the first accepted state that shows it
+    /// chunk. A photo sensor that may see the ring, interpolated linearly between two
+    /// of the integrator's accepted states, differently somewhere between them
+    /// ([`Machine::photo_holds_over`], exact) stops the integration after the second
     /// ([`Adaptive::advance_until`]), and the plant goes on only to the tick at or after
-    /// it; the first tick that sees the change ends the chunk, reached from the last
-    /// accepted state before it (its [`PlantSnapshot`]) if it is earlier. The stretch
+    /// it; the ticks of such intervals alone are then looked at one by one
+    /// ([`Machine::photo_holds_at`]), and the first that sees the change ends the
+    /// chunk, reached from the last accepted state before it (the [`PlantSnapshot`]
+    /// the integrator took at that step's start) if it is earlier. The stretch
     /// ends there, and [`System::step`] takes the tick (unless the photo sensors see
     /// no change in the integrator's own state there, when it goes on).
     /// The plant's sanity is checked on the accepted states (enough:

@@ -298,6 +298,71 @@ fn row_outputs_from(samples: &[(f64, RowOutputs)], cursor: &mut usize, t_s: f64)
     }
 }
 
+/// Of the accepted states `samples` of a chunk from tick `c0` (at plant time
+/// `samples[0].0`) to tick `c1` (the last), `dt_s` per tick, what its rows read, each
+/// only in the fields a row reads ([`RowOutputs`]): the first and the last state, the
+/// two states around each interval in which several ticks' rows are interpolated
+/// ([`bracket`]: the last state at or before the tick and the one
+/// after it), and for an interval with one tick only, that tick's row outputs as a
+/// state at its own time (a row read at a state's time is that state, bit for bit).
+/// So every row is what it was, and in a switching transient, with several steps per
+/// tick, a chunk keeps one state per tick (docs/performance.md, "Third stage").
+pub(crate) fn rows_read(
+    samples: &[(f64, PlantOutputs)],
+    c0: u64,
+    c1: u64,
+    dt_s: f64,
+    kept: &mut Vec<(f64, RowOutputs)>,
+) -> Vec<(f64, RowOutputs)> {
+    let t0 = samples[0].0;
+    let last = samples.len() - 1;
+    let plant_t = |k: u64| t0 + (k - c0) as f64 * dt_s;
+    kept.clear();
+    let mut pushed = None;
+    let mut keep = |i: usize, kept: &mut Vec<(f64, RowOutputs)>| {
+        if pushed.is_none_or(|p| p < i) {
+            kept.push((samples[i].0, (&samples[i].1).into()));
+            pushed = Some(i);
+        }
+    };
+    keep(0, kept);
+    // k: the first tick whose row reads from state i on (its time at or after it)
+    let mut k = c0 + 1;
+    for i in 0..last {
+        let (ta, tb) = (samples[i].0, samples[i + 1].0);
+        if k >= c1 || plant_t(k) >= tb {
+            // no row in this interval: its states are kept only for a neighbour's
+            continue;
+        }
+        let first = k;
+        // on to the first tick at or after state i + 1: a guess from the times, moved
+        // onto the exact boundary
+        let guess = (c0 as f64 + ((tb - t0) / dt_s).ceil()).max(0.0) as u64;
+        k = guess.clamp(k + 1, c1);
+        while k > first + 1 && plant_t(k - 1) >= tb {
+            k -= 1;
+        }
+        while k < c1 && plant_t(k) < tb {
+            k += 1;
+        }
+        if k == first + 1 {
+            // one row: its outputs, as the reader would interpolate them
+            let t = plant_t(first);
+            let w = ((t - ta) / (tb - ta)).clamp(0.0, 1.0);
+            let (a, b) = (
+                RowOutputs::from(&samples[i].1),
+                RowOutputs::from(&samples[i + 1].1),
+            );
+            kept.push((t, a.lerp(&b, w, false)));
+        } else {
+            keep(i, kept);
+            keep(i + 1, kept);
+        }
+    }
+    keep(last, kept);
+    kept.to_vec()
+}
+
 /// The lever's travel, mm, and rate, mm/s, in the rows of ticks `from`..=`to` (the
 /// row of tick k shows it as tick k − 1 sensed it, at (k − 1)·`dt_s`), as (first
 /// tick, position) for each run of ticks one position holds over: a lever at rest
@@ -625,6 +690,143 @@ mod tests {
         }
         // the last row is the last accepted state itself
         assert_eq!(rows[9].pump_pressure_bar, 50.0);
+    }
+
+    /// The plant's outputs at time `t_s` on a made-up smooth path: every field a row
+    /// reads moves, none linearly.
+    fn path(t_s: f64) -> PlantOutputs {
+        let at_rest = state(0.0);
+        let (s, c) = ((40.0 * t_s).sin(), (25.0 * t_s).cos());
+        PlantOutputs {
+            time_s: t_s,
+            cylinder_position_m: 0.05 * s,
+            wheel_angle_left_rad: 0.4 * s,
+            wheel_angle_right_rad: 0.38 * s + 0.01 * c,
+            wheel_angle_mean_rad: 0.39 * s,
+            pump_pressure_pa: 1e7 * (1.0 + s * c),
+            aux_pressure_pa: 2e6 * c * c,
+            relief_power_w: 500.0 * (1.0 + c),
+            vehicle_x_m: 2.0 * t_s + 0.01 * s,
+            vehicle_y_m: 0.3 * t_s * t_s,
+            heading_rad: 0.2 * t_s + 0.001 * c,
+            chamber_a_pa: 5e6 * (1.0 + s),
+            chamber_b_pa: 4e6 * (1.0 - c),
+            aux_motor_current_a: 3.0 * s * s,
+            main_spool: s,
+            v1_closure: 0.5 * (1.0 + c),
+            v2_closure: 0.5 * (1.0 - s),
+            ring_position_m: 0.01 * s,
+            ..at_rest
+        }
+    }
+
+    /// A chunk of ticks 0..100 (1 ms) over the accepted states `samples`.
+    fn chunk_over(samples: Vec<(f64, RowOutputs)>, lever_moves: bool) -> AheadChunk {
+        AheadChunk {
+            c0: 0,
+            c1: 100,
+            dt_s: 1e-3,
+            samples,
+            template: TraceRow::default(),
+            motor_fitted: true,
+            windings: None,
+            voltages_v: [0.0; COILS],
+            lever_moves,
+            spring_n_per_m: 2000.0,
+        }
+    }
+
+    #[test]
+    fn a_chunk_keeps_only_the_states_its_rows_read_and_its_rows_stay_the_same() {
+        // accepted states over 0.1 s: a transient of 0.2–0.45 ms steps (several per
+        // tick) for 30 ms, then steps of 3–17 ms (several ticks per step), one of them
+        // ending on a tick's own time; the rows and the summary made from the states a
+        // chunk keeps (`rows_read`) must be those made from all of them, bit for bit
+        let short = [0.2e-3, 0.35e-3, 0.45e-3, 0.25e-3, 0.3e-3];
+        let long = [3e-3, 7e-3, 17e-3, 5e-3, 4.5e-3];
+        let mut times: Vec<f64> = vec![0.0];
+        let mut i = 0;
+        while *times.last().unwrap() < 0.095 {
+            let t = *times.last().unwrap();
+            let h = if t < 0.03 { short[i % 5] } else { long[i % 5] };
+            times.push(if (t + h - 0.05).abs() < 2e-3 { 0.05 } else { t + h });
+            i += 1;
+        }
+        *times.last_mut().unwrap() = 100.0 * 1e-3;
+        let samples: Vec<(f64, PlantOutputs)> = times.iter().map(|&t| (t, path(t))).collect();
+        let all = samples.iter().map(|(t, o)| (*t, o.into())).collect();
+        let kept = rows_read(&samples, 0, 100, 1e-3, &mut Vec::new());
+        assert!(
+            kept.len() < samples.len() / 2,
+            "{} of {} states kept",
+            kept.len(),
+            samples.len()
+        );
+        let (full, thin) = (chunk_over(all, false), chunk_over(kept, false));
+        let rows = |c: &AheadChunk| {
+            let mut v = vec![];
+            c.for_each_row(&Speed::Constant(0.0), &still_lever(), &mut |r| v.push(*r));
+            v
+        };
+        let (a, b) = (rows(&full), rows(&thin));
+        assert_eq!(a.len(), 100);
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!(x, y, "row at {} s", x.t_s);
+        }
+        // the rows are the interpolation of the path, not the path: they move
+        assert!(a.windows(2).all(|w| w[0].wheel_angle_deg != w[1].wheel_angle_deg));
+        let scenario = crate::Scenario::load("turn-and-return").expect("built in");
+        let summary = |c: &AheadChunk| {
+            let mut b = SummaryBuilder::new(&scenario, 2.0, 100);
+            c.summarize_into(&still_lever(), &mut b);
+            b.finish()
+        };
+        assert_eq!(summary(&full), summary(&thin));
+    }
+
+    #[test]
+    fn a_moving_lever_s_rows_and_summary_read_it_from_the_timeline() {
+        // a lever pushed to the hold point at 20 ms, on from there at 60 ms (the
+        // driver's power positive from the command's own tick) and back at 80 ms,
+        // 10 ms a move, inside a chunk: each row shows the lever as the tick before
+        // sensed it, the driver's power from it, and the summary made by runs of one
+        // lever position equals the summary of the rows one by one
+        let s = crate::Scenario::parse(
+            "name = \"t\"\nduration_s = 1.0\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\n\
+             lever_move_time_s = 0.01\n[[lever]]\nt_s = 0.02\nposition = \"left-hold\"\n\
+             [[lever]]\nt_s = 0.06\nposition = \"left\"\n[[lever]]\nt_s = 0.08\nposition = \"neutral\"\n",
+            "t",
+        )
+        .expect("parses");
+        let lever = LeverTimeline::new(
+            &s,
+            crate::lever::LeverGeometry {
+                full_mm: 10.0,
+                hold_mm: 4.5,
+            },
+        );
+        let samples = [0.0, 0.013, 0.04, 0.041, 0.09, 0.1]
+            .map(|t| (t, (&path(t)).into()))
+            .to_vec();
+        let chunk = chunk_over(samples, true);
+        let mut rows = vec![];
+        chunk.for_each_row(&Speed::Constant(0.0), &lever, &mut |r| rows.push(*r));
+        let mut moving = 0;
+        for r in &rows {
+            let k = (r.t_s / 1e-3).round();
+            let (mm, rate) = lever.at((k - 1.0) * 1e-3);
+            assert_eq!(r.lever_travel_mm, mm, "row {k}");
+            assert_eq!(r.driver_power_w, 2000.0 * (mm / 1000.0) * (rate / 1000.0));
+            moving += usize::from(rate != 0.0);
+        }
+        assert!(moving > 5 && rows.iter().any(|r| r.lever_travel_mm == 10.0));
+        let mut by_runs = SummaryBuilder::new(&s, 2.0, 100);
+        chunk.summarize_into(&lever, &mut by_runs);
+        let mut by_rows = SummaryBuilder::new(&s, 2.0, 100);
+        rows.iter().for_each(|r| by_rows.push(r));
+        let (a, b) = (by_runs.finish(), by_rows.finish());
+        assert!(a.driver_energy_j > 0.0);
+        assert_eq!(a.differs_from(&b, 1e-12), None, "{a:?}\n{b:?}");
     }
 
     #[test]

@@ -39,7 +39,8 @@
 use crate::fault::{CircuitFaultKind, Fault, MachineFault};
 use crate::lever::{LeverGeometry, LeverTimeline};
 use crate::record::{
-    interpolate_from, ring_from, set_current_fields, set_plant_fields, AheadChunk, Recording, RowOutputs,
+    interpolate_from, ring_from, rows_read, set_current_fields, set_plant_fields, AheadChunk, Recording,
+    RowOutputs,
 };
 use crate::relay::{Hardware, RelayController};
 use crate::scenario::{AuxEvent, AuxPress, FaultCircuit, FaultEvent, LeverEvent, Scenario, SetEvent, Speed};
@@ -667,71 +668,6 @@ struct AheadScratch {
     snapshots: Vec<(usize, PlantSnapshot)>,
     /// The states a chunk keeps, before they are copied to it at their number.
     kept: Vec<(f64, RowOutputs)>,
-}
-
-/// Of the accepted states `samples` of a chunk from tick `c0` (at plant time
-/// `samples[0].0`) to tick `c1` (the last), `dt_s` per tick, what its rows read, each
-/// only in the fields a row reads ([`RowOutputs`]): the first and the last state, the
-/// two states around each interval in which several ticks' rows are interpolated
-/// ([`crate::record`]'s bracket: the last state at or before the tick and the one
-/// after it), and for an interval with one tick only, that tick's row outputs as a
-/// state at its own time (a row read at a state's time is that state, bit for bit).
-/// So every row is what it was, and in a switching transient, with several steps per
-/// tick, a chunk keeps one state per tick (docs/performance.md, "Third stage").
-fn rows_read(
-    samples: &[(f64, PlantOutputs)],
-    c0: u64,
-    c1: u64,
-    dt_s: f64,
-    kept: &mut Vec<(f64, RowOutputs)>,
-) -> Vec<(f64, RowOutputs)> {
-    let t0 = samples[0].0;
-    let last = samples.len() - 1;
-    let plant_t = |k: u64| t0 + (k - c0) as f64 * dt_s;
-    kept.clear();
-    let mut pushed = None;
-    let mut keep = |i: usize, kept: &mut Vec<(f64, RowOutputs)>| {
-        if pushed.is_none_or(|p| p < i) {
-            kept.push((samples[i].0, (&samples[i].1).into()));
-            pushed = Some(i);
-        }
-    };
-    keep(0, kept);
-    // k: the first tick whose row reads from state i on (its time at or after it)
-    let mut k = c0 + 1;
-    for i in 0..last {
-        let (ta, tb) = (samples[i].0, samples[i + 1].0);
-        if k >= c1 || plant_t(k) >= tb {
-            // no row in this interval: its states are kept only for a neighbour's
-            continue;
-        }
-        let first = k;
-        // on to the first tick at or after state i + 1: a guess from the times, moved
-        // onto the exact boundary
-        let guess = (c0 as f64 + ((tb - t0) / dt_s).ceil()).max(0.0) as u64;
-        k = guess.clamp(k + 1, c1);
-        while k > first + 1 && plant_t(k - 1) >= tb {
-            k -= 1;
-        }
-        while k < c1 && plant_t(k) < tb {
-            k += 1;
-        }
-        if k == first + 1 {
-            // one row: its outputs, as the reader would interpolate them
-            let t = plant_t(first);
-            let w = ((t - ta) / (tb - ta)).clamp(0.0, 1.0);
-            let (a, b) = (
-                RowOutputs::from(&samples[i].1),
-                RowOutputs::from(&samples[i + 1].1),
-            );
-            kept.push((t, a.lerp(&b, w, false)));
-        } else {
-            keep(i, kept);
-            keep(i + 1, kept);
-        }
-    }
-    keep(last, kept);
-    kept.to_vec()
 }
 
 impl System {

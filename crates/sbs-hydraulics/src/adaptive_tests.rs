@@ -132,3 +132,42 @@ fn spool_leaving_its_overlap_inside_a_step_does_not_delay_the_valve() {
     // 2.2 µm with the cut (the smallest step still hides up to 50 µs), 10.5 µm without.
     assert!(d < 4e-6, "rod {d:e} m from the fine run");
 }
+
+#[test]
+fn advance_until_hands_its_observer_the_state_each_step_began_from() {
+    // across the turn's first valve transient (rejected trials among the steps): the
+    // snapshot given with each accepted step, restored into a second plant, is the
+    // state the step started from, the previous accepted state (its time and every
+    // state bit for bit), whatever trials were rejected in between
+    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    let mut ad = Adaptive::new(AdaptiveTolerances::default());
+    let u = turn_inputs(0.6);
+    let mut before_states = Vec::new();
+    let mut previous = (plant.time_s(), plant.state().to_array());
+    let mut replayed = Plant::new(PlantParams::default()).unwrap();
+    let (steps, stopped) = ad.advance_until(&mut plant, 0.05, &u, |p, before| {
+        replayed.restore(before);
+        assert_eq!((replayed.time_s(), replayed.state().to_array()), previous);
+        before_states.push(replayed.time_s());
+        previous = (p.time_s(), p.state().to_array());
+        true
+    });
+    assert!(
+        !stopped && steps as usize == before_states.len() && steps > 5,
+        "{steps}"
+    );
+    assert!(ad.stats().rejected > 0, "{:?}", ad.stats());
+    // and it stops where the observer says, after that step
+    let mut ad = Adaptive::new(AdaptiveTolerances::default());
+    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    let mut seen = 0;
+    let (steps, stopped) = ad.advance_until(&mut plant, 0.05, &u, |_, _| {
+        seen += 1;
+        seen < 3
+    });
+    assert!(
+        stopped && steps == 3 && plant.time_s() < 0.05,
+        "{steps} {}",
+        plant.time_s()
+    );
+}

@@ -603,12 +603,13 @@ impl SummaryBuilder {
     /// - the path in the last quarter is the chord from end to end, the mean
     ///   single-track angle's sum is the arithmetic series', the relief's and the
     ///   driver's energy the trapezoid over the whole run (exact on a line): equal to
-    ///   the rows' sums up to their rounding (≈ 1e-15 relative);
+    ///   the rows' sums up to their rounding (held to 1e-12 by the tests);
     /// - the stop after the return is decided for the run from its rate, against
     ///   [`STOPPED_RATE_DEG_S`] with a margin of 1e-6 of it that no row's rounding
     ///   reaches; a run whose rate is within it is pushed row by row, as is a run over
-    ///   which the response search is open, the return command falls, or the last
-    ///   quarter begins.
+    ///   which the response search could end (the start angle not yet taken, or an
+    ///   end 0.5° or more from it), the return command falls, or the last quarter
+    ///   begins.
     ///
     /// Test `a_straight_run_of_rows_summarises_as_its_rows_do`.
     pub fn push_run(&mut self, n: usize, row_at: impl Fn(usize) -> TraceRow) {

@@ -1724,12 +1724,37 @@ impl System {
                 if self.machine.switch_box.contacts(mm) != contacts {
                     break;
                 }
+                let next_s = self.lever.next_command_after_s(t);
+                // the ticks before the next command (and the event)
+                let until = first(&|u| u >= next_s, next_s).min(event_at).max(n + 1);
                 if rate == 0.0 {
                     // at rest until its next command: the ticks before it need no look
-                    let next_s = self.lever.next_command_after_s(t);
-                    n = n.max(first(&|u| u >= next_s, next_s)).min(event_at).max(n + 1);
+                    n = n.max(until);
                 } else {
-                    n += 1;
+                    // Moving: its travel is monotone until the next command (the move,
+                    // then rest at its target), and each tongue is actuated past its
+                    // point, so once the contacts differ they differ to the end of it;
+                    // the first tick that sees them differ is found by bisection.
+                    let differ = |m: u64| {
+                        let (mm, _) = self.lever.at((tick + m) as f64 * dt);
+                        self.machine.switch_box.contacts(mm) != contacts
+                    };
+                    if !differ(until - 1) {
+                        n = until;
+                    } else {
+                        // differ(n) is false, differ(hi) true
+                        let (mut lo, mut hi) = (n, until - 1);
+                        while hi - lo > 1 {
+                            let mid = lo + (hi - lo) / 2;
+                            if differ(mid) {
+                                hi = mid;
+                            } else {
+                                lo = mid;
+                            }
+                        }
+                        n = hi;
+                        break;
+                    }
                 }
             }
         } else {
@@ -2438,6 +2463,62 @@ mod tests {
             typed.step();
             assert_eq!(generic.row(), typed.row());
         }
+    }
+
+    #[test]
+    fn a_stretch_run_ahead_ends_at_the_first_tick_whose_lever_contacts_differ() {
+        // mixed-60s's first 12 s (turns to the hold point, held, released; no aux,
+        // set or fault event), stepped tick by tick with the adaptive solver: at every
+        // tick a stretch run ahead could start, every tick it would span (`quiet_ticks`,
+        // whose search over a moving lever bisects) must sense the switch contacts of
+        // the controller's last step, looked at one by one, and a stretch shorter than
+        // its limits must end just before a tick whose contacts differ
+        let s = Scenario::load("mixed-60s").unwrap();
+        let steps = Steps::with_solver(PlantSolver::adaptive(DEFAULT_SOLVER_RTOL));
+        let mut sys = System::new(
+            &s,
+            &builtin("fig5-dc"),
+            &builtin("fig8-auxiliary"),
+            PlantParams::default(),
+            1000.0,
+            steps,
+        )
+        .unwrap();
+        let n_end = 12_000;
+        let (mut checked, mut ended_on_contacts) = (0, 0);
+        while sys.tick < n_end {
+            let q = sys.quiet_ticks(n_end);
+            if q > 0 && sys.runs_ahead() {
+                let seen = sys.last_step.as_ref().map(|(i, _)| (i.b1, i.b2)).unwrap();
+                let contacts_at = |m: u64| {
+                    let (mm, _) = sys.lever.at((sys.tick + m) as f64 * sys.steps.logic_s);
+                    sys.machine.switch_box.contacts(mm)
+                };
+                for m in 0..q {
+                    assert_eq!(
+                        contacts_at(m),
+                        seen,
+                        "tick {} + {m} of a stretch of {q}",
+                        sys.tick
+                    );
+                }
+                checked += 1;
+                if q < MAX_STRETCH_TICKS && sys.tick + q < n_end {
+                    assert_ne!(
+                        contacts_at(q),
+                        seen,
+                        "tick {}: a stretch of {q} ends early",
+                        sys.tick
+                    );
+                    ended_on_contacts += 1;
+                }
+            }
+            sys.step();
+        }
+        assert!(
+            checked > 10 && ended_on_contacts > 0,
+            "{checked} stretches, {ended_on_contacts} ended on contacts"
+        );
     }
 
     #[test]

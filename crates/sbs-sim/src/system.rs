@@ -202,9 +202,16 @@ impl Steps {
 /// longer one costs more only when it fails late; 1 s keeps that bounded.
 const MAX_STRETCH_TICKS: u64 = 1000;
 
-/// Shortest quiet stretch worth taking, logic ticks: below it the copy of the system
-/// taken for a rollback costs more than the plant steps saved.
+/// Shortest quiet stretch worth taking by the tick-by-tick fast-forward, logic ticks:
+/// below it the copy of the system taken for a rollback costs more than the plant
+/// steps saved.
 const MIN_STRETCH_TICKS: u64 = 20;
+
+/// Shortest quiet stretch worth running ahead ([`System::run_ahead`]), logic ticks:
+/// its backup is the plant's snapshot, not a copy of the system, so shorter gaps pay.
+/// On mixed-60s 10 ticks skip 168 more ticks in 12 more stretches than 20 and take
+/// 4 % fewer instructions; 5 finds no gap more.
+const MIN_AHEAD_TICKS: u64 = 10;
 
 /// When the plant counts as settled for a stretch (checked over the last logic tick
 /// before it): the rod slower than this, m/s. 1 mm/s is 1/140 of the rod's full speed
@@ -1660,7 +1667,7 @@ impl System {
     /// switch contacts than the controller's last step saw; otherwise (the tick-by-tick
     /// fast-forward) at which the lever is not where it stood over the last tick or the
     /// vehicle speed differs from the last tick's. At most [`MAX_STRETCH_TICKS`], and
-    /// none shorter than [`MIN_STRETCH_TICKS`].
+    /// none shorter than [`MIN_STRETCH_TICKS`] ([`MIN_AHEAD_TICKS`] run ahead).
     fn quiet_ticks(&self, n_end: u64) -> u64 {
         if !self.steps.skip_quiet
             || self.tick < self.skip_retry_at
@@ -1771,7 +1778,7 @@ impl System {
                 n += 1;
             }
         }
-        if n < MIN_STRETCH_TICKS {
+        if n < if ahead { MIN_AHEAD_TICKS } else { MIN_STRETCH_TICKS } {
             0
         } else {
             n

@@ -127,9 +127,9 @@ fn lerp(x: f64, y: f64, w: f64) -> f64 {
 }
 
 /// What a trace row reads of the plant's outputs: the part of [`PlantOutputs`] a
-/// stretch's chunk keeps of each accepted state (16 of its 33 numbers: a long run's
-/// record is mostly these, and memory first touched costs a page fault each 4 KiB,
-/// docs/performance.md, "Third stage").
+/// stretch's chunk keeps of each accepted state (16 numbers, 128 of its 264 bytes: a
+/// long run's record is mostly these, and memory first touched costs a page fault
+/// each 4 KiB; docs/performance.md, "The record and the summary from the states").
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct RowOutputs {
     cylinder_position_m: f64,
@@ -306,7 +306,7 @@ fn row_outputs_from(samples: &[(f64, RowOutputs)], cursor: &mut usize, t_s: f64)
 /// after it), and for an interval with one tick only, that tick's row outputs as a
 /// state at its own time (a row read at a state's time is that state, bit for bit).
 /// So every row is what it was, and in a switching transient, with several steps per
-/// tick, a chunk keeps one state per tick (docs/performance.md, "Third stage").
+/// tick, a chunk keeps one state per tick (docs/performance.md, "The record and the summary from the states").
 pub(crate) fn rows_read(
     samples: &[(f64, PlantOutputs)],
     c0: u64,

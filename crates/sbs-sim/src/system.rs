@@ -2328,7 +2328,7 @@ const RAMP_PIECE_TICKS: u64 = 50;
 /// chunks' own cost (a record entry, the windings' pre-scan) against the buffer of
 /// the chunk's accepted states: 0.1 s took 1 % more instructions and 20 % more of
 /// the memory a cold run first touches on mixed-60s, 0.5 s 1 % more instructions
-/// (docs/performance.md, "Third stage").
+/// (docs/performance.md, "The record and the summary from the states").
 const CHUNK_TICKS: u64 = 200;
 
 fn circuit_of(r: &mut RelayController, c: FaultCircuit) -> &mut sbs_circuit::Circuit {

@@ -154,7 +154,7 @@ impl PhotoSensorModel {
     /// `a_m` and `b_m` (either order, both included): what a caller that interpolates
     /// the ring linearly between two integrator states (the co-simulation's quiet
     /// stretches) asks once per interval instead of once per tick. Exact, not a
-    /// bound: [`PhotoSensorModel::beam_clear`]'s `|ring − position| > half window` is
+    /// bound: the beam test, `|ring − position| > half window`, is
     /// monotone on each side of the beam, so over an interval it is decided at its
     /// ends, and a clear beam holds only if the whole interval lies on one side.
     pub fn holds_over(&self, a_m: f64, b_m: f64) -> bool {

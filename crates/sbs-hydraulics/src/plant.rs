@@ -872,11 +872,7 @@ impl Plant {
     #[inline]
     pub fn restore(&mut self, snapshot: &PlantSnapshot) {
         let s = snapshot;
-        self.state = s.state;
-        self.pose = s.pose;
-        self.time_s = s.time_s;
-        self.ledger = s.ledger;
-        self.last = s.last;
+        self.restore_motion(s);
         self.areas = s.areas;
         self.armatures = s.armatures;
         self.commands_key = s.commands_key;
@@ -885,6 +881,18 @@ impl Plant {
         self.fx = s.fx;
         self.sync_main_closed();
         self.ready_lags();
+    }
+
+    /// The part of [`Plant::restore`] a fast step changes: the state, the pose at it,
+    /// the time, the oil ledger and the last step's flows (what the trial's whole step
+    /// puts back before its first half, `plant_fast.rs`).
+    #[inline]
+    pub(crate) fn restore_motion(&mut self, s: &PlantSnapshot) {
+        self.state = s.state;
+        self.pose = s.pose;
+        self.time_s = s.time_s;
+        self.ledger = s.ledger;
+        self.last = s.last;
     }
 
     /// The state.

@@ -247,12 +247,7 @@ impl Plant {
         // step was refreshed to (valve areas, armatures, coil commands, road load)
         // are those of this state and `u`, so `restore` and `refresh_caches` would
         // bring them back to the same bits; only the step constants change, to h/2.
-        let s = start;
-        self.state = s.state;
-        self.pose = s.pose;
-        self.time_s = s.time_s;
-        self.ledger = s.ledger;
-        self.last = s.last;
+        self.restore_motion(start);
         let h2 = 0.5 * h;
         if h2.to_bits() != self.step_consts.h_s.to_bits() {
             if h2 == 0.0 {

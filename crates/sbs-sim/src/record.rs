@@ -298,6 +298,24 @@ fn row_outputs_from(samples: &[(f64, RowOutputs)], cursor: &mut usize, t_s: f64)
     }
 }
 
+/// The first tick of `lo..=hi` whose plant time, `t0_s + (k − c0)·dt_s` (the
+/// arithmetic the rows are read at), is at or after `t_s`; `hi` if none before it: a
+/// guess from the times, moved onto the exact boundary (the plant times rise with the
+/// tick). What a walk over a chunk's accepted states asks to skip the ticks of an
+/// interval at once.
+pub(crate) fn first_tick_at_or_after(t_s: f64, t0_s: f64, c0: u64, dt_s: f64, lo: u64, hi: u64) -> u64 {
+    let plant_t = |k: u64| t0_s + (k - c0) as f64 * dt_s;
+    let guess = (c0 as f64 + ((t_s - t0_s) / dt_s).ceil()).max(0.0) as u64;
+    let mut k = guess.clamp(lo, hi);
+    while k > lo && plant_t(k - 1) >= t_s {
+        k -= 1;
+    }
+    while k < hi && plant_t(k) < t_s {
+        k += 1;
+    }
+    k
+}
+
 /// Of the accepted states `samples` of a chunk from tick `c0` (at plant time
 /// `samples[0].0`) to tick `c1` (the last), `dt_s` per tick, what its rows read, each
 /// only in the fields a row reads ([`RowOutputs`]): the first and the last state, the
@@ -335,16 +353,8 @@ pub(crate) fn rows_read(
             continue;
         }
         let first = k;
-        // on to the first tick at or after state i + 1: a guess from the times, moved
-        // onto the exact boundary
-        let guess = (c0 as f64 + ((tb - t0) / dt_s).ceil()).max(0.0) as u64;
-        k = guess.clamp(k + 1, c1);
-        while k > first + 1 && plant_t(k - 1) >= tb {
-            k -= 1;
-        }
-        while k < c1 && plant_t(k) < tb {
-            k += 1;
-        }
+        // on to the first tick at or after state i + 1
+        k = first_tick_at_or_after(tb, t0, c0, dt_s, first + 1, c1);
         if k == first + 1 {
             // one row: its outputs, as the reader would interpolate them
             let t = plant_t(first);
@@ -430,17 +440,9 @@ impl AheadChunk {
         // standing, then row c1, the last state itself
         let mut k = self.c0 + 1;
         for i in 0..self.samples.len() - 1 {
-            // the first tick (before c1) at or after the next state: a guess from the
-            // times, moved onto the exact boundary
+            // the first tick (before c1) at or after the next state
             let tb = self.samples[i + 1].0;
-            let guess = self.c0 as f64 + ((tb - t0) / self.dt_s).ceil();
-            let mut end = (guess.max(0.0) as u64).clamp(k, self.c1);
-            while end > k && plant_t(end - 1) >= tb {
-                end -= 1;
-            }
-            while end < self.c1 && plant_t(end) < tb {
-                end += 1;
-            }
+            let end = first_tick_at_or_after(tb, t0, self.c0, self.dt_s, k, self.c1);
             while k < end {
                 let from = k;
                 // on to the next position of the lever, if one starts before `end`

@@ -39,8 +39,8 @@
 use crate::fault::{CircuitFaultKind, Fault, MachineFault};
 use crate::lever::{LeverGeometry, LeverTimeline};
 use crate::record::{
-    interpolate_from, ring_from, rows_read, set_current_fields, set_plant_fields, AheadChunk, Recording,
-    RowOutputs,
+    first_tick_at_or_after, interpolate_from, ring_from, rows_read, set_current_fields, set_plant_fields,
+    AheadChunk, Recording, RowOutputs,
 };
 use crate::relay::{Hardware, RelayController};
 use crate::scenario::{AuxEvent, AuxPress, FaultCircuit, FaultEvent, LeverEvent, Scenario, SetEvent, Speed};
@@ -1931,30 +1931,27 @@ impl System {
             let mut checked = 1;
             // An armature change does not depend on the plant's path (the windings'
             // currents against the latch): the chunk ends at the first tick with one.
-            // The windings after it, kept for the chunk's end if it ends there: (ticks
-            // stepped, the windings, their settled marks), or what holds from a fixed
-            // point on (every winding settled after that many ticks).
+            // The windings after it, kept for the chunk's end: (ticks stepped, whether
+            // they reached their fixed point there, the windings, their settled
+            // marks); none when an armature change ended it (they are a tick past).
             let prescan = {
                 let (mut coils, mut done) = (self.machine.coils, settled);
                 let mut stepped = 0;
-                let mut fixed = false;
+                let mut ended_on_armature = false;
                 for j in c0..c1 {
                     if done.iter().all(|&s| s) {
-                        fixed = true;
                         break;
                     }
                     step_unsettled(&mut coils, &voltages_v, dt, &mut done);
                     if self.plant.armatures_after(&with_coil_currents(&coils, held)) != armatures {
                         // tick j's drive is the next chunk's: this one ends before it
-                        // (and its windings, one tick past, are not kept)
-                        stepped = u64::MAX;
+                        ended_on_armature = true;
                         c1 = j;
                         break;
                     }
                     stepped += 1;
                 }
-                fixed = stepped != u64::MAX && (fixed || done.iter().all(|&s| s));
-                (stepped, fixed, coils, done)
+                (!ended_on_armature).then(|| (stepped, done.iter().all(|&s| s), coils, done))
             };
             if c1 == c0 {
                 break;
@@ -2056,16 +2053,11 @@ impl System {
                         .machine
                         .photo_holds_over(a.ring_position_m, b.ring_position_m)
                     {
-                        // on to the first tick at or after the next state: a guess from
-                        // the times, moved onto the exact boundary
-                        let from = k;
-                        let guess = (c0 as f64 + ((*tb - t0) / dt).ceil()).max(0.0) as u64;
-                        k = guess.clamp(from + 1, c1 + 1);
-                        while k > from + 1 && !inside(k - 1) {
-                            k -= 1;
-                        }
-                        while k <= c1 && inside(k) {
-                            k += 1;
+                        // on to the first tick at or after the next state (past the
+                        // last tick if this interval ends the chunk)
+                        k = first_tick_at_or_after(*tb, t0, c0, dt, k + 1, c1);
+                        if last && k == c1 {
+                            k = c1 + 1;
                         }
                         continue;
                     }
@@ -2111,8 +2103,10 @@ impl System {
                         // the windings over the chunk's ticks (Machine::drive with the
                         // held drives, the settled ones left out): the pre-scan's if it
                         // stepped them as far (or to their fixed point)
-                        let (stepped, fixed, coils, done) = prescan;
-                        if stepped == c1 - c0 || (fixed && stepped <= c1 - c0) {
+                        let reusable = prescan.filter(|&(stepped, fixed, _, _)| {
+                            stepped == c1 - c0 || (fixed && stepped <= c1 - c0)
+                        });
+                        if let Some((_, _, coils, done)) = reusable {
                             (self.machine.coils, settled) = (coils, done);
                         } else {
                             for _ in c0..c1 {

@@ -286,6 +286,10 @@ impl Adaptive {
             halves.restore(start);
             (false, h_next)
         };
+        // The norm with plain compares, not `f64::max`, whose NaN rule costs a
+        // compare and a blend per use (5 % of the 10 s turn's instructions): a NaN
+        // anywhere makes `y` not finite, and such a trial is never judged on `err`.
+        let greater = |a: f64, b: f64| if a > b { a } else { b };
         let mut err = 0.0f64;
         let mut finite = true;
         let mut y = y2;
@@ -293,8 +297,8 @@ impl Adaptive {
             let d = y2[k] - y1[k];
             y[k] = y2[k] + d;
             finite &= y[k].is_finite();
-            let scale = self.tol.atol_scale * ABS_TOL[k] + self.tol.rtol * y0[k].abs().max(y2[k].abs());
-            err = err.max(d.abs() / scale);
+            let scale = self.tol.atol_scale * ABS_TOL[k] + self.tol.rtol * greater(y0[k].abs(), y2[k].abs());
+            err = greater(d.abs() / scale, err);
         }
         let factor = if err > 0.0 {
             (0.9 / libm::sqrt(err)).clamp(0.2, 4.0)

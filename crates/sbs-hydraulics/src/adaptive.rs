@@ -26,6 +26,7 @@
 //! outputs' flows are those of the two half steps (so the ledger closes to the
 //! extrapolation's O(h²), not to round-off as in the fixed step).
 
+use crate::plant::fast::sqrt;
 use crate::plant::{Armatures, Plant, PlantInputs, PlantSnapshot, PlantState, N_STATES};
 
 /// Tolerances and step limits of the adaptive plant integrator.
@@ -76,6 +77,10 @@ impl Default for AdaptiveTolerances {
 pub const ABS_TOL: [f64; N_STATES] = [
     1e3, 1e3, 1e3, 1e3, 1e-5, 1e-4, 1e-4, 1e-2, 1e-4, 1e-2, 1e-4, 1e-4, 1e-1, 1e-8, 1e-3, 1e-3, 1e-5,
 ];
+
+/// Index of the vehicle's x in [`PlantState::to_array`], and of its y.
+const X_M: usize = 14;
+const Y_M: usize = 15;
 
 /// Largest change of the vehicle speed between two calls that is not a jump, m/s:
 /// 0.1 m/s (0.36 km/h). A scenario's speed ramp sampled at the co-simulation's 1 ms
@@ -279,6 +284,7 @@ impl Adaptive {
         let y0 = plant.state().to_array();
         let y1 = plant.step_whole_and_first_half(h, u, start);
         let halves = plant;
+        let mid_m = halves.state().vehicle.position_m();
         halves.step(0.5 * h, u);
         self.stats.plant_steps += 3;
         let y2 = halves.state().to_array();
@@ -300,6 +306,19 @@ impl Adaptive {
             let scale = self.tol.atol_scale * ABS_TOL[k] + self.tol.rtol * greater(y0[k].abs(), y2[k].abs());
             err = greater(d.abs() / scale, err);
         }
+        // The path's bow: the vehicle's arc is integrated exactly, so the estimate
+        // above is zero for x and y however long the step, but a caller that reads
+        // rows between accepted states on the chord (the co-simulation's quiet
+        // stretches) is off the arc by the bow at the step's middle, v²·κ·h²/8. It is
+        // held to the positions' absolute tolerance like an error (it grows as h², as
+        // the estimate does, so the same controller serves). The bow is a distance, so
+        // its length is what is held (x's tolerance, which is y's).
+        let bow = (
+            mid_m.0 - 0.5 * (y0[X_M] + y[X_M]),
+            mid_m.1 - 0.5 * (y0[Y_M] + y[Y_M]),
+        );
+        let bow_m = sqrt(bow.0 * bow.0 + bow.1 * bow.1);
+        err = greater(bow_m / (self.tol.atol_scale * ABS_TOL[X_M]), err);
         let factor = if err > 0.0 {
             (0.9 / libm::sqrt(err)).clamp(0.2, 4.0)
         } else {

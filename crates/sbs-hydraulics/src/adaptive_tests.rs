@@ -171,3 +171,78 @@ fn advance_until_hands_its_observer_the_state_each_step_began_from() {
         plant.time_s()
     );
 }
+
+#[test]
+fn a_long_step_on_a_curve_keeps_the_chord_within_the_position_tolerance_of_the_arc() {
+    // Regression: the vehicle's arc is integrated exactly, so the error estimate let a
+    // circling vehicle take the longest step, and rows read on the chord between two
+    // accepted states cut inside the circle (at 10 km/h on a 5 m circle, 0.2 s steps
+    // bow 8 mm). Held at a wheel angle with the longest step at 1 s, each accepted
+    // step's chord stays within the position tolerance of the arc through its ends,
+    // while a straight drive still takes far longer steps.
+    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    let speed = 10.0 / 3.6;
+    let steer = PlantInputs {
+        vehicle_speed_m_per_s: speed,
+        ..turn_inputs(0.0)
+    };
+    plant.advance(0.5, 1e-4, &steer);
+    let hold = PlantInputs {
+        sa_current_a: 0.0,
+        ..steer
+    };
+    plant.advance(0.5, 1e-4, &hold);
+    let tol = AdaptiveTolerances {
+        max_step_s: 1.0,
+        ..AdaptiveTolerances::default()
+    };
+    let atol_m = tol.atol_scale * ABS_TOL[X_M];
+    let pose = |p: &Plant| {
+        let (x, y) = p.state().vehicle.position_m();
+        (p.time_s(), x, y, p.state().vehicle.heading_rad())
+    };
+    let mut ad = Adaptive::new(tol);
+    let mut states = std::vec![pose(&plant)];
+    ad.advance_observed(&mut plant, 5.0, &hold, |p| states.push(pose(p)));
+    let (mut worst_bow_m, mut longest_s) = (0.0f64, 0.0f64);
+    for w in states.windows(2) {
+        let ((t0, x0, y0, h0), (t1, x1, y1, h1)) = (w[0], w[1]);
+        let half_turn = 0.5 * (h1 - h0).abs();
+        // the bow of the arc through both ends with the turn between them
+        let chord = (x1 - x0).hypot(y1 - y0);
+        let bow = chord / (2.0 * half_turn.sin()) * (1.0 - half_turn.cos());
+        worst_bow_m = worst_bow_m.max(bow);
+        longest_s = longest_s.max(t1 - t0);
+    }
+    let turn_rate = (states.last().unwrap().3 - states[0].3) / 5.0;
+    std::println!(
+        "{} steps, longest {longest_s} s, worst bow {worst_bow_m:e} m, path radius {} m",
+        states.len() - 1,
+        speed / turn_rate
+    );
+    assert!(speed / turn_rate.abs() < 20.0, "the vehicle circles");
+    assert!(worst_bow_m <= 1.1 * atol_m, "bow {worst_bow_m:e} m");
+    // the bow, not the error estimate, is what limits the steps here
+    assert!(longest_s > 0.04, "longest step {longest_s} s");
+
+    // driving straight, nothing bows: the steps grow well past the circle's (to what
+    // the settling oil allows, 0.35 s)
+    let circling_longest_s = longest_s;
+    let mut straight = Plant::new(PlantParams::default()).unwrap();
+    let ahead = PlantInputs {
+        sa_current_a: 0.0,
+        ..steer
+    };
+    straight.advance(0.5, 1e-4, &ahead);
+    let mut ad = Adaptive::new(tol);
+    let mut longest_s = 0.0f64;
+    let mut last_t = straight.time_s();
+    ad.advance_observed(&mut straight, 5.0, &ahead, |p| {
+        longest_s = longest_s.max(p.time_s() - last_t);
+        last_t = p.time_s();
+    });
+    assert!(
+        longest_s > 4.0 * circling_longest_s,
+        "straight: longest step {longest_s} s"
+    );
+}

@@ -86,18 +86,21 @@ pub enum PlantSolver {
 /// ([`AdaptiveTolerances::default`], 1e-3), which its tests pin.
 pub const DEFAULT_SOLVER_RTOL: f64 = 3e-3;
 
-/// The co-simulation's longest adaptive plant step, s: 50 ms (the plant alone keeps
-/// 20 ms, [`AdaptiveTolerances::max_step_s`]). It matters only inside quiet stretches,
-/// where the plant runs ahead across ticks; the error control, which covers the
-/// vehicle's position and heading, takes the steps there down wherever the oil or the
-/// wheels move. At rest the longer step takes 15 % fewer plant evaluations on
-/// `mixed-60s` (20 % on the benchmark's turn) with the accuracy test's figures
-/// unchanged to their printed digits. What it costs is in the rows between two
-/// accepted states, interpolated linearly: a path driven at 10 km/h is a chord of
-/// 0.14 m per step, which shortens a 4.8 m circle's path radius by 3e-5 (measured on
-/// `circle-10kmh`'s `path_radius_m`: 4.78668 m against 4.78682 m at 20 ms, and
-/// 4.78618 m at 0.1 s steps).
-pub const DEFAULT_MAX_STEP_S: f64 = 0.05;
+/// The co-simulation's longest adaptive plant step, s: 0.2 s, a chunk of the record
+/// ([`crate::record`]'s 200 ticks; the plant alone keeps 20 ms,
+/// [`AdaptiveTolerances::max_step_s`]). It matters only inside quiet stretches, where
+/// the plant runs ahead across ticks; the error control takes the steps down wherever
+/// the oil or the wheels move, and on a curve it holds the bow of each step's chord
+/// (the rows between two accepted states are read on it) to the position tolerance
+/// (3 mm at the default rtol; `sbs_hydraulics::adaptive`, the path's bow). Against
+/// the 50 ms it was, the longer step takes 7 % fewer plant evaluations on `mixed-60s`
+/// (11 % on the benchmark's turn, at rest) with the accuracy test's figures unchanged
+/// to their printed digits. What it costs is in the rows' path: `mixed-60s`'s stays
+/// within 6.4 mm of the fixed run's (4.3 mm at 50 ms), and `circle-10kmh`'s
+/// `path_radius_m`, the rows' polyline length over the heading change, is 4.78616 m
+/// against the fixed run's 4.78677 m (4.78668 m at 50 ms): 1.3e-4 short, the chords'
+/// length against the arc's.
+pub const DEFAULT_MAX_STEP_S: f64 = 0.2;
 
 impl PlantSolver {
     /// The adaptive solver with the plant's default tolerances

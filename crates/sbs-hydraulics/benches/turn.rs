@@ -1,8 +1,14 @@
 //! Plant alone stepping 10 s of turns (left, hold, right, ...) at 1e-4 s and 2e-4 s,
 //! inputs held per 1 ms tick as in the co-simulation; and at 1e-4 s with inputs
-//! evaluated before every step (the input function's cost included).
+//! evaluated before every step (the input function's cost included). And the
+//! adaptive integrator's two methods over the same turn with the inputs held per
+//! 50 ms window (so that the steps are the integrators' own, as in a quiet
+//! stretch), at the co-simulation's rtol 3e-3: the linearly implicit Euler with
+//! Richardson extrapolation (1.6e-2 off a 1e-5 s run's wheel angle) and the
+//! Rosenbrock-W method ROS34PW2 (1.2e-4 off; test
+//! `the_rosenbrock_method_follows_the_turn_in_fewer_steps_and_keeps_the_oil_ledger`).
 use criterion::{criterion_group, criterion_main, Criterion};
-use sbs_hydraulics::{Plant, PlantParams};
+use sbs_hydraulics::{Adaptive, AdaptiveMethod, AdaptiveTolerances, Plant, PlantParams};
 use std::hint::black_box;
 
 #[path = "common/scenario.rs"]
@@ -21,6 +27,33 @@ fn bench(c: &mut Criterion) {
     g.bench_function("10s_turn_dt1e-4_inputs_every_step", |b| {
         b.iter(|| black_box(scenario::ten_seconds_by_steps(&mut fresh(), 1e-4)))
     });
+    for (name, method) in [
+        (
+            "10s_turn_adaptive_richardson_50ms_windows",
+            AdaptiveMethod::Richardson,
+        ),
+        (
+            "10s_turn_adaptive_ros34pw2_50ms_windows",
+            AdaptiveMethod::Ros34pw2,
+        ),
+    ] {
+        let tol = AdaptiveTolerances {
+            rtol: 3e-3,
+            atol_scale: 3.0,
+            method,
+            ..AdaptiveTolerances::default()
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut plant = fresh();
+                let mut ad = Adaptive::new(tol);
+                for k in 0..200 {
+                    ad.advance(&mut plant, 0.05, &scenario::turn_inputs(k as f64 * 0.05));
+                }
+                black_box(plant.state().rod_position_m)
+            })
+        });
+    }
     g.finish();
 }
 

@@ -16,7 +16,9 @@
 use nalgebra::{SMatrix, SVector};
 use sbs_hydraulics::adaptive::ABS_TOL;
 use sbs_hydraulics::components::{bulk_modulus, pressure_from_stored, stored_per_volume};
-use sbs_hydraulics::{Adaptive, AdaptiveTolerances, Plant, PlantInputs, PlantParams, PlantState, N_STATES};
+use sbs_hydraulics::{
+    Adaptive, AdaptiveMethod, AdaptiveTolerances, Plant, PlantInputs, PlantParams, PlantState, N_STATES,
+};
 
 #[allow(dead_code)] // the bench's drivers are not used here
 #[path = "../benches/common/scenario.rs"]
@@ -242,26 +244,29 @@ fn main() {
             atol_scale: rtol / AdaptiveTolerances::default().rtol,
             ..AdaptiveTolerances::default()
         };
-        // the plant's own adaptive integrator
-        let mut plant = Plant::new(PlantParams::default()).unwrap();
-        let mut ad = Adaptive::new(tol);
-        let (mut trace, mut steps_first) = (Vec::new(), 0);
-        for k in 0..windows {
-            ad.advance(&mut plant, WINDOW_S, &turn_inputs(k as f64 * WINDOW_S));
-            trace.push(wheel_angle_deg(&plant, plant.state().rod_position_m));
-            if k + 1 == first {
-                steps_first = ad.stats().steps;
+        // the plant's own adaptive integrator, both methods
+        for method in [AdaptiveMethod::Richardson, AdaptiveMethod::Ros34pw2] {
+            let tol = AdaptiveTolerances { method, ..tol };
+            let mut plant = Plant::new(PlantParams::default()).unwrap();
+            let mut ad = Adaptive::new(tol);
+            let (mut trace, mut steps_first) = (Vec::new(), 0);
+            for k in 0..windows {
+                ad.advance(&mut plant, WINDOW_S, &turn_inputs(k as f64 * WINDOW_S));
+                trace.push(wheel_angle_deg(&plant, plant.state().rod_position_m));
+                if k + 1 == first {
+                    steps_first = ad.stats().steps;
+                }
             }
-        }
-        let s = *ad.stats();
-        println!(
-            "| {rtol:.0e} | linearly implicit Euler + Richardson | {steps_first} | {} | {} | {} plant steps | {:.2e} | {:.2e} |",
+            let s = *ad.stats();
+            println!(
+            "| {rtol:.0e} | plant's adaptive, {method:?} | {steps_first} | {} | {} | {} plant steps | {:.2e} | {:.2e} |",
             s.steps,
             s.rejected,
             s.plant_steps,
             trace_error(&trace[..first], &reference[..first]),
             trace_error(&trace, &reference)
         );
+        }
         for blocks in [false, true] {
             // Rodas3 on the continuous model, the latch carried window by window
             let mut plant = Plant::new(PlantParams::default()).unwrap();

@@ -27,6 +27,7 @@
 //! extrapolation's O(h²), not to round-off as in the fixed step).
 
 use crate::plant::fast::sqrt;
+use crate::plant::rosenbrock::{Tableau, ROS34PW2};
 use crate::plant::{Armatures, Plant, PlantInputs, PlantSnapshot, PlantState, N_STATES};
 
 /// Tolerances and step limits of the adaptive plant integrator.
@@ -53,6 +54,28 @@ pub struct AdaptiveTolerances {
     /// Step taken after a discontinuity in the inputs, s. Default 1e-4 s, the fixed
     /// step: what resolves a switching transient from its start.
     pub restart_step_s: f64,
+    /// The method of each step. Default [`AdaptiveMethod::Richardson`].
+    pub method: AdaptiveMethod,
+}
+
+/// The adaptive integrator's method of one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum AdaptiveMethod {
+    /// The plant's linearly implicit Euler step taken whole and as two halves, the
+    /// halves extrapolated (order 2, the estimate of order 1; the module's doc):
+    /// three plant steps per trial.
+    #[default]
+    Richardson,
+    /// ROS34PW2, the order-3 Rosenbrock-W step with its order-2 estimate
+    /// (`plant_rosenbrock.rs`; order 3 with the plant's block Jacobian): five
+    /// evaluations per trial (four stages' and the end's, for the outputs and the
+    /// ledger). On the plant alone it keeps the benchmark turn within 1.2e-4 of a
+    /// 1e-5 s run in half the Richardson steps, which are 1.6e-2 off at the same
+    /// tolerance (test `the_rosenbrock_method_follows_the_turn_in_fewer_steps_and_keeps_the_oil_ledger`).
+    /// Not the co-simulation's: its rows between two accepted states are read on
+    /// the line through them, whose own O(h²) error bounds the steps as the Euler
+    /// estimate does (docs/performance.md, "A third-order step").
+    Ros34pw2,
 }
 
 impl Default for AdaptiveTolerances {
@@ -63,6 +86,7 @@ impl Default for AdaptiveTolerances {
             min_step_s: 5e-5,
             max_step_s: 0.02,
             restart_step_s: 1e-4,
+            method: AdaptiveMethod::Richardson,
         }
     }
 }
@@ -81,6 +105,8 @@ pub const ABS_TOL: [f64; N_STATES] = [
 /// Index of the vehicle's x in [`PlantState::to_array`], and of its y.
 const X_M: usize = 14;
 const Y_M: usize = 15;
+/// Index of the vehicle's heading.
+const HEADING: usize = 16;
 
 /// Largest change of the vehicle speed between two calls that is not a jump, m/s:
 /// 0.1 m/s (0.36 km/h). A scenario's speed ramp sampled at the co-simulation's 1 ms
@@ -218,7 +244,10 @@ impl Adaptive {
                 h = left;
             }
             let start = plant.snapshot();
-            let (ok, h_new) = self.trial(plant, h, u, &start);
+            let (ok, h_new) = match self.tol.method {
+                AdaptiveMethod::Richardson => self.trial(plant, h, u, &start),
+                AdaptiveMethod::Ros34pw2 => self.trial_rosenbrock(&ROS34PW2, 5, plant, h, u, &start),
+            };
             match ok {
                 true => {
                     accepted += 1;
@@ -288,10 +317,6 @@ impl Adaptive {
         halves.step(0.5 * h, u);
         self.stats.plant_steps += 3;
         let y2 = halves.state().to_array();
-        let reject = |halves: &mut Plant, h_next: f64| {
-            halves.restore(start);
-            (false, h_next)
-        };
         // The norm with plain compares, not `f64::max`, whose NaN rule costs a
         // compare and a blend per use (5 % of the 10 s turn's instructions): a NaN
         // anywhere makes `y` not finite, and such a trial is never judged on `err`.
@@ -319,8 +344,92 @@ impl Adaptive {
         );
         let bow_m = sqrt(bow.0 * bow.0 + bow.1 * bow.1);
         err = greater(bow_m / (self.tol.atol_scale * ABS_TOL[X_M]), err);
+        match self.verdict(halves.params(), h, err, 2.0, finite, &y0, &y2) {
+            Verdict::Reject(h_next) => {
+                halves.restore(start);
+                (false, h_next)
+            }
+            // The extrapolation cannot be used even at the smallest step: keep the
+            // two half steps as they are (if those are not finite either, the plant
+            // diverged, and the caller's sanity check stops the run).
+            Verdict::KeepAtFloor => (true, self.tol.min_step_s),
+            Verdict::Accept(h_new) => {
+                let mut st = PlantState::from_array(&y);
+                // Quantities that cannot go below zero stay there (the extrapolation
+                // of a draining reservoir or a closing valve may overshoot by
+                // round-off).
+                st.secondary_reservoir_m3 = st.secondary_reservoir_m3.max(0.0);
+                st.v1_closure = st.v1_closure.clamp(0.0, 1.0);
+                st.v2_closure = st.v2_closure.clamp(0.0, 1.0);
+                halves.set_state(st);
+                (true, h_new)
+            }
+        }
+    }
+
+    /// One Rosenbrock trial step of `h` from `start` with `method`
+    /// ([`AdaptiveMethod::Ros34pw2`]), counted as
+    /// `evaluations` plant evaluations: `plant` at the step's end if accepted (true),
+    /// back at `start` if not; and the step to try next. The estimate is of order 2
+    /// (h_new ∝ err^(−1/3)); the path's bow is the chord's, L·|Δψ|/8 (no middle
+    /// state here), held as in [`Self::trial`].
+    fn trial_rosenbrock(
+        &mut self,
+        method: &Tableau,
+        evaluations: u64,
+        plant: &mut Plant,
+        h: f64,
+        u: &PlantInputs,
+        start: &PlantSnapshot,
+    ) -> (bool, f64) {
+        let y0 = plant.state().to_array();
+        let estimate = plant.step_rosenbrock(method, h, u);
+        self.stats.plant_steps += evaluations;
+        let y1 = plant.state().to_array();
+        let greater = |a: f64, b: f64| if a > b { a } else { b };
+        let mut err = 0.0f64;
+        let mut finite = true;
+        for k in 0..N_STATES {
+            finite &= y1[k].is_finite() && estimate[k].is_finite();
+            let scale = self.tol.atol_scale * ABS_TOL[k] + self.tol.rtol * greater(y0[k].abs(), y1[k].abs());
+            err = greater(estimate[k].abs() / scale, err);
+        }
+        let (dx, dy) = (y1[X_M] - y0[X_M], y1[Y_M] - y0[Y_M]);
+        let bow_m = sqrt(dx * dx + dy * dy) * libm::fabs(y1[HEADING] - y0[HEADING]) / 8.0;
+        err = greater(bow_m / (self.tol.atol_scale * ABS_TOL[X_M]), err);
+        match self.verdict(plant.params(), h, err, 3.0, finite, &y0, &y1) {
+            Verdict::Reject(h_next) => {
+                plant.restore(start);
+                (false, h_next)
+            }
+            // nothing else to keep: a plant not finite at the smallest step has
+            // diverged, and the caller's sanity check stops the run
+            Verdict::KeepAtFloor => (true, self.tol.min_step_s),
+            Verdict::Accept(h_new) => (true, h_new),
+        }
+    }
+
+    /// What becomes of a trial of `h` with error norm `err` (of an estimate whose
+    /// error grows as h^`order`), all of its numbers `finite` or not, from the
+    /// states `y0` at its start to `y1` at its end.
+    #[allow(clippy::too_many_arguments)]
+    fn verdict(
+        &mut self,
+        params: &crate::params::PlantParams,
+        h: f64,
+        err: f64,
+        order: f64,
+        finite: bool,
+        y0: &[f64; N_STATES],
+        y1: &[f64; N_STATES],
+    ) -> Verdict {
         let factor = if err > 0.0 {
-            (0.9 / libm::sqrt(err)).clamp(0.2, 4.0)
+            let shrink = if order == 2.0 {
+                libm::sqrt(err)
+            } else {
+                libm::cbrt(err)
+            };
+            (0.9 / shrink).clamp(0.2, 4.0)
         } else {
             4.0
         };
@@ -332,32 +441,32 @@ impl Adaptive {
         // its edges there, but the step holds the areas of its start: the halves
         // miss the same part of it as the whole, so the error estimate cannot see
         // the delay. Such a step is cut until it is at the smallest step.
-        let hp = &halves.params().hydraulics;
+        let hp = &params.hydraulics;
         let crosses = |x0: f64, x1: f64, overlap: f64| (x0.abs() <= overlap) != (x1.abs() <= overlap);
-        let spool_edge = crosses(y0[6], y2[6], hp.main_valve.overlap_fraction)
-            || crosses(y0[8], y2[8], hp.aux_valve.overlap_fraction);
+        let spool_edge = crosses(y0[6], y1[6], hp.main_valve.overlap_fraction)
+            || crosses(y0[8], y1[8], hp.aux_valve.overlap_fraction);
         if spool_edge && !at_floor {
             self.stats.edge_cuts += 1;
-            return reject(halves, (0.25 * h).max(self.tol.min_step_s));
+            return Verdict::Reject((0.25 * h).max(self.tol.min_step_s));
         }
         if !finite && at_floor {
-            // The extrapolation cannot be used even at the smallest step: keep the
-            // two half steps as they are (if those are not finite either, the plant
-            // diverged, and the caller's sanity check stops the run).
-            return (true, self.tol.min_step_s);
+            return Verdict::KeepAtFloor;
         }
         if !finite || (err > 1.0 && !at_floor) {
-            return reject(halves, if finite { h_new } else { self.tol.min_step_s });
+            return Verdict::Reject(if finite { h_new } else { self.tol.min_step_s });
         }
-        let mut st = PlantState::from_array(&y);
-        // Quantities that cannot go below zero stay there (the extrapolation of a
-        // draining reservoir or a closing valve may overshoot by round-off).
-        st.secondary_reservoir_m3 = st.secondary_reservoir_m3.max(0.0);
-        st.v1_closure = st.v1_closure.clamp(0.0, 1.0);
-        st.v2_closure = st.v2_closure.clamp(0.0, 1.0);
-        halves.set_state(st);
-        (true, h_new)
+        Verdict::Accept(h_new)
     }
+}
+
+/// What becomes of a trial step ([`Adaptive::verdict`]).
+enum Verdict {
+    /// Keep its end; the next step's size, s.
+    Accept(f64),
+    /// Back to its start; the size to retry with, s.
+    Reject(f64),
+    /// Not finite at the smallest step: keep what the plant holds.
+    KeepAtFloor,
 }
 
 #[cfg(test)]

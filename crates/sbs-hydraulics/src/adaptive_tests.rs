@@ -246,3 +246,104 @@ fn a_long_step_on_a_curve_keeps_the_chord_within_the_position_tolerance_of_the_a
         "straight: longest step {longest_s} s"
     );
 }
+
+/// The rod position after a left pulse, `settle_s` more of the coil off and 50 ms
+/// of ring-down on the oil springs (valve closed), in fixed steps of `h` of the
+/// Rosenbrock `method` (`settle_s` 0: the spool still travels back through its
+/// overlap; 30 ms: it is at rest).
+fn ring_down(h: f64, method: &crate::plant::rosenbrock::Tableau, settle_s: f64) -> f64 {
+    let mut plant = Plant::new(PlantParams::default()).unwrap();
+    plant.advance(0.2, 1e-5, &turn_inputs(0.0));
+    let hold = turn_inputs(2.0);
+    if settle_s > 0.0 {
+        plant.advance(settle_s, 1e-5, &hold);
+    }
+    for _ in 0..(0.05 / h).round() as usize {
+        plant.step_rosenbrock(method, h, &hold);
+    }
+    plant.state().rod_position_m
+}
+
+#[test]
+fn a_rosenbrock_w_step_keeps_its_order_where_rodas3_loses_it() {
+    use crate::plant::rosenbrock::{RODAS3, ROS34PW2};
+    // Third order (error ÷ 8 per halving) where the plant's block Jacobian is exact
+    // enough (spool at rest), for both methods; while the spool travels, Rodas3 (not
+    // a W-method) falls to first order (÷ 2) for the valve-area terms the blocks
+    // leave out, and ROS34PW2 does not: its error is a hundredth of Rodas3's. Each
+    // against its own run at 1e-4/32 s.
+    let err = |m, settle: f64, h: f64| (ring_down(h, m, settle) - ring_down(1e-4 / 32.0, m, settle)).abs();
+    for (name, m) in [("ROS34PW2", &ROS34PW2), ("Rodas3", &RODAS3)] {
+        let (e1, e2) = (err(m, 0.03, 2e-4), err(m, 0.03, 1e-4));
+        std::println!("{name}, spool at rest: {e1:.3e} → {e2:.3e} ({:.2})", e1 / e2);
+        assert!(e1 / e2 > 5.0, "{name}: {e1:e} → {e2:e}");
+    }
+    let (w1, w2) = (err(&ROS34PW2, 0.0, 2e-4), err(&ROS34PW2, 0.0, 1e-4));
+    let (r1, r2) = (err(&RODAS3, 0.0, 2e-4), err(&RODAS3, 0.0, 1e-4));
+    std::println!(
+        "spool moving: ROS34PW2 {w1:.3e} → {w2:.3e}, Rodas3 {r1:.3e} → {r2:.3e} ({:.2})",
+        r1 / r2
+    );
+    assert!(r1 / r2 < 2.5, "Rodas3 is first order here: {r1:e} → {r2:e}");
+    assert!(
+        100.0 * w1 < r1 && 100.0 * w2 < r2,
+        "{w1:e} {w2:e} against {r1:e} {r2:e}"
+    );
+}
+
+#[test]
+fn the_rosenbrock_method_follows_the_turn_in_fewer_steps_and_keeps_the_oil_ledger() {
+    // The plant benchmark's turn (left to the stop, hold, right through a cavitating
+    // reversal, ...) with the inputs held over 50 ms windows, so the steps are the
+    // integrators' own: ROS34PW2 within 0.1 % of a 1e-5 s fixed run's wheel angle at
+    // every window, where the extrapolated Euler step at the same rtol is 1.6 % off
+    // (it stops short of the right end stop after the release at 6 s), in half the
+    // steps.
+    let window = 0.05;
+    let trace = |advance: &mut dyn FnMut(&mut Plant, &PlantInputs)| -> (Vec<f64>, Plant) {
+        let mut plant = Plant::new(PlantParams::default()).unwrap();
+        let angles = (0..200)
+            .map(|k| {
+                advance(&mut plant, &turn_inputs(k as f64 * window));
+                plant.outputs().wheel_angle_mean_rad.to_degrees()
+            })
+            .collect();
+        (angles, plant)
+    };
+    let (reference, _) = trace(&mut |p, u| {
+        p.advance(window, 1e-5, u);
+    });
+    let tol = |method| AdaptiveTolerances {
+        rtol: 3e-3,
+        atol_scale: 3.0,
+        method,
+        ..AdaptiveTolerances::default()
+    };
+    let mut ros = Adaptive::new(tol(AdaptiveMethod::Ros34pw2));
+    let (rodas, plant) = trace(&mut |p, u| {
+        ros.advance(p, window, u);
+    });
+    let mut ric = Adaptive::new(tol(AdaptiveMethod::Richardson));
+    let (richardson, _) = trace(&mut |p, u| {
+        ric.advance(p, window, u);
+    });
+    let (e_ros, e_ric) = (
+        trace_error(&rodas, &reference),
+        trace_error(&richardson, &reference),
+    );
+    let (s_ros, s_ric) = (*ros.stats(), *ric.stats());
+    std::println!("ROS34PW2 {e_ros:.2e} {s_ros:?}; Richardson {e_ric:.2e} {s_ric:?}");
+    assert!(e_ros < 1e-3, "ROS34PW2 trace error {e_ros:e}");
+    assert!(e_ros < e_ric, "{e_ros:e} against {e_ric:e}");
+    assert!(
+        2 * s_ros.steps < s_ric.steps + s_ric.steps / 5,
+        "{s_ros:?} against {s_ric:?}"
+    );
+    // The ledger is booked by the trapezoid of the boundary flows, not from the
+    // step's own linearised flows, so it closes to the method's error, not to
+    // round-off: within 1e-4 of the oil pumped.
+    let v = plant.volumes();
+    let pumped = v.main_pumped_m3 + v.aux_pumped_m3;
+    std::println!("ledger residual {:e} of {pumped:e} m³ pumped", v.residual_m3());
+    assert!(pumped > 0.0 && v.residual_m3().abs() < 1e-4 * pumped, "{v:?}");
+}

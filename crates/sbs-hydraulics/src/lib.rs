@@ -47,7 +47,7 @@ pub mod params;
 pub mod plant;
 pub mod vehicle;
 
-pub use adaptive::{Adaptive, AdaptiveStats, AdaptiveTolerances};
+pub use adaptive::{Adaptive, AdaptiveMethod, AdaptiveStats, AdaptiveTolerances};
 pub use faults::{FaultSet, PlantFault, PLANT_FAULTS};
 pub use linkage::{Linkage, LinkagePose, Wheel, WheelPose};
 pub use params::{

@@ -36,6 +36,8 @@ use fast::{AuxIdle, MainClosed};
 
 #[path = "plant_fast.rs"]
 pub(crate) mod fast;
+#[path = "plant_rosenbrock.rs"]
+pub(crate) mod rosenbrock;
 use crate::faults::{FaultSet, PlantFault};
 use crate::linkage::{Linkage, LinkagePose};
 use crate::params::{HydraulicsParams, ParamError, PlantParams, SolenoidParams, ValveCentre, G_STANDARD};
@@ -490,6 +492,10 @@ struct Eval {
     rod_mass: f64,
     /// Rod impulse of the step, h·(F − h·(−∂F/∂s)·v), N·s.
     rod_impulse: f64,
+    /// −∂F/∂s of the end stop, N/m (0 off the stops): what the rod row's impulse
+    /// is made of for a right-hand side other than the step's start
+    /// (`plant_rosenbrock.rs`; the general evaluation sets it, the fast paths not).
+    stop_stiffness: f64,
     motor_current: f64,
     pump_torque: f64,
     curvature: f64,
@@ -1179,6 +1185,7 @@ impl Plant {
             + d_stop;
         e.rod_mass = c.mass + h_s * neg_df_dv + h_s * h_s * k_stop;
         e.rod_impulse = h_s * (e.force - k_stop * h_s * v);
+        e.stop_stiffness = k_stop;
         e.curvature = pose.tan_mean * c.inv_wheelbase;
     }
 
@@ -1400,7 +1407,6 @@ impl Plant {
     /// step the plant (or [`Self::set_armatures`]) to carry the latch along.
     pub fn derivatives(&self, state: &PlantState, u: &PlantInputs) -> [f64; N_STATES] {
         let u = &self.effective_inputs(u);
-        let h = &self.params.hydraulics;
         let pose = PoseTerms::new(&self.linkage.pose(state.rod_position_m));
         // h = 0: the step's rod mass and impulse are not used here.
         let e = self.evaluate(
@@ -1411,8 +1417,36 @@ impl Plant {
             &self.areas(state),
             &RodStep::default(),
         );
-        let (um, ua, u1, u2) = self.commands(&self.latched(&self.armatures, u));
+        let commands = self.commands(&self.latched(&self.armatures, u));
+        self.rates(state, u, &e, commands)
+    }
+
+    /// Net flow into P, X, A, B at an evaluation, m³/s, with the rod at velocity `v`
+    /// (its displacement flows), in that order.
+    #[inline]
+    fn net_flows(&self, e: &Eval, v: f64) -> [f64; 4] {
         let c = &self.c;
+        [
+            e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q - e.q_pt.q - e.q_leak_p.q,
+            e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q,
+            e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q - e.q_ab - c.area_a * v - e.q_leak_a.q,
+            e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q + e.q_ab + c.area_b * v - e.q_leak_b.q,
+        ]
+    }
+
+    /// Time derivatives of [`PlantState::to_array`] at `state`, its evaluation `e`
+    /// and the valve commands (main spool, aux spool, V1, V2): the continuous model
+    /// ([`Self::derivatives`], and the Rosenbrock step's stages).
+    fn rates(
+        &self,
+        state: &PlantState,
+        u: &PlantInputs,
+        e: &Eval,
+        commands: (f64, f64, f64, f64),
+    ) -> [f64; N_STATES] {
+        let (um, ua, u1, u2) = commands;
+        let c = &self.c;
+        let h = &self.params.hydraulics;
         let v = state.rod_velocity_m_per_s;
         let mv = &h.main_valve;
         let av = &h.aux_valve;
@@ -1420,11 +1454,12 @@ impl Plant {
         let (wa, za) = (av.spool_natural_frequency_rad_per_s, av.spool_damping_ratio);
         let speed = u.vehicle_speed_m_per_s;
         let psi = state.vehicle.heading_rad();
+        let [q_p, q_x, q_a, q_b] = self.net_flows(e, v);
         [
-            (e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q - e.q_pt.q - e.q_leak_p.q) / e.cap_p,
-            (e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q) / e.cap_x,
-            (e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q - e.q_ab - c.area_a * v - e.q_leak_a.q) / e.cap_a,
-            (e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q + e.q_ab + c.area_b * v - e.q_leak_b.q) / e.cap_b,
+            q_p / e.cap_p,
+            q_x / e.cap_x,
+            q_a / e.cap_a,
+            q_b / e.cap_b,
             v,
             e.force / c.mass,
             state.main_spool_rate_per_s,
@@ -1568,6 +1603,14 @@ impl Plant {
             }
             self.change_step(h);
         }
+        self.refresh_inputs(u);
+        true
+    }
+
+    /// The caches [`Self::refresh_caches`] keeps that do not depend on the step size
+    /// (road load, valve areas, armatures, coil commands), for inputs `u`.
+    #[inline(always)]
+    fn refresh_inputs(&mut self, u: &PlantInputs) {
         if u.vehicle_speed_m_per_s.to_bits() != self.speed_cached.to_bits() {
             self.road_load = self.road_load(u.vehicle_speed_m_per_s);
             self.speed_cached = u.vehicle_speed_m_per_s;
@@ -1605,7 +1648,6 @@ impl Plant {
                 self.ready_lags();
             }
         }
-        true
     }
 
     /// [`Self::step`] always through the general path (tests compare the fast
@@ -1663,13 +1705,31 @@ impl Plant {
     /// equations; the slopes g from [`Eval`]). P and X are eliminated first
     /// (Δp_P = e_P + a_PA·Δp_A + a_PB·Δp_B), leaving the chamber–rod 3×3 system.
     fn solve_stiff_core(&self, h: f64, e: &Eval) -> CoreIncrement {
-        let c = &self.c;
         let v = self.state.rod_velocity_m_per_s;
         // Net flow into each node at the old state.
-        let q_p = e.q_pump.q - e.q_rel.q - e.q_pa.q - e.q_pb.q - e.q_pt.q - e.q_leak_p.q;
-        let q_x = e.q_xp.q - e.q_xrel.q - e.q_xa.q - e.q_xb.q;
-        let q_a = e.q_pa.q + e.q_xa.q - e.q_at.q - e.q_axt.q - e.q_ab - c.area_a * v - e.q_leak_a.q;
-        let q_b = e.q_pb.q + e.q_xb.q - e.q_bt.q - e.q_bxt.q + e.q_ab + c.area_b * v - e.q_leak_b.q;
+        let q = self.net_flows(e, v);
+        let [p, x, a, b, d_v] = self.solve_core_rows(h, e, q, e.rod_impulse);
+        CoreIncrement {
+            p,
+            x,
+            a,
+            b,
+            v: d_v,
+            s: h * (v + d_v),
+        }
+    }
+
+    /// The stiff core's linear system for a step h with the slopes of `e` and any
+    /// right-hand side: node balances (C + h·Σg)·Δp − h·Σ g·Δp_other + h·A·Δv =
+    /// h·q for the net flows `q` = [q_P, q_X, q_A, q_B], m³/s, and the rod row
+    /// M·Δv − h·(A_A·Δp_A − A_B·Δp_B) = `impulse`, N·s, with M = `e.rod_mass` (for
+    /// h); returns [Δp_P, Δp_X, Δp_A, Δp_B, Δv]. The linearly implicit Euler step's
+    /// right-hand side is the flows and impulse at its start
+    /// ([`Self::solve_stiff_core`]); the Rosenbrock step's stages solve it for theirs
+    /// (`plant_rosenbrock.rs`).
+    fn solve_core_rows(&self, h: f64, e: &Eval, q: [f64; 4], impulse: f64) -> [f64; 5] {
+        let c = &self.c;
+        let [q_p, q_x, q_a, q_b] = q;
         // Pump nodes: (C_P + h·Σg_P)·Δp_P = h·(q_P + g_PA·Δp_A + g_PB·Δp_B), and X.
         let g_p = e.q_pump.g + e.q_rel.g + e.q_pa.g + e.q_pb.g + e.q_pt.g + e.q_leak_p.g;
         let hd_p = h / (e.cap_p + h * g_p);
@@ -1689,16 +1749,15 @@ impl Plant {
             [m11, m12, m22],
             [h * c.area_a, -h * c.area_b],
             e.rod_mass,
-            [r1, r2, e.rod_impulse],
+            [r1, r2, impulse],
         );
-        CoreIncrement {
-            p: e_p + a_pa * d_a + a_pb * d_b,
-            x: e_x + a_xa * d_a + a_xb * d_b,
-            a: d_a,
-            b: d_b,
-            v: d_v,
-            s: h * (v + d_v),
-        }
+        [
+            e_p + a_pa * d_a + a_pb * d_b,
+            e_x + a_xa * d_a + a_xb * d_b,
+            d_a,
+            d_b,
+            d_v,
+        ]
     }
 
     /// The oil ledger over the step: every boundary flow at the new state

@@ -25,6 +25,14 @@
 //! The continuous states are extrapolated; the oil ledger ([`Plant::volumes`]) and the
 //! outputs' flows are those of the two half steps (so the ledger closes to the
 //! extrapolation's O(h²), not to round-off as in the fixed step).
+//!
+//! A second method, [`AdaptiveMethod::Ros34pw2`], takes each step as an order-3
+//! Rosenbrock-W step with an order-2 estimate (`plant_rosenbrock.rs`), under the same
+//! controller (h_new ∝ err^(−1/3)), spool-edge cuts and restarts: on the plant alone
+//! 130× closer to a fine run than the pair at the same tolerance, 6.8× faster at the
+//! same accuracy (docs/performance.md, "A third-order step"); the co-simulation keeps
+//! the pair, whose estimate also bounds the error of the rows it reads on the line
+//! between two accepted states.
 
 use crate::plant::fast::sqrt;
 use crate::plant::rosenbrock::{Tableau, ROS34PW2};

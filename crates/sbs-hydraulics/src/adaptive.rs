@@ -352,7 +352,8 @@ impl Adaptive {
         );
         let bow_m = sqrt(bow.0 * bow.0 + bow.1 * bow.1);
         err = greater(bow_m / (self.tol.atol_scale * ABS_TOL[X_M]), err);
-        match self.verdict(halves.params(), h, err, 2.0, finite, &y0, &y2) {
+        let spool_edge = crosses_overlap(halves.params(), &y0, &y2);
+        match self.verdict(h, err, 2, finite, spool_edge) {
             Verdict::Reject(h_next) => {
                 halves.restore(start);
                 (false, h_next)
@@ -405,7 +406,8 @@ impl Adaptive {
         let (dx, dy) = (y1[X_M] - y0[X_M], y1[Y_M] - y0[Y_M]);
         let bow_m = sqrt(dx * dx + dy * dy) * libm::fabs(y1[HEADING] - y0[HEADING]) / 8.0;
         err = greater(bow_m / (self.tol.atol_scale * ABS_TOL[X_M]), err);
-        match self.verdict(plant.params(), h, err, 3.0, finite, &y0, &y1) {
+        let spool_edge = crosses_overlap(plant.params(), &y0, &y1);
+        match self.verdict(h, err, 3, finite, spool_edge) {
             Verdict::Reject(h_next) => {
                 plant.restore(start);
                 (false, h_next)
@@ -418,24 +420,13 @@ impl Adaptive {
     }
 
     /// What becomes of a trial of `h` with error norm `err` (of an estimate whose
-    /// error grows as h^`order`), all of its numbers `finite` or not, from the
-    /// states `y0` at its start to `y1` at its end.
-    #[allow(clippy::too_many_arguments)]
-    fn verdict(
-        &mut self,
-        params: &crate::params::PlantParams,
-        h: f64,
-        err: f64,
-        order: f64,
-        finite: bool,
-        y0: &[f64; N_STATES],
-        y1: &[f64; N_STATES],
-    ) -> Verdict {
+    /// error grows as h^`order`, 2 or 3), all of its numbers `finite` or not, a spool
+    /// entering or leaving its overlap inside it ([`crosses_overlap`]) or not.
+    fn verdict(&mut self, h: f64, err: f64, order: u8, finite: bool, spool_edge: bool) -> Verdict {
         let factor = if err > 0.0 {
-            let shrink = if order == 2.0 {
-                libm::sqrt(err)
-            } else {
-                libm::cbrt(err)
+            let shrink = match order {
+                2 => libm::sqrt(err),
+                _ => libm::cbrt(err),
             };
             (0.9 / shrink).clamp(0.2, 4.0)
         } else {
@@ -445,14 +436,6 @@ impl Adaptive {
         // At the smallest step, or stretched from it to the interval's end (by up to
         // 1/0.9, see `advance`): no smaller step will be tried.
         let at_floor = h <= self.tol.min_step_s / 0.9 * (1.0 + 1e-9);
-        // A spool entering or leaving its overlap inside the step opens or closes
-        // its edges there, but the step holds the areas of its start: the halves
-        // miss the same part of it as the whole, so the error estimate cannot see
-        // the delay. Such a step is cut until it is at the smallest step.
-        let hp = &params.hydraulics;
-        let crosses = |x0: f64, x1: f64, overlap: f64| (x0.abs() <= overlap) != (x1.abs() <= overlap);
-        let spool_edge = crosses(y0[6], y1[6], hp.main_valve.overlap_fraction)
-            || crosses(y0[8], y1[8], hp.aux_valve.overlap_fraction);
         if spool_edge && !at_floor {
             self.stats.edge_cuts += 1;
             return Verdict::Reject((0.25 * h).max(self.tol.min_step_s));
@@ -465,6 +448,18 @@ impl Adaptive {
         }
         Verdict::Accept(h_new)
     }
+}
+
+/// Whether a spool entered or left its overlap between the states `y0` and `y1`.
+/// Its edges open or close there, but the Euler step holds the areas of its start
+/// (the halves miss the same part of it as the whole, so the error estimate cannot
+/// see the delay) and a Rosenbrock stage sees the kink only where its points fall:
+/// such a step is cut until it is at the smallest step ([`Adaptive::verdict`]).
+fn crosses_overlap(params: &crate::params::PlantParams, y0: &[f64; N_STATES], y1: &[f64; N_STATES]) -> bool {
+    let hp = &params.hydraulics;
+    let crosses = |x0: f64, x1: f64, overlap: f64| (x0.abs() <= overlap) != (x1.abs() <= overlap);
+    crosses(y0[6], y1[6], hp.main_valve.overlap_fraction)
+        || crosses(y0[8], y1[8], hp.aux_valve.overlap_fraction)
 }
 
 /// What becomes of a trial step ([`Adaptive::verdict`]).

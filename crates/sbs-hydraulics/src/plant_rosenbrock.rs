@@ -35,9 +35,9 @@ use crate::components::{bulk_modulus, pressure_from_stored, stored_per_volume};
 /// z_new = z + Σ m_i·u_i and the estimate is Σ e_i·u_i.
 pub(crate) struct Tableau {
     gamma: f64,
-    /// a_ij, c_ij for j < i, row by row: (2,1), (3,1), (3,2), (4,1), (4,2), (4,3).
-    a: [f64; 6],
-    c: [f64; 6],
+    /// a_ij and c_ij of stage i (row i, from 0), j < i (the rest 0).
+    a: [[f64; 3]; 4],
+    c: [[f64; 3]; 4],
     m: [f64; 4],
     e: [f64; 4],
 }
@@ -48,8 +48,13 @@ pub(crate) struct Tableau {
 #[cfg(test)]
 pub(crate) const RODAS3: Tableau = Tableau {
     gamma: 0.5,
-    a: [0.0, 2.0, 0.0, 2.0, 0.0, 1.0],
-    c: [4.0, 1.0, -1.0, 1.0, -1.0, -8.0 / 3.0],
+    a: [[0.0; 3], [0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [2.0, 0.0, 1.0]],
+    c: [
+        [0.0; 3],
+        [4.0, 0.0, 0.0],
+        [1.0, -1.0, 0.0],
+        [1.0, -1.0, -8.0 / 3.0],
+    ],
     m: [2.0, 0.0, 1.0, 1.0],
     e: [0.0, 0.0, 0.0, 1.0],
 };
@@ -65,20 +70,24 @@ pub(crate) const RODAS3: Tableau = Tableau {
 pub(crate) const ROS34PW2: Tableau = Tableau {
     gamma: 0.435_866_521_508_459,
     a: [
-        2.0,
-        1.419_217_317_455_764_7,
-        -0.259_232_211_672_969_7,
-        4.184_760_482_319_16,
-        -0.285_192_017_355_495_93,
-        2.294_280_360_279_042,
+        [0.0; 3],
+        [2.0, 0.0, 0.0],
+        [1.419_217_317_455_764_7, -0.259_232_211_672_969_7, 0.0],
+        [
+            4.184_760_482_319_16,
+            -0.285_192_017_355_495_93,
+            2.294_280_360_279_042,
+        ],
     ],
     c: [
-        -4.588_560_720_558_084,
-        -4.184_760_482_319_16,
-        0.285_192_017_355_495_93,
-        -6.368_179_200_128_358,
-        -6.795_620_944_466_837,
-        2.870_098_604_331_056,
+        [0.0; 3],
+        [-4.588_560_720_558_084, 0.0, 0.0],
+        [-4.184_760_482_319_16, 0.285_192_017_355_495_93, 0.0],
+        [
+            -6.368_179_200_128_358,
+            -6.795_620_944_466_837,
+            2.870_098_604_331_056,
+        ],
     ],
     m: [
         4.184_760_482_319_159_5,
@@ -144,8 +153,9 @@ impl Plant {
         let cap = [e0.cap_p, e0.cap_x, e0.cap_a, e0.cap_b];
         // −∂F/∂s whole, by a difference: the end stop's spring and the linkage's
         // (the aligning torque's lever and ratio change with the rod position), which
-        // the Euler step leaves out of its matrix but an exact Rosenbrock method
-        // needs (a Jacobian short of the force's slope costs it its order).
+        // the Euler step leaves out of its matrix. In it the stages follow that
+        // spring: Rodas3 on the benchmark turn came to 2.7e-4 of the fine run with it,
+        // 9.3e-4 without (docs/performance.md, "A third-order step").
         let mut e0 = e0;
         {
             let ds = 1e-7;
@@ -165,35 +175,20 @@ impl Plant {
             volume_m3: core::array::from_fn(|i| cap[i] * beta[i]),
         };
         let f0 = self.rates_stored(&st0, u, &e0);
-        // the stages: u_i from f at z + Σ a_ij·u_j (stage 1's, and any stage's whose
-        // a-row is stage i−1's, reuses the last right-hand side)
+        // the stages: u_i from f at z + Σ a_ij·u_j (a stage whose argument is the
+        // last one's reuses its right-hand side: Rodas3's second)
         let mut stages = [[0.0; N_STATES]; 4];
         let mut f = f0;
-        let mut last_arg: Option<[f64; 3]> = Some([0.0; 3]);
+        let mut last_arg = [0.0; 3];
         for i in 0..4 {
-            let row = match i {
-                0 => 0,
-                1 => 0,
-                2 => 1,
-                _ => 3,
-            };
-            let arow = [
-                if i > 0 { method.a[row] } else { 0.0 },
-                if i > 1 { method.a[row + 1] } else { 0.0 },
-                if i > 2 { method.a[row + 2] } else { 0.0 },
-            ];
-            if last_arg != Some(arow) {
+            let (arow, crow) = (method.a[i], method.c[i]);
+            if arow != last_arg {
                 let z: Z = core::array::from_fn(|k| {
                     z0[k] + arow[0] * stages[0][k] + arow[1] * stages[1][k] + arow[2] * stages[2][k]
                 });
                 f = self.rates_at(&z, u, &rod);
-                last_arg = Some(arow);
+                last_arg = arow;
             }
-            let crow = [
-                if i > 0 { method.c[row] } else { 0.0 },
-                if i > 1 { method.c[row + 1] } else { 0.0 },
-                if i > 2 { method.c[row + 2] } else { 0.0 },
-            ];
             let r: Z = core::array::from_fn(|k| {
                 f[k] + (crow[0] * stages[0][k] + crow[1] * stages[1][k] + crow[2] * stages[2][k]) / h
             });
@@ -226,7 +221,16 @@ impl Plant {
         self.set_state(PlantState::from_array(&y_new));
         // The new state's flows: the outputs', and the ledger's end (trapezoidal).
         let e1 = self.evaluate(&self.state, u, self.pose, self.road_load, &self.areas, &rod);
-        self.book_rosenbrock(h, &lin, &e0, &e1, &y0, &y_new, &z0, &z_new, u);
+        // the oil the compression stored: the stored volume's change times the
+        // nodes' mean volume over the step
+        let cap1 = [e1.cap_p, e1.cap_x, e1.cap_a, e1.cap_b];
+        let compressed_m3: f64 = (0..PRESSURES)
+            .map(|i| {
+                let v1 = cap1[i] * bulk_modulus(beta0, y_new[i]);
+                0.5 * (lin.volume_m3[i] + v1) * (z_new[i] - z0[i])
+            })
+            .sum();
+        self.book_rosenbrock(h, &e0, &e1, compressed_m3, y_new[4] - y0[4], u);
         self.time_s += h;
         estimate
     }
@@ -300,25 +304,20 @@ impl Plant {
         k
     }
 
-    /// The oil ledger and the outputs' flows over a Rosenbrock step: the boundary flows
-    /// by the trapezoid of their values at the step's ends (`e0`, `e1`), the
-    /// compressed volume as the stored volume's change times the nodes' mean volume,
-    /// the displaced as the piston areas times the rod's travel. It closes to the
-    /// trapezoid's O(h³) per step, not to round-off as the Euler step's does.
-    #[allow(clippy::too_many_arguments)]
+    /// The oil ledger and the outputs' flows over a Rosenbrock step: the boundary
+    /// flows by the trapezoid of their values at the step's ends (`e0`, `e1`), the
+    /// compressed volume `compressed_m3` as the caller found it, the displaced as the
+    /// piston areas times the rod's travel `ds_m`. It closes to the trapezoid's
+    /// O(h³) per step, not to round-off as the Euler step's does.
     fn book_rosenbrock(
         &mut self,
         h: f64,
-        lin: &Linear,
         e0: &Eval,
         e1: &Eval,
-        y0: &Z,
-        y1: &Z,
-        z0: &Z,
-        z1: &Z,
+        compressed_m3: f64,
+        ds_m: f64,
         u: &PlantInputs,
     ) {
-        let beta0 = self.params.hydraulics.bulk_modulus_pa;
         let (aa, ab) = (self.c.area_a, self.c.area_b);
         let none = super::CoreIncrement {
             p: 0.0,
@@ -330,23 +329,15 @@ impl Plant {
         };
         let (f0, f1) = (FlowsAfter::of(e0, &none), FlowsAfter::of(e1, &none));
         let mean = |a: f64, b: f64| 0.5 * h * (a + b);
-        let cap1 = [e1.cap_p, e1.cap_x, e1.cap_a, e1.cap_b];
-        let compressed: f64 = (0..PRESSURES)
-            .map(|i| {
-                let v1 = cap1[i] * bulk_modulus(beta0, y1[i]);
-                0.5 * (lin.volume_m3[i] + v1) * (z1[i] - z0[i])
-            })
-            .sum();
-        let ds = y1[4] - y0[4];
         let lg = &mut self.ledger;
         lg.main_pumped_m3 += mean(f0.pump, f1.pump);
         lg.aux_pumped_m3 += mean(f0.xp, f1.xp);
         lg.tank_return_m3 += mean(f0.tank(), f1.tank());
         lg.leak_m3 += mean(f0.leak(), f1.leak());
         lg.reservoir_return_m3 += mean(f0.reservoir_return(), f1.reservoir_return());
-        lg.compressed_m3 += compressed;
-        lg.displaced_m3 += (aa - ab) * ds;
-        lg.swept_a_m3 += aa * ds;
+        lg.compressed_m3 += compressed_m3;
+        lg.displaced_m3 += (aa - ab) * ds_m;
+        lg.swept_a_m3 += aa * ds_m;
         let motor_current = if self.fx.stalled {
             u.aux_motor_voltage_v * self.c.inv_resistance
         } else {

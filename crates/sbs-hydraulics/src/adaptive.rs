@@ -350,8 +350,7 @@ impl Adaptive {
             mid_m.0 - 0.5 * (y0[X_M] + y[X_M]),
             mid_m.1 - 0.5 * (y0[Y_M] + y[Y_M]),
         );
-        let bow_m = sqrt(bow.0 * bow.0 + bow.1 * bow.1);
-        err = greater(bow_m / (self.tol.atol_scale * ABS_TOL[X_M]), err);
+        let err = self.with_bow(err, sqrt(bow.0 * bow.0 + bow.1 * bow.1));
         let spool_edge = crosses_overlap(halves.params(), &y0, &y2);
         match self.verdict(h, err, 2, finite, spool_edge) {
             Verdict::Reject(h_next) => {
@@ -404,8 +403,10 @@ impl Adaptive {
             err = greater(estimate[k].abs() / scale, err);
         }
         let (dx, dy) = (y1[X_M] - y0[X_M], y1[Y_M] - y0[Y_M]);
-        let bow_m = sqrt(dx * dx + dy * dy) * libm::fabs(y1[HEADING] - y0[HEADING]) / 8.0;
-        err = greater(bow_m / (self.tol.atol_scale * ABS_TOL[X_M]), err);
+        let err = self.with_bow(
+            err,
+            sqrt(dx * dx + dy * dy) * libm::fabs(y1[HEADING] - y0[HEADING]) / 8.0,
+        );
         let spool_edge = crosses_overlap(plant.params(), &y0, &y1);
         match self.verdict(h, err, 3, finite, spool_edge) {
             Verdict::Reject(h_next) => {
@@ -416,6 +417,17 @@ impl Adaptive {
             // diverged, and the caller's sanity check stops the run
             Verdict::KeepAtFloor => (true, self.tol.min_step_s),
             Verdict::Accept(h_new) => (true, h_new),
+        }
+    }
+
+    /// The error norm `err` with the path's bow `bow_m`, m, held to the positions'
+    /// absolute tolerance ([`Self::trial`]).
+    fn with_bow(&self, err: f64, bow_m: f64) -> f64 {
+        let bow = bow_m / (self.tol.atol_scale * ABS_TOL[X_M]);
+        if bow > err {
+            bow
+        } else {
+            err
         }
     }
 

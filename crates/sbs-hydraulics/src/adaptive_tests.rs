@@ -1,4 +1,5 @@
 use super::*;
+use crate::faults::PlantFault;
 use crate::params::PlantParams;
 use std::vec::Vec;
 
@@ -346,4 +347,51 @@ fn the_rosenbrock_method_follows_the_turn_in_fewer_steps_and_keeps_the_oil_ledge
     let pumped = v.main_pumped_m3 + v.aux_pumped_m3;
     std::println!("ledger residual {:e} of {pumped:e} m³ pumped", v.residual_m3());
     assert!(pumped > 0.0 && v.residual_m3().abs() < 1e-4 * pumped, "{v:?}");
+}
+
+#[test]
+fn the_rosenbrock_method_follows_every_plant_fault_as_a_fine_fixed_step_does() {
+    // Each plant fault set from the start (the general evaluation's extra elements,
+    // the faulted inputs, a stalled motor), the benchmark turn in 50 ms windows
+    // with the aux circuit driven too after 5 s: ROS34PW2 at the co-simulation's rtol
+    // stays within 0.5 % of a 1e-5 s fixed run's wheel angle (of its peak), and finite.
+    let window = 0.05;
+    let inputs = |t: f64| {
+        let mut u = turn_inputs(t);
+        if t >= 5.0 {
+            u.aux_motor_voltage_v = 24.0;
+            u.aux_right_current_a = if t < 6.0 { 1.25 } else { 0.0 };
+        }
+        u
+    };
+    for fault in PlantFault::ALL {
+        let trace = |advance: &mut dyn FnMut(&mut Plant, &PlantInputs)| -> Vec<f64> {
+            let mut plant = Plant::new(PlantParams::default()).unwrap();
+            plant.set_fault(fault);
+            (0..200)
+                .map(|k| {
+                    advance(&mut plant, &inputs(k as f64 * window));
+                    plant.outputs().wheel_angle_mean_rad.to_degrees()
+                })
+                .collect()
+        };
+        let reference = trace(&mut |p, u| {
+            p.advance(window, 1e-5, u);
+        });
+        let mut ros = Adaptive::new(AdaptiveTolerances {
+            rtol: 3e-3,
+            atol_scale: 3.0,
+            method: AdaptiveMethod::Ros34pw2,
+            ..AdaptiveTolerances::default()
+        });
+        let rodas = trace(&mut |p, u| {
+            ros.advance(p, window, u);
+        });
+        let e = trace_error(&rodas, &reference);
+        std::println!("{fault:?}: {e:.2e}, {:?}", ros.stats());
+        assert!(
+            rodas.iter().all(|x| x.is_finite()) && e < 5e-3,
+            "{fault:?}: {e:e}"
+        );
+    }
 }

@@ -9,7 +9,8 @@
 # 2. builds and runs the Rust example `peer_timeline` in release: the plant on the 10 s
 #    benchmark turn at its default 1e-4 s step (timed, median of 31), at 1e-5 s (for
 #    the accuracy against the step), at 1e-6 s (the equations check) and with the
-#    adaptive solver at its default rtol 1e-3 (timed, median of 31); each writes
+#    adaptive solver at its default rtol 1e-3, with its Richardson pair and with its
+#    Rosenbrock-W step ROS34PW2 (timed, median of 31 each); each writes
 #    its trace and the parameters it used;
 # 3. checks the SciPy peer (scipy_plant.py) against closed forms (test_scipy_plant.py), then
 #    runs it with solve_ivp BDF and LSODA at rtol 1e-6 on the same timeline and parameters,
@@ -43,9 +44,10 @@ run_rust --out "$out/dt1e-4" --dt 1e-4 --repeats 31
 run_rust --out "$out/dt1e-5" --dt 1e-5 --repeats 5
 run_rust --out "$out/dt1e-6" --dt 1e-6 --repeats 3
 run_rust --out "$out/adaptive" --adaptive 1e-3 --repeats 31
+run_rust --out "$out/ros34pw2" --adaptive 1e-3 --method ros34pw2 --repeats 31
 
 echo "== SciPy peer: its own checks against closed forms (test_scipy_plant.py)"
 (cd "$here" && PEER_RUN_JSON="$out/dt1e-4/run.json" "$venv/bin/python" -B -m unittest -q test_scipy_plant)
 
 echo "== SciPy peer against the Rust plant"
-"$venv/bin/python" -B "$here/compare.py" "$out/dt1e-4" --extra "$out/dt1e-5" --fine "$out/dt1e-6" --adaptive "$out/adaptive" --repeats "${REPEATS:-5}"
+"$venv/bin/python" -B "$here/compare.py" "$out/dt1e-4" --extra "$out/dt1e-5" --extra "$out/ros34pw2" --fine "$out/dt1e-6" --adaptive "$out/adaptive" --repeats "${REPEATS:-5}"

@@ -20,12 +20,16 @@
 //! (`sbs-config`), which `sbs-hydraulics` does not depend on.
 //!
 //! `cargo run --release -p sbs-sim --example peer_timeline -- [--out DIR] [--dt S |
-//! --adaptive RTOL] [--repeats N] [--vehicle FILE|NAME]`; `--adaptive` integrates with
-//! the plant's error-controlled solver (`sbs_hydraulics::Adaptive`, issue 17) instead
-//! of the fixed step, advanced tick by tick as `sbs simulate --solver adaptive` does. Without `--out` it prints the timing and writes
+//! --adaptive RTOL [--method richardson|ros34pw2]] [--repeats N] [--vehicle FILE|NAME]`;
+//! `--adaptive` integrates with the plant's error-controlled solver
+//! (`sbs_hydraulics::Adaptive`, issue 17) instead of the fixed step, advanced tick by
+//! tick as `sbs simulate --solver adaptive` does, with its linearly implicit Euler pair
+//! (the default, `sbs simulate`'s) or its Rosenbrock-W step (`--method ros34pw2`). Without `--out` it prints the timing and writes
 //! nothing (CI runs every example once, in a debug build: one repeat there).
 use sbs_config::Vehicle;
-use sbs_hydraulics::{Adaptive, AdaptiveTolerances, LinkageKind, Plant, PlantInputs, PlantParams};
+use sbs_hydraulics::{
+    Adaptive, AdaptiveMethod, AdaptiveTolerances, LinkageKind, Plant, PlantInputs, PlantParams,
+};
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -41,6 +45,8 @@ struct Args {
     dt_s: f64,
     /// The adaptive solver's relative tolerance, when it integrates.
     adaptive_rtol: Option<f64>,
+    /// The adaptive solver's method (`--method`).
+    method: AdaptiveMethod,
     repeats: usize,
     vehicle: String,
 }
@@ -50,6 +56,7 @@ fn parse_args() -> Result<Args, String> {
         out: None,
         dt_s: 1e-4,
         adaptive_rtol: None,
+        method: AdaptiveMethod::Richardson,
         repeats: if cfg!(debug_assertions) { 1 } else { 31 },
         vehicle: "mf135".into(),
     };
@@ -66,11 +73,18 @@ fn parse_args() -> Result<Args, String> {
                 }
                 a.adaptive_rtol = Some(rtol);
             }
+            "--method" => {
+                a.method = match value()?.as_str() {
+                    "richardson" => AdaptiveMethod::Richardson,
+                    "ros34pw2" => AdaptiveMethod::Ros34pw2,
+                    other => return Err(format!("--method: richardson or ros34pw2, not {other:?}")),
+                }
+            }
             "--repeats" => a.repeats = value()?.parse().map_err(|e| format!("--repeats: {e}"))?,
             "--vehicle" => a.vehicle = value()?,
             other => {
                 return Err(format!(
-                    "unknown argument {other:?} (--out, --dt, --adaptive, --repeats, --vehicle)"
+                    "unknown argument {other:?} (--out, --dt, --adaptive, --method, --repeats, --vehicle)"
                 ))
             }
         }
@@ -303,6 +317,7 @@ fn main() {
     let mut timed_sum = 0.0;
     let tolerances = args.adaptive_rtol.map(|rtol| AdaptiveTolerances {
         rtol,
+        method: args.method,
         ..AdaptiveTolerances::default()
     });
     for _ in 0..args.repeats {
@@ -367,12 +382,20 @@ fn main() {
             format!("fixed step {dt:e} s"),
             "fixed linearly implicit Euler".to_string(),
         ),
-        Some(a) => (
-            a.stats().steps,
-            a.stats().plant_steps,
-            format!("adaptive rtol {:e}", a.tolerances().rtol),
-            "adaptive: linearly implicit Euler with Richardson extrapolation".to_string(),
-        ),
+        Some(a) => match a.tolerances().method {
+            AdaptiveMethod::Richardson => (
+                a.stats().steps,
+                a.stats().plant_steps,
+                format!("adaptive rtol {:e}", a.tolerances().rtol),
+                "adaptive: linearly implicit Euler with Richardson extrapolation".to_string(),
+            ),
+            AdaptiveMethod::Ros34pw2 => (
+                a.stats().steps,
+                a.stats().plant_steps,
+                format!("adaptive rtol {:e}, ROS34PW2", a.tolerances().rtol),
+                "adaptive: Rosenbrock-W ROS34PW2".to_string(),
+            ),
+        },
     };
     println!(
         "rust {label}: {steps} steps ({evaluations} plant steps evaluated), median {:.3} ms of {} runs (min {:.3}, max {:.3}) = {:.0}x real time",

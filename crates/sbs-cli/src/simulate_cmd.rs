@@ -44,7 +44,8 @@ pub struct SimulateArgs {
     #[arg(long, value_enum)]
     pub solver: Option<SolverArg>,
     /// Relative tolerance of the adaptive solver (its absolute tolerances scale with
-    /// it, `atol_scale` = rtol / 1e-3; steps of at most the 1 ms logic step).
+    /// it, `atol_scale` = rtol / 1e-3; steps of at most the 1 ms logic step, or 0.2 s
+    /// inside a quiet stretch).
     /// Overrides the scenario's `solver_rtol`; without either, 3e-3.
     #[arg(long, value_name = "RTOL")]
     pub solver_rtol: Option<f64>,

@@ -4,10 +4,10 @@
 //! adaptive integrator's two methods over the same turn with the inputs held per
 //! 50 ms window (so that the steps are the integrators' own, as in a quiet
 //! stretch), at the co-simulation's rtol 3e-3: the linearly implicit Euler with
-//! Richardson extrapolation (1.6e-2 off a 1e-5 s run's wheel angle) and the
-//! Rosenbrock-W method ROS34PW2 (1.2e-4 off; test
+//! Richardson extrapolation (1.9e-4 of the peak angle off a 1e-5 s run) and the
+//! Rosenbrock-W method ROS34PW2 (5.4e-5 off; test
 //! `the_rosenbrock_method_follows_the_turn_in_fewer_steps_and_keeps_the_oil_ledger`),
-//! and the former at rtol 1e-5, where it is as close as the latter at 3e-3.
+//! and each at the tolerance where both are about 1.6e-4 off.
 use criterion::{criterion_group, criterion_main, Criterion};
 use sbs_hydraulics::{Adaptive, AdaptiveMethod, AdaptiveTolerances, Plant, PlantParams};
 use std::hint::black_box;
@@ -28,8 +28,9 @@ fn bench(c: &mut Criterion) {
     g.bench_function("10s_turn_dt1e-4_inputs_every_step", |b| {
         b.iter(|| black_box(scenario::ten_seconds_by_steps(&mut fresh(), 1e-4)))
     });
-    // and the extrapolated Euler step at the tolerance that brings it as close to
-    // the fine run as ROS34PW2 at 3e-3 (1.3e-4 off at 1e-5; rodas3_probe's table)
+    // and each at the tolerance where the two come out about as close to the fine
+    // run (1.6e-4 of the peak angle: the extrapolated Euler step at 1e-3, ROS34PW2
+    // at 1e-2; rodas3_probe's table)
     let runs = [
         (
             "10s_turn_adaptive_richardson_50ms_windows",
@@ -42,9 +43,14 @@ fn bench(c: &mut Criterion) {
             3e-3,
         ),
         (
-            "10s_turn_adaptive_richardson_rtol1e-5_50ms_windows",
+            "10s_turn_adaptive_richardson_rtol1e-3_50ms_windows",
             AdaptiveMethod::Richardson,
-            1e-5,
+            1e-3,
+        ),
+        (
+            "10s_turn_adaptive_ros34pw2_rtol1e-2_50ms_windows",
+            AdaptiveMethod::Ros34pw2,
+            1e-2,
         ),
     ];
     for (name, method, rtol) in runs {

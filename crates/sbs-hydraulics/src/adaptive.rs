@@ -28,11 +28,10 @@
 //!
 //! A second method, [`AdaptiveMethod::Ros34pw2`], takes each step as an order-3
 //! Rosenbrock-W step with an order-2 estimate (`plant_rosenbrock.rs`), under the same
-//! controller (h_new ∝ err^(−1/3)), spool-edge cuts and restarts: on the plant alone
-//! 130× closer to a fine run than the pair at the same tolerance, 6.8× faster at the
-//! same accuracy (docs/performance.md, "A third-order step"); the co-simulation keeps
-//! the pair, whose estimate also bounds the error of the rows it reads on the line
-//! between two accepted states.
+//! controller (h_new ∝ err^(−1/3)), spool-edge cuts, cavitation cap and restarts: on
+//! the plant alone 3.6× closer to a fine run than the pair at the same tolerance, and
+//! within 25 % of the pair's time at the same accuracy (docs/performance.md, "A
+//! third-order step"); the co-simulation keeps the pair.
 
 use crate::plant::fast::sqrt;
 use crate::plant::rosenbrock::{Tableau, ROS34PW2};
@@ -62,6 +61,19 @@ pub struct AdaptiveTolerances {
     /// Step taken after a discontinuity in the inputs, s. Default 1e-4 s, the fixed
     /// step: what resolves a switching transient from its start.
     pub restart_step_s: f64,
+    /// Largest step while a cylinder chamber cavitates (its gauge pressure below 0 at
+    /// either end of the step), s. Default 1e-3 s, the co-simulation's logic tick:
+    /// the longest step outside a quiet stretch. The cavity's collapse is a jump of
+    /// the chamber's stiffness by 10⁴ ([`crate::components::bulk_modulus`]) that the
+    /// error estimate does not see coming over a long step: returning from the end
+    /// stop at 5.4 km/h with the limit sensor blind, the rod overruns the oil and
+    /// chamber B stands at vacuum for 0.2 s; with longer steps there the return ran
+    /// 5 % slow, 2.7 % of the peak angle off the reference at rtol 3e-3 (0.11 % with
+    /// the cap; test `a_return_from_the_end_stop_through_a_cavity_stays_on_the_reference`,
+    /// sbs-sim). On the plant benchmark's turn in 50 ms windows the cap takes the
+    /// extrapolated Euler step at rtol 3e-3 from 1.6e-2 of the peak angle off a fine
+    /// run to 1.9e-4 (its right turn's cavitating reversal), in fewer steps.
+    pub cavitating_max_step_s: f64,
     /// The method of each step. Default [`AdaptiveMethod::Richardson`].
     pub method: AdaptiveMethod,
 }
@@ -77,12 +89,13 @@ pub enum AdaptiveMethod {
     /// ROS34PW2, the order-3 Rosenbrock-W step with its order-2 estimate
     /// (`plant_rosenbrock.rs`; order 3 with the plant's block Jacobian): five
     /// evaluations per trial (four stages' and the end's, for the outputs and the
-    /// ledger). On the plant alone it keeps the benchmark turn within 1.2e-4 of a
-    /// 1e-5 s run in half the Richardson steps, which are 1.6e-2 off at the same
-    /// tolerance (test `the_rosenbrock_method_follows_the_turn_in_fewer_steps_and_keeps_the_oil_ledger`).
-    /// Not the co-simulation's: its rows between two accepted states are read on
-    /// the line through them, whose own O(h²) error bounds the steps as the Euler
-    /// estimate does (docs/performance.md, "A third-order step").
+    /// ledger). On the plant alone it keeps the benchmark turn within 5.4e-5 of a
+    /// 1e-5 s run in 40 % fewer steps than the pair, which is 1.9e-4 off at the same
+    /// tolerance (test `the_rosenbrock_method_follows_the_turn_in_fewer_steps_and_keeps_the_oil_ledger`);
+    /// at the same accuracy the two cost about the same. Not the co-simulation's:
+    /// its rows between two accepted states are read on the line through them,
+    /// whose own O(h²) error bounds the steps as the Euler estimate does
+    /// (docs/performance.md, "A third-order step").
     Ros34pw2,
 }
 
@@ -94,6 +107,7 @@ impl Default for AdaptiveTolerances {
             min_step_s: 5e-5,
             max_step_s: 0.02,
             restart_step_s: 1e-4,
+            cavitating_max_step_s: 1e-3,
             method: AdaptiveMethod::Richardson,
         }
     }
@@ -351,8 +365,8 @@ impl Adaptive {
             mid_m.1 - 0.5 * (y0[Y_M] + y[Y_M]),
         );
         let err = self.with_bow(err, sqrt(bow.0 * bow.0 + bow.1 * bow.1));
-        let spool_edge = crosses_overlap(halves.params(), &y0, &y2);
-        match self.verdict(h, err, 2, finite, spool_edge) {
+        let edges = Edges::between(halves.params(), &y0, &y2);
+        match self.verdict(h, err, 2, finite, edges) {
             Verdict::Reject(h_next) => {
                 halves.restore(start);
                 (false, h_next)
@@ -407,8 +421,8 @@ impl Adaptive {
             err,
             sqrt(dx * dx + dy * dy) * libm::fabs(y1[HEADING] - y0[HEADING]) / 8.0,
         );
-        let spool_edge = crosses_overlap(plant.params(), &y0, &y1);
-        match self.verdict(h, err, 3, finite, spool_edge) {
+        let edges = Edges::between(plant.params(), &y0, &y1);
+        match self.verdict(h, err, 3, finite, edges) {
             Verdict::Reject(h_next) => {
                 plant.restore(start);
                 (false, h_next)
@@ -432,9 +446,9 @@ impl Adaptive {
     }
 
     /// What becomes of a trial of `h` with error norm `err` (of an estimate whose
-    /// error grows as h^`order`, 2 or 3), all of its numbers `finite` or not, a spool
-    /// entering or leaving its overlap inside it ([`crosses_overlap`]) or not.
-    fn verdict(&mut self, h: f64, err: f64, order: u8, finite: bool, spool_edge: bool) -> Verdict {
+    /// error grows as h^`order`, 2 or 3), all of its numbers `finite` or not, and what
+    /// it crossed ([`Edges`]).
+    fn verdict(&mut self, h: f64, err: f64, order: u8, finite: bool, edges: Edges) -> Verdict {
         let factor = if err > 0.0 {
             let shrink = match order {
                 2 => libm::sqrt(err),
@@ -448,9 +462,16 @@ impl Adaptive {
         // At the smallest step, or stretched from it to the interval's end (by up to
         // 1/0.9, see `advance`): no smaller step will be tried.
         let at_floor = h <= self.tol.min_step_s / 0.9 * (1.0 + 1e-9);
-        if spool_edge && !at_floor {
+        if edges.spool && !at_floor {
             self.stats.edge_cuts += 1;
             return Verdict::Reject((0.25 * h).max(self.tol.min_step_s));
+        }
+        let cap = self.tol.cavitating_max_step_s.max(self.tol.min_step_s);
+        // A chamber cavitates at an end of a step longer than the cap (or than the
+        // cap stretched to the interval's end, by up to 1/0.9 as `advance` does, which
+        // a retry at the cap would take again): that step again at the cap.
+        if edges.cavitating && h > cap / 0.9 * (1.0 + 1e-9) && !at_floor {
+            return Verdict::Reject(cap);
         }
         if !finite && at_floor {
             return Verdict::KeepAtFloor;
@@ -458,20 +479,34 @@ impl Adaptive {
         if !finite || (err > 1.0 && !at_floor) {
             return Verdict::Reject(if finite { h_new } else { self.tol.min_step_s });
         }
-        Verdict::Accept(h_new)
+        Verdict::Accept(if edges.cavitating { h_new.min(cap) } else { h_new })
     }
 }
 
-/// Whether a spool entered or left its overlap between the states `y0` and `y1`.
-/// Its edges open or close there, but the Euler step holds the areas of its start
-/// (the halves miss the same part of it as the whole, so the error estimate cannot
-/// see the delay) and a Rosenbrock stage sees the kink only where its points fall:
-/// such a step is cut until it is at the smallest step ([`Adaptive::verdict`]).
-fn crosses_overlap(params: &crate::params::PlantParams, y0: &[f64; N_STATES], y1: &[f64; N_STATES]) -> bool {
-    let hp = &params.hydraulics;
-    let crosses = |x0: f64, x1: f64, overlap: f64| (x0.abs() <= overlap) != (x1.abs() <= overlap);
-    crosses(y0[6], y1[6], hp.main_valve.overlap_fraction)
-        || crosses(y0[8], y1[8], hp.aux_valve.overlap_fraction)
+/// What a trial step crossed between its states `y0` and `y1`.
+#[derive(Clone, Copy)]
+struct Edges {
+    /// A spool entered or left its overlap. Its edges open or close there, but the
+    /// Euler step holds the areas of its start (the halves miss the same part of it
+    /// as the whole, so the error estimate cannot see the delay) and a Rosenbrock
+    /// stage sees the kink only where its points fall: such a step is cut until it
+    /// is at the smallest step ([`Adaptive::verdict`]).
+    spool: bool,
+    /// A cylinder chamber cavitates (gauge pressure below 0) at either end:
+    /// [`AdaptiveTolerances::cavitating_max_step_s`].
+    cavitating: bool,
+}
+
+impl Edges {
+    fn between(params: &crate::params::PlantParams, y0: &[f64; N_STATES], y1: &[f64; N_STATES]) -> Self {
+        let hp = &params.hydraulics;
+        let crosses = |x0: f64, x1: f64, overlap: f64| (x0.abs() <= overlap) != (x1.abs() <= overlap);
+        Self {
+            spool: crosses(y0[6], y1[6], hp.main_valve.overlap_fraction)
+                || crosses(y0[8], y1[8], hp.aux_valve.overlap_fraction),
+            cavitating: y0[2] < 0.0 || y0[3] < 0.0 || y1[2] < 0.0 || y1[3] < 0.0,
+        }
+    }
 }
 
 /// What becomes of a trial step ([`Adaptive::verdict`]).

@@ -84,7 +84,13 @@ fn driven(d: Drive) -> bool {
 /// every logic step.
 fn run(scenario: &str, control: Option<&str>, solver: PlantSolver, plant_substeps: u32) -> Run {
     let sc = Scenario::load(scenario).expect("built-in scenario");
-    let p = prepare(&sc, None, control).expect("prepares");
+    run_of(&sc, control, solver, plant_substeps)
+}
+
+/// [`run`] of a scenario at hand.
+fn run_of(sc: &Scenario, control: Option<&str>, solver: PlantSolver, plant_substeps: u32) -> Run {
+    let scenario = &sc.name;
+    let p = prepare(sc, None, control).expect("prepares");
     let steps = Steps {
         solver,
         plant_substeps,
@@ -120,7 +126,13 @@ fn run(scenario: &str, control: Option<&str>, solver: PlantSolver, plant_substep
 /// with the quiet stretches run ahead ([`Steps::with_solver`]).
 fn run_skipping(scenario: &str, control: Option<&str>, rtol: f64) -> Run {
     let sc = Scenario::load(scenario).expect("built-in scenario");
-    let p = prepare(&sc, None, control).expect("prepares");
+    run_skipping_of(&sc, control, rtol)
+}
+
+/// [`run_skipping`] of a scenario at hand.
+fn run_skipping_of(sc: &Scenario, control: Option<&str>, rtol: f64) -> Run {
+    let scenario = &sc.name;
+    let p = prepare(sc, None, control).expect("prepares");
     let r = p
         .run(Steps::with_solver(PlantSolver::adaptive(rtol)), |_| {})
         .unwrap_or_else(|e| panic!("{scenario}: {e}"));
@@ -383,4 +395,58 @@ fn a_loose_adaptive_tolerance_is_caught_by_the_reference() {
     let (bad, _) = check_all(3e-2);
     println!("{}", bad.join("\n"));
     assert!(!bad.is_empty());
+}
+
+#[test]
+fn a_return_from_the_end_stop_through_a_cavity_stays_on_the_reference() {
+    // Regression: the limit sensor P1 blind, the left turn runs on to the cylinder's
+    // end stop; released at 3 s, the return at 5.4 km/h lets the aligning torque
+    // overrun the oil, and chamber B stands at vacuum for 0.2 s before its cavity
+    // closes. With the quiet stretches' long steps through it the return ran 5 %
+    // slow: 2.7 % of the peak angle off the 10 µs reference at the default rtol
+    // (bound 1 %), where the tick-by-tick adaptive run is 0.03 % off. A step is now at
+    // most 1 ms while a chamber cavitates (sbs-hydraulics
+    // `AdaptiveTolerances::cavitating_max_step_s`); every bound of the built-in runs
+    // holds here too.
+    let sc = Scenario::parse(
+        r#"
+name = "p1-blind-to-the-stop"
+duration_s = 6.0
+control = "fig5-dc"
+vehicle = "mf135"
+speed_kmh = 5.4
+[[fault]]
+t_s = 0.0
+element = "P1"
+kind = "stuck-closed"
+[[lever]]
+t_s = 0.5
+position = "left"
+[[lever]]
+t_s = 3.0
+position = "neutral"
+"#,
+        "p1-blind-to-the-stop",
+    )
+    .expect("the scenario parses");
+    let reference = run_of(&sc, None, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
+    let skipping = run_skipping_of(&sc, None, sbs_sim::system::DEFAULT_SOLVER_RTOL);
+    let (bad, shift) = compare(
+        "p1-blind-to-the-stop with quiet stretches vs reference",
+        &reference,
+        &skipping,
+    );
+    println!(
+        "trace error {:.3} %, largest edge shift {:.0} ms, {} ticks skipped",
+        100.0 * trace_error(&reference, &skipping),
+        1e3 * shift,
+        skipping.integration.ticks_skipped
+    );
+    assert!(skipping.integration.ticks_skipped > 1000, "the return runs ahead");
+    assert!(
+        reference.summary.max_wheel_angle_deg > 62.0,
+        "the turn reaches the end stop past P1's 60°: {:?}",
+        reference.summary.max_wheel_angle_deg
+    );
+    assert!(bad.is_empty(), "{bad:#?}");
 }

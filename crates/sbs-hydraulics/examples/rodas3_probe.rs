@@ -2,8 +2,9 @@
 //! embedded order-2 estimate (Rodas3: Sandu et al., "Benchmarking stiff ODE solvers for
 //! atmospheric chemistry II", Atmos. Environ. 31, 1997; 4 stages, 3 new right-hand
 //! sides per step, one Jacobian) takes on the plant benchmark's 10 s turn, against the
-//! plant's adaptive integrator (the linearly implicit Euler with Richardson
-//! extrapolation, `sbs_hydraulics::adaptive`) at the same tolerances, both measured
+//! plant's adaptive integrator with each of its methods (the linearly implicit Euler
+//! with Richardson extrapolation, and the Rosenbrock-W step ROS34PW2 that this probe
+//! led to: `sbs_hydraulics::AdaptiveMethod`) at the same tolerances, all measured
 //! against a fixed 1e-5 s run's wheel angle every 50 ms (`WINDOW_S`).
 //!
 //! The probe integrates `Plant::derivatives` (the continuous model the plant's step

@@ -268,7 +268,7 @@ impl Adaptive {
             let start = plant.snapshot();
             let (ok, h_new) = match self.tol.method {
                 AdaptiveMethod::Richardson => self.trial(plant, h, u, &start),
-                AdaptiveMethod::Ros34pw2 => self.trial_rosenbrock(&ROS34PW2, 5, plant, h, u, &start),
+                AdaptiveMethod::Ros34pw2 => self.trial_rosenbrock(&ROS34PW2, plant, h, u, &start),
             };
             match ok {
                 true => {
@@ -339,20 +339,15 @@ impl Adaptive {
         halves.step(0.5 * h, u);
         self.stats.plant_steps += 3;
         let y2 = halves.state().to_array();
-        // The norm with plain compares, not `f64::max`, whose NaN rule costs a
-        // compare and a blend per use (5 % of the 10 s turn's instructions): a NaN
-        // anywhere makes `y` not finite, and such a trial is never judged on `err`.
-        let greater = |a: f64, b: f64| if a > b { a } else { b };
-        let mut err = 0.0f64;
-        let mut finite = true;
-        let mut y = y2;
+        // the estimate is the halves' difference from the whole, and the kept state
+        // the halves extrapolated by it
+        let (mut d, mut y, mut finite) = ([0.0; N_STATES], y2, true);
         for k in 0..N_STATES {
-            let d = y2[k] - y1[k];
-            y[k] = y2[k] + d;
+            d[k] = y2[k] - y1[k];
+            y[k] = y2[k] + d[k];
             finite &= y[k].is_finite();
-            let scale = self.tol.atol_scale * ABS_TOL[k] + self.tol.rtol * greater(y0[k].abs(), y2[k].abs());
-            err = greater(d.abs() / scale, err);
         }
+        let err = self.error_norm(&y0, &y2, &d);
         // The path's bow: the vehicle's arc is integrated exactly, so the estimate
         // above is zero for x and y however long the step, but a caller that reads
         // rows between accepted states on the chord (the co-simulation's quiet
@@ -390,15 +385,14 @@ impl Adaptive {
     }
 
     /// One Rosenbrock trial step of `h` from `start` with `method`
-    /// ([`AdaptiveMethod::Ros34pw2`]), counted as
-    /// `evaluations` plant evaluations: `plant` at the step's end if accepted (true),
+    /// ([`AdaptiveMethod::Ros34pw2`]), counted as its [`Tableau::evaluations`]
+    /// plant evaluations: `plant` at the step's end if accepted (true),
     /// back at `start` if not; and the step to try next. The estimate is of order 2
     /// (h_new ∝ err^(−1/3)); the path's bow is the chord's, L·|Δψ|/8 (no middle
     /// state here), held as in [`Self::trial`].
     fn trial_rosenbrock(
         &mut self,
         method: &Tableau,
-        evaluations: u64,
         plant: &mut Plant,
         h: f64,
         u: &PlantInputs,
@@ -406,16 +400,10 @@ impl Adaptive {
     ) -> (bool, f64) {
         let y0 = plant.state().to_array();
         let estimate = plant.step_rosenbrock(method, h, u);
-        self.stats.plant_steps += evaluations;
+        self.stats.plant_steps += method.evaluations();
         let y1 = plant.state().to_array();
-        let greater = |a: f64, b: f64| if a > b { a } else { b };
-        let mut err = 0.0f64;
-        let mut finite = true;
-        for k in 0..N_STATES {
-            finite &= y1[k].is_finite() && estimate[k].is_finite();
-            let scale = self.tol.atol_scale * ABS_TOL[k] + self.tol.rtol * greater(y0[k].abs(), y1[k].abs());
-            err = greater(estimate[k].abs() / scale, err);
-        }
+        let finite = y1.iter().chain(&estimate).all(|v| v.is_finite());
+        let err = self.error_norm(&y0, &y1, &estimate);
         let (dx, dy) = (y1[X_M] - y0[X_M], y1[Y_M] - y0[Y_M]);
         let err = self.with_bow(
             err,
@@ -434,15 +422,23 @@ impl Adaptive {
         }
     }
 
+    /// The error norm of a trial from `y0` to `y1` with the local error `estimate`:
+    /// max over the states of |estimate| / (atol + rtol·max(|y0|, |y1|)). A NaN in
+    /// `estimate` is passed over; the callers reject a trial whose numbers are not
+    /// finite without judging it on the norm.
+    fn error_norm(&self, y0: &[f64; N_STATES], y1: &[f64; N_STATES], estimate: &[f64; N_STATES]) -> f64 {
+        let mut err = 0.0f64;
+        for k in 0..N_STATES {
+            let scale = self.tol.atol_scale * ABS_TOL[k] + self.tol.rtol * greater(y0[k].abs(), y1[k].abs());
+            err = greater(estimate[k].abs() / scale, err);
+        }
+        err
+    }
+
     /// The error norm `err` with the path's bow `bow_m`, m, held to the positions'
     /// absolute tolerance ([`Self::trial`]).
     fn with_bow(&self, err: f64, bow_m: f64) -> f64 {
-        let bow = bow_m / (self.tol.atol_scale * ABS_TOL[X_M]);
-        if bow > err {
-            bow
-        } else {
-            err
-        }
+        greater(bow_m / (self.tol.atol_scale * ABS_TOL[X_M]), err)
     }
 
     /// What becomes of a trial of `h` with error norm `err` (of an estimate whose
@@ -480,6 +476,19 @@ impl Adaptive {
             return Verdict::Reject(if finite { h_new } else { self.tol.min_step_s });
         }
         Verdict::Accept(if edges.cavitating { h_new.min(cap) } else { h_new })
+    }
+}
+
+/// The larger of `a` and `b` by a plain compare (`b` if either is NaN): the error
+/// norm's maximum without `f64::max`, whose NaN rule costs a compare and a blend per
+/// use (callgrind: the trial's norm loop went from 336 k to 120 k instructions of
+/// the 10 s turn's 6.3 M).
+#[inline(always)]
+fn greater(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
     }
 }
 

@@ -103,6 +103,15 @@ pub(crate) const ROS34PW2: Tableau = Tableau {
     ],
 };
 
+impl Tableau {
+    /// Plant evaluations per step: the start's, one per stage whose argument is not
+    /// the last one's, and the end's (the outputs and the ledger).
+    pub(crate) fn evaluations(&self) -> u64 {
+        let new = (1..4).filter(|&i| self.a[i] != self.a[i - 1]).count() as u64;
+        2 + new
+    }
+}
+
 /// The integration variables before the rod: the pressures P, X, A, B as stored
 /// volume per volume (dimensionless), in [`PlantState::to_array`]'s order.
 const PRESSURES: usize = 4;
@@ -139,16 +148,7 @@ impl Plant {
         let st0 = self.state;
         let e0 = self.evaluate(&st0, u, self.pose, self.road_load, &self.areas, &rod);
         let y0 = st0.to_array();
-        let stored = |y: &Z| -> Z {
-            core::array::from_fn(|i| {
-                if i < PRESSURES {
-                    stored_per_volume(beta0, y[i])
-                } else {
-                    y[i]
-                }
-            })
-        };
-        let z0 = stored(&y0);
+        let z0 = stored(beta0, &y0);
         let beta: [f64; PRESSURES] = core::array::from_fn(|i| bulk_modulus(beta0, y0[i]));
         let cap = [e0.cap_p, e0.cap_x, e0.cap_a, e0.cap_b];
         // −∂F/∂s whole, by a difference: the end stop's spring and the linkage's
@@ -357,14 +357,19 @@ impl Plant {
     }
 }
 
+/// The integration variables of the plant's state array `y` (the pressures as
+/// stored volume).
+fn stored(beta0: f64, y: &Z) -> Z {
+    with_pressures(y, |p| stored_per_volume(beta0, p))
+}
+
 /// The plant's state array of integration variables `z` (the pressures back from
 /// stored volume).
 fn unstored(beta0: f64, z: &Z) -> Z {
-    core::array::from_fn(|i| {
-        if i < PRESSURES {
-            pressure_from_stored(beta0, z[i])
-        } else {
-            z[i]
-        }
-    })
+    with_pressures(z, |w| pressure_from_stored(beta0, w))
+}
+
+/// `v` with `f` applied to its first [`PRESSURES`] entries.
+fn with_pressures(v: &Z, f: impl Fn(f64) -> f64) -> Z {
+    core::array::from_fn(|i| if i < PRESSURES { f(v[i]) } else { v[i] })
 }

@@ -5,7 +5,9 @@
 //! run / max |angle|), the centring error and the limit angles (largest and smallest
 //! wheel angle) within 0.02°, and every discrete event within 1 ms — C1, C2, the
 //! auxiliary motor, the warning lamp and the diagnostics from the trace, each photo
-//! sensor's output (P1, P2, P3, P3b) and each coil's drive from the controller.
+//! sensor's output (P1, P2, P3, P3b) and each coil's drive from the controller. Beside
+//! those, the pressures the trace prints (the pump's, chambers A and B) within 2 % of
+//! their peak, or no farther off than the fixed 0.1 ms step ([`PRESSURE_BOUND`]).
 //!
 //! **The reference** is the same system with the plant at a fixed 10 µs step (100 per
 //! 1 ms logic step), run on every scenario: the plant's own convergence puts a 10 µs
@@ -32,8 +34,9 @@
 //! and opposite-press-in-return on the ECU) whose centring error or limit angle had
 //! moved by one logic step's rod travel, 0.05–0.1°; at rtol 3e-2 (test
 //! `a_loose_adaptive_tolerance_is_caught_by_the_reference`, ignored) it finds
-//! fault-p3-stuck-closed's limit and centring error 0.021° off and the auxiliary motor's
-//! stop on engine-stall-mid-turn+ecu 3 ms late.
+//! fault-p3-stuck-closed's limit and centring error 0.021° off, the auxiliary motor's
+//! stop on engine-stall-mid-turn+ecu 3 ms late, and the pressures of the runs with
+//! quiet stretches 13.6 % of their peak off at the pump's start-up.
 //!
 //! Run time: the reference is 10× a fixed run; the 18 runs take about 8 s on two
 //! threads in the debug build of `cargo test` on the 2-core sandbox.
@@ -162,6 +165,29 @@ fn trace_error(a: &Run, b: &Run) -> f64 {
     }
 }
 
+/// Bound of [`pressure_error`] for the adaptive runs: 2 % of the run's peak pressure,
+/// or the fixed 0.1 ms step's own error where that is larger. Not one of the issue's
+/// bounds (which are on the wheels and the events), a guard on what the trace prints
+/// beside them. The pressures move by tens of bar per millisecond in the switching
+/// transients and ring or chatter after them, so a few microseconds of timing are
+/// bars: on the built-in runs the adaptive ones are at most 1.34 % off the reference
+/// at the default rtol, the fixed step up to 4.07 %; on the return from the end stop
+/// through a cavity (chamber B chattering between vacuum and 11 bar) the fixed step is
+/// 7.5 % off, the run with quiet stretches 4.1 %, the phase of the chatter 0.5 ms
+/// apart.
+const PRESSURE_BOUND: f64 = 0.02;
+
+/// The pressure trace error of `b` against `a`: max |Δ| of the pump's and the two
+/// chambers' pressures over the run / the largest of them in `a`.
+fn pressure_error(a: &Run, b: &Run) -> f64 {
+    let p = |r: &TraceRow| [r.pump_pressure_bar, r.chamber_a_bar, r.chamber_b_bar];
+    let peak = a.rows.iter().flat_map(p).fold(0.0f64, |m, x| m.max(x.abs()));
+    let dev = a.rows.iter().zip(&b.rows).fold(0.0f64, |m, (x, y)| {
+        p(x).iter().zip(p(y)).fold(m, |m, (u, v)| m.max((u - v).abs()))
+    });
+    dev / peak
+}
+
 /// Where `b` is outside a bound of `a` (none: empty), and the largest edge shift, s.
 fn compare(label: &str, a: &Run, b: &Run) -> (Vec<String>, f64) {
     let mut bad = vec![];
@@ -244,6 +270,16 @@ fn check(scenario: &str, control: Option<&str>, rtol: f64) -> Verdict {
         &s,
     );
     bad.extend(bad_s);
+    let pressure_bound = PRESSURE_BOUND.max(pressure_error(&r, &f));
+    for (what, b) in [("adaptive", &a), ("adaptive + quiet stretches", &s)] {
+        let e = pressure_error(&r, b);
+        if e > pressure_bound {
+            bad.push(format!(
+                "{label} {what}: pressure trace {:.2} % of peak",
+                100.0 * e
+            ));
+        }
+    }
     let (fixed_vs_reference, shift_f) = compare(&format!("{label} fixed vs reference"), &r, &f);
     let mut note = String::new();
     for (what, b) in [("adaptive", &a), ("adaptive + quiet stretches", &s)] {
@@ -263,7 +299,10 @@ fn check(scenario: &str, control: Option<&str>, rtol: f64) -> Verdict {
         _ => "—".into(),
     };
     let line = format!(
-        "{label}: trace error adaptive {:.3} %, with quiet stretches {:.3} %, fixed {:.3} % of the reference; limit Δ adaptive {} / {}, with quiet stretches {} / {}, fixed {} / {}°; centring Δ adaptive {}, with quiet stretches {}, fixed {}°; largest edge shift adaptive {:.0} ms, with quiet stretches {:.0} ms, fixed {:.0} ms; steps fixed {}, adaptive {} ({} evaluations), with quiet stretches {} ({} evaluations, {} ticks skipped), events {} / {}{note}",
+        "{label}: pressure error adaptive {:.2} %, with quiet stretches {:.2} %, fixed {:.2} %; trace error adaptive {:.3} %, with quiet stretches {:.3} %, fixed {:.3} % of the reference; limit Δ adaptive {} / {}, with quiet stretches {} / {}, fixed {} / {}°; centring Δ adaptive {}, with quiet stretches {}, fixed {}°; largest edge shift adaptive {:.0} ms, with quiet stretches {:.0} ms, fixed {:.0} ms; steps fixed {}, adaptive {} ({} evaluations), with quiet stretches {} ({} evaluations, {} ticks skipped), events {} / {}{note}",
+        100.0 * pressure_error(&r, &a),
+        100.0 * pressure_error(&r, &s),
+        100.0 * pressure_error(&r, &f),
         100.0 * trace_error(&r, &a),
         100.0 * trace_error(&r, &s),
         100.0 * trace_error(&r, &f),
@@ -436,9 +475,14 @@ position = "neutral"
         &reference,
         &skipping,
     );
+    let pressure = pressure_error(&reference, &skipping);
+    let fixed = run_of(&sc, None, PlantSolver::Fixed, Steps::default().plant_substeps);
+    let pressure_fixed = pressure_error(&reference, &fixed);
     println!(
-        "trace error {:.3} %, largest edge shift {:.0} ms, {} ticks skipped",
+        "trace error {:.3} %, pressure error {:.2} % (fixed {:.2} %), largest edge shift {:.0} ms, {} ticks skipped",
         100.0 * trace_error(&reference, &skipping),
+        100.0 * pressure,
+        100.0 * pressure_fixed,
         1e3 * shift,
         skipping.integration.ticks_skipped
     );
@@ -449,4 +493,10 @@ position = "neutral"
         reference.summary.max_wheel_angle_deg
     );
     assert!(bad.is_empty(), "{bad:#?}");
+    assert!(
+        pressure <= PRESSURE_BOUND.max(pressure_fixed),
+        "pressure trace {:.2} % of peak, the fixed step's {:.2} %",
+        100.0 * pressure,
+        100.0 * pressure_fixed
+    );
 }

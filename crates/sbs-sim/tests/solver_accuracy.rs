@@ -38,6 +38,12 @@
 //! stop on engine-stall-mid-turn+ecu 3 ms late, and the pressures of the runs with
 //! quiet stretches 13.6 % of their peak off at the pump's start-up.
 //!
+//! **Beyond the built-ins**, generated runs ([`generated_scenario`]: seeded lever
+//! sequences, speeds and faults, 5 s each) are held to the same bounds; the sweep found
+//! ten of its first 300 outside one ([`SWEEP_KNOWN_OFF`], each with what is off), which
+//! stand as open holes: the test holds that no other run leaves a bound and that those
+//! still do. `SBS_SWEEP_RUNS=300` runs all 300 (60 by default).
+//!
 //! Run time: the reference is 10× a fixed run; the 18 runs take about 8 s on two
 //! threads in the debug build of `cargo test` on the 2-core sandbox.
 //! `cargo test -p sbs-sim --test solver_accuracy -- --nocapture` prints the figures of
@@ -152,17 +158,23 @@ fn edges<T: PartialEq>(t: &[f64], v: &[T]) -> Vec<f64> {
     (1..v.len()).filter(|&i| v[i] != v[i - 1]).map(|i| t[i]).collect()
 }
 
-/// The wheel-angle trace error of `b` against `a`: max |Δ| / max |a|.
+/// The smallest peak the wheel-angle trace error is taken against, degrees: a run in
+/// which a fault keeps the wheels within a degree of straight (a relief stuck open,
+/// V1 stuck closed) is not judged by its thousandths of a degree over its tenths
+/// (0.0006° over a 0.07° peak is 0.8 %). Every built-in run steers beyond it.
+const TRACE_PEAK_FLOOR_DEG: f64 = 1.0;
+
+/// The wheel-angle trace error of `b` against `a`: max |Δ| / max |a| (the issue's
+/// measure), the peak at least [`TRACE_PEAK_FLOOR_DEG`].
 fn trace_error(a: &Run, b: &Run) -> f64 {
-    let peak = a.rows.iter().fold(0.0f64, |m, r| m.max(r.wheel_angle_deg.abs()));
+    let peak = a
+        .rows
+        .iter()
+        .fold(TRACE_PEAK_FLOOR_DEG, |m, r| m.max(r.wheel_angle_deg.abs()));
     let dev = a.rows.iter().zip(&b.rows).fold(0.0f64, |m, (x, y)| {
         m.max((x.wheel_angle_deg - y.wheel_angle_deg).abs())
     });
-    if peak > 0.0 {
-        dev / peak
-    } else {
-        dev
-    }
+    dev / peak
 }
 
 /// Bound of [`pressure_error`] for the adaptive runs: 2 % of the run's peak pressure,
@@ -498,5 +510,207 @@ position = "neutral"
         "pressure trace {:.2} % of peak, the fixed step's {:.2} %",
         100.0 * pressure,
         100.0 * pressure_fixed
+    );
+}
+
+/// Faults a generated run may carry ([`generated_scenario`]): the photo sensors blind
+/// or seeing the ring where it is not, a welded or stuck contactor, an open valve coil,
+/// jammed or burst hydraulics, a lost pump, a stalled auxiliary motor, a supply drop.
+const SWEEP_FAULTS: &[&str] = &[
+    "element = \"P1\"\nkind = \"stuck-closed\"",
+    "element = \"P2\"\nkind = \"stuck-closed\"",
+    "element = \"P3\"\nkind = \"stuck-closed\"",
+    "element = \"P3\"\nkind = \"stuck-open\"",
+    "element = \"C1\"\nkind = \"welded\"",
+    "element = \"C2\"\nkind = \"wont-pick-up\"",
+    "element = \"SA\"\nkind = \"coil-open\"",
+    "element = \"main_valve\"\nkind = \"stuck-left\"",
+    "element = \"hose_b\"\nkind = \"burst\"",
+    "element = \"pump\"\nkind = \"lost\"",
+    "element = \"V1\"\nkind = \"stuck-closed\"",
+    "element = \"check_valve\"\nkind = \"stuck-open\"",
+    "element = \"relief\"\nkind = \"stuck-open\"",
+    "element = \"aux_motor\"\nkind = \"stalled\"",
+    "element = \"supply\"\nkind = \"drop\"\nduration_s = 0.05",
+];
+
+/// Generated run `i` of the sweep (seeded, so the same runs every time): 5 s on the
+/// paper's circuits at one of five speeds (0 to 15 km/h), one to four lever moves at
+/// random times (the first to full travel left or right, the others to any of its
+/// five positions), in half the runs one of
+/// [`SWEEP_FAULTS`] at a random time, in one in six the engine stopping.
+fn generated_scenario(i: u64) -> Scenario {
+    use rand::{rngs::ChaCha8Rng, RngExt as _, SeedableRng};
+    let mut rng = ChaCha8Rng::seed_from_u64(0x5b5_0017 + i);
+    let speed = [0.0, 2.5, 5.4, 10.0, 15.0][rng.random_range(0..5)];
+    let mut text = format!(
+        "name = \"sweep-{i}\"\nduration_s = 5.0\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\nspeed_kmh = {speed}\n"
+    );
+    let mut times: Vec<f64> = (0..rng.random_range(1..5))
+        .map(|_| (rng.random_range(0.2..4.2f64) * 1000.0).round() / 1000.0)
+        .collect();
+    times.sort_by(f64::total_cmp);
+    for (k, t) in times.into_iter().enumerate() {
+        // the first move a full turn, the later ones to any position
+        let position = match k {
+            0 => ["left", "right"][rng.random_range(0..2)],
+            _ => sbs_sim::scenario::LeverPosition::NAMES[rng.random_range(0..5)],
+        };
+        text += &format!("[[lever]]\nt_s = {t}\nposition = \"{position}\"\n");
+    }
+    if rng.random_range(0..2) == 0 {
+        let fault = SWEEP_FAULTS[rng.random_range(0..SWEEP_FAULTS.len())];
+        let t = (rng.random_range(0.0..3.0f64) * 1000.0).round() / 1000.0;
+        text += &format!("[[fault]]\nt_s = {t}\n{fault}\n");
+    }
+    if rng.random_range(0..6) == 0 {
+        let t = (rng.random_range(0.5..4.0f64) * 1000.0).round() / 1000.0;
+        text += &format!("[[set]]\nt_s = {t}\nengine = false\n");
+    }
+    Scenario::parse(&text, &format!("sweep-{i}"))
+        .unwrap_or_else(|e| panic!("generated run {i} parses: {e}\n{text}"))
+}
+
+/// `sbs simulate`'s default (adaptive, quiet stretches) against the reference on
+/// generated run `i`: what is outside a bound, and the run's line.
+fn sweep_check(i: u64) -> (Vec<String>, String) {
+    let sc = generated_scenario(i);
+    let label = format!("sweep-{i}");
+    let reference = run_of(&sc, None, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
+    let fixed = run_of(&sc, None, PlantSolver::Fixed, Steps::default().plant_substeps);
+    let skipping = run_skipping_of(&sc, None, sbs_sim::system::DEFAULT_SOLVER_RTOL);
+    let (mut bad, shift) = compare(&label, &reference, &skipping);
+    let (pressure, pressure_fixed) = (
+        pressure_error(&reference, &skipping),
+        pressure_error(&reference, &fixed),
+    );
+    if pressure > PRESSURE_BOUND.max(pressure_fixed) {
+        bad.push(format!(
+            "{label}: pressure trace {:.2} % of peak (fixed {:.2} %)",
+            100.0 * pressure,
+            100.0 * pressure_fixed
+        ));
+    }
+    let line = format!(
+        "{label}: trace error {:.3} % (fixed {:.3} %), pressure error {:.2} % (fixed {:.2} %), largest edge shift {:.0} ms, {} ticks skipped",
+        100.0 * trace_error(&reference, &skipping),
+        100.0 * trace_error(&reference, &fixed),
+        100.0 * pressure,
+        100.0 * pressure_fixed,
+        1e3 * shift,
+        skipping.integration.ticks_skipped
+    );
+    (bad, line)
+}
+
+/// Runs `from..to` of the sweep on two worker threads: what is outside a bound.
+fn sweep(from: u64, to: u64) -> Vec<String> {
+    let next = std::sync::atomic::AtomicU64::new(from);
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(2);
+    let mut results: Vec<(u64, (Vec<String>, String))> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut out = vec![];
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        if i >= to {
+                            break;
+                        }
+                        out.push((i, sweep_check(i)));
+                    }
+                    out
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("a run panicked"))
+            .collect()
+    });
+    results.sort_by_key(|(i, _)| *i);
+    let mut bad = vec![];
+    for (_, (b, line)) in results {
+        println!("{line}");
+        bad.extend(b);
+    }
+    bad
+}
+
+/// Generated runs of the sweep that leave a bound (found by the sweep itself, the
+/// first 300 runs at the default rtol; docs/performance.md, "Generated runs"): open
+/// holes, each with what is off. The test holds that these still leave a bound and
+/// that no other run does, so a fix shows (take the run off the list) and so does a
+/// new hole.
+const SWEEP_KNOWN_OFF: &[(u64, &str)] = &[
+    (
+        49,
+        "quiet stretch: the creep after the P1 stop comes to rest 0.135 mm short (0.11°)",
+    ),
+    (
+        75,
+        "a creep at 15 km/h crosses P1's beam edge 16 ms late (the tick-by-tick adaptive too)",
+    ),
+    (
+        83,
+        "quiet stretch: pressures 2.7 % off with the main spool stuck left (fixed 0.6 %)",
+    ),
+    (
+        87,
+        "centring 0.05° off the 10 µs reference, as the fixed 0.1 ms step is (a tick apart)",
+    ),
+    (
+        121,
+        "quiet stretch: the creep after a supply drop comes to rest 0.11° short",
+    ),
+    (
+        137,
+        "a hold at 15 km/h: 0.05° off the reference, the fixed step 0.02° (a tick apart)",
+    ),
+    (
+        167,
+        "hose B burst: a P1 edge 12 ms late, pressures 41 % off (the tick-by-tick adaptive too)",
+    ),
+    (
+        189,
+        "hose B burst: the peak 0.025° low (the tick-by-tick adaptive 0.02°)",
+    ),
+    (
+        243,
+        "C1 welded: the end-stop peak 0.11° low (the tick-by-tick adaptive too)",
+    ),
+    (
+        251,
+        "centring 0.1° off the reference as the fixed step is, pressures 3.4 % (fixed 3.0 %)",
+    ),
+];
+
+#[test]
+fn generated_runs_beyond_the_built_ins_stay_on_the_reference() {
+    // 60 runs by default (about 15 s of the debug build on two threads);
+    // SBS_SWEEP_RUNS=300 runs every one the list was made from
+    let n = std::env::var("SBS_SWEEP_RUNS").map_or(60, |v| v.parse().expect("a number of runs"));
+    let off = sweep(0, n);
+    let run_of_message = |m: &String| -> u64 {
+        let id = m.trim_start_matches("sweep-");
+        id[..id.find(':').expect("a label")]
+            .parse()
+            .expect("a run number")
+    };
+    let unexpected: Vec<&String> = off
+        .iter()
+        .filter(|m| !SWEEP_KNOWN_OFF.iter().any(|(i, _)| *i == run_of_message(m)))
+        .collect();
+    let fixed: Vec<&(u64, &str)> = SWEEP_KNOWN_OFF
+        .iter()
+        .filter(|(i, _)| *i < n && !off.iter().any(|m| run_of_message(m) == *i))
+        .collect();
+    assert!(
+        unexpected.is_empty(),
+        "new runs off the reference: {unexpected:#?}"
+    );
+    assert!(
+        fixed.is_empty(),
+        "runs listed as off now within every bound: {fixed:#?}"
     );
 }

@@ -712,7 +712,7 @@ const SWEEP_KNOWN_OFF: &[(u64, &str)] = &[
 
 #[test]
 fn generated_runs_beyond_the_built_ins_stay_on_the_reference() {
-    // 60 runs by default (about 15 s of the debug build on two threads);
+    // 60 runs by default (about 17 s of the debug build on two threads);
     // SBS_SWEEP_RUNS=300 runs every one the list was made from
     let n = std::env::var("SBS_SWEEP_RUNS").map_or(60, |v| v.parse().expect("a number of runs"));
     let off = sweep(0, n);

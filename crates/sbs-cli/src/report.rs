@@ -145,6 +145,7 @@ const ECU_HAZARDS: &[&str] = &[
     "opposite-press-in-return",
     "fault-p3-stuck-closed",
     "p3-blind-mid-turn",
+    "p1-blind-to-the-stop",
     "engine-stall-mid-turn",
 ];
 

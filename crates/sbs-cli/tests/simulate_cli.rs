@@ -604,16 +604,17 @@ fn report_is_self_contained_and_deterministic() {
         figures,
         "every figure has a caption"
     );
-    // Figs 15–21, each of the 12 built-in scenarios' wheel-angle panels (mixed-60s the
-    // 12th), the pressures of turn-and-return and engine-off-aux, the path at 10 km/h, the
+    // Figs 15–21, each of the 13 built-in scenarios' wheel-angle panels (mixed-60s the
+    // 13th), the pressures of turn-and-return and engine-off-aux, the path at 10 km/h, the
     // variants, the tolerance study's four histograms, the relay-vs-ECU comparison, and
-    // the five relay-hazard scenarios under the ECU
-    assert_eq!(figures, 7 + 12 + 2 + 1 + 1 + 4 + 1 + 5, "figures in the report");
+    // the six relay-hazard scenarios under the ECU
+    assert_eq!(figures, 7 + 13 + 2 + 1 + 1 + 4 + 1 + 6, "figures in the report");
     for hazard in [
         "supply-interruption",
         "opposite-press-in-return",
         "fault-p3-stuck-closed",
         "p3-blind-mid-turn",
+        "p1-blind-to-the-stop",
         "engine-stall-mid-turn",
     ] {
         assert!(

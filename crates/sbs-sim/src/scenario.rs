@@ -544,6 +544,10 @@ pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
         include_str!("../../../scenarios/p3-blind-mid-turn.toml"),
     ),
     (
+        "p1-blind-to-the-stop",
+        include_str!("../../../scenarios/p1-blind-to-the-stop.toml"),
+    ),
+    (
         "engine-stall-mid-turn",
         include_str!("../../../scenarios/engine-stall-mid-turn.toml"),
     ),
@@ -553,12 +557,13 @@ pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
 /// The built-in scenarios the software ECU is compared on with the relay circuits
 /// (docs/ecu.md's table, the golden `+ecu` figures): the turn, and the relay hazards
 /// the ECU must not repeat.
-pub const ECU_COMPARISON_RUNS: [&str; 6] = [
+pub const ECU_COMPARISON_RUNS: [&str; 7] = [
     "turn-and-return",
     "supply-interruption",
     "fault-p3-stuck-closed",
     "opposite-press-in-return",
     "p3-blind-mid-turn",
+    "p1-blind-to-the-stop",
     "engine-stall-mid-turn",
 ];
 

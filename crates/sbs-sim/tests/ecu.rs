@@ -248,6 +248,71 @@ position = "neutral"
     );
 }
 
+/// How long chamber B stands near vacuum (below −0.9 bar gauge) after `t0_s`: from the
+/// first such row to the last, s.
+fn vacuum_in_b_after(rows: &[TraceRow], t0_s: f64) -> f64 {
+    let t: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.t_s > t0_s && r.chamber_b_bar < -0.9)
+        .map(|r| r.t_s)
+        .collect();
+    t.last().zip(t.first()).map_or(0.0, |(b, a)| b - a)
+}
+
+#[test]
+fn a_blind_p1_runs_the_turn_to_the_end_stop_under_the_ecu_too_unless_a_was_stops_it() {
+    // P1 stuck closed from power-up: nothing sees the ring at the limit. The relays feed
+    // S-A until the release; the ECU without a WAS has P1 as its only limit, so its turn
+    // runs past where a healthy P1 stops it (62.3° under the ECU, 63.3° under the
+    // relays) to the cylinder's end stop (140 mm half stroke) the same way, and no code
+    // is latched
+    let relay = run("p1-blind-to-the-stop", "fig5-dc");
+    let ecu = run("p1-blind-to-the-stop", "ecu");
+    for (what, r) in [("relays", &relay), ("ECU", &ecu)] {
+        let s = &r.summary;
+        assert!(s.max_wheel_angle_deg > 64.0, "{what}: {}", s.max_wheel_angle_deg);
+        let rod = r
+            .rows
+            .iter()
+            .map(|x| x.cylinder_position_mm)
+            .fold(f64::MIN, f64::max);
+        assert!(rod >= 140.0, "{what}: the rod at {rod} mm");
+        // released at 3 s at 5.4 km/h: the aligning torque overruns the oil and chamber
+        // B stands at vacuum before the cavity closes; P3 still ends the return
+        let vacuum = vacuum_in_b_after(&r.rows, 3.0);
+        assert!(vacuum > 0.1, "{what}: chamber B at vacuum for {vacuum} s");
+        assert!(
+            s.final_wheel_angle_deg.abs() < 1.0,
+            "{what}: {}",
+            s.final_wheel_angle_deg
+        );
+    }
+    assert!(
+        ecu.summary.diagnostics.is_empty(),
+        "{:?}",
+        ecu.summary.diagnostics
+    );
+    assert!(!ecu.rows.last().unwrap().warning_on, "no lamp");
+    let (rows, outs) = recorded(&Scenario::load("p1-blind-to-the-stop").unwrap());
+    assert_never_both(&rows, &outs, "p1-blind-to-the-stop");
+    // with a WAS the ECU stops the turn at 60° on its own (within the 0.2° of its
+    // healthy limits), still with no code; the return from there cavitates too
+    let was = run_on("p1-blind-to-the-stop", "mf135-was");
+    let s = &was.summary;
+    assert!(
+        (s.max_wheel_angle_deg - 60.0).abs() <= 0.2,
+        "{}",
+        s.max_wheel_angle_deg
+    );
+    assert!(s.diagnostics.is_empty(), "{:?}", s.diagnostics);
+    assert!(vacuum_in_b_after(&was.rows, 3.0) > 0.05);
+    assert!(
+        s.centring_error_deg.unwrap().abs() <= 0.15,
+        "{:?}",
+        s.centring_error_deg
+    );
+}
+
 #[test]
 fn an_engine_stall_mid_turn_fails_over_to_the_auxiliary_circuit_within_100_ms() {
     let s = parse(

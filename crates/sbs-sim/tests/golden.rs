@@ -4,7 +4,8 @@
 //! figures of the built-in scenarios on the default vehicle: the 63.3° limit, the
 //! −0.75° / −2.02 mm centring overshoot, 38.6° after a supply dropout, −33° with a
 //! welded C1, about 57° without the diodes, 138.4 mm against a window edge at 139.2 mm,
-//! the angle held in the third step. This test runs every built-in scenario (and
+//! the angle held in the third step, the end stop at 64.8° (140.2 mm) and −0.73° after
+//! it with P1 blind. This test runs every built-in scenario (and
 //! `turn-and-return` on `fig5-no-diodes`) through the library and compares its summary
 //! figures, with sign, against `tests/golden/summaries.toml` within the tolerance
 //! written beside each value; a second test checks that the numbers quoted in
@@ -338,6 +339,17 @@ fn docs_simulation_md_quotes_the_golden_figures() {
         (
             "crosses the relief valve at ≈ {} bar",
             vec![(g(tr, "peak_pump_pressure_bar"), 0, false)],
+        ),
+        (
+            "the cylinder's end stop at {}° (the rod at {} mm",
+            vec![
+                (g("p1-blind-to-the-stop", "max_wheel_angle_deg"), 1, false),
+                (g("p1-blind-to-the-stop", "max_cylinder_position_mm"), 1, false),
+            ],
+        ),
+        (
+            "P3 ends the return as usual ({}°)",
+            vec![(g("p1-blind-to-the-stop", "centring_error_deg"), 2, false)],
         ),
         (
             "reaches to {} mm; the wheels stop at {} mm",

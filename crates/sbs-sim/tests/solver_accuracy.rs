@@ -15,7 +15,7 @@
 //! tests/reference.rs). The BDF itself is not run on the whole system: its inputs (the
 //! coil currents of the machine's windings, the controller's drives) change at every
 //! 1 ms tick, so its continuous segments are 1 ms long, and each would be a fresh BDF
-//! start (a new history and a finite-difference Jacobian from h0 = 1e-7 s) — 176 000
+//! start (a new history and a finite-difference Jacobian from h0 = 1e-7 s) — 188 000
 //! of them here, each ended by the next tick before a multistep method has grown its
 //! steps — and it would need a third plant path inside `System::step`.
 //!
@@ -35,7 +35,7 @@
 //! fault-p3-stuck-closed's limit and centring error 0.021° off and the auxiliary motor's
 //! stop on engine-stall-mid-turn+ecu 3 ms late.
 //!
-//! Run time: the reference is 10× a fixed run; the 18 runs take about 8 s on two
+//! Run time: the reference is 10× a fixed run; the 20 runs take about 8 s on two
 //! threads in the debug build of `cargo test` on the 2-core sandbox.
 //! `cargo test -p sbs-sim --test solver_accuracy -- --nocapture` prints the figures of
 //! each run.
@@ -399,36 +399,17 @@ fn a_loose_adaptive_tolerance_is_caught_by_the_reference() {
 
 #[test]
 fn a_return_from_the_end_stop_through_a_cavity_stays_on_the_reference() {
-    // Regression: the limit sensor P1 blind, the left turn runs on to the cylinder's
-    // end stop; released at 3 s, the return at 5.4 km/h lets the aligning torque
-    // overrun the oil, and chamber B stands at vacuum for 0.2 s before its cavity
-    // closes. With the quiet stretches' long steps through it the return ran 5 %
+    // Regression (the built-in `p1-blind-to-the-stop`, which the test above also runs
+    // among every built-in): the limit sensor P1 blind, the left turn runs on to the
+    // cylinder's end stop; released at 3 s, the return at 5.4 km/h lets the aligning
+    // torque overrun the oil, and chamber B stands at vacuum for 0.2 s before its
+    // cavity closes. With the quiet stretches' long steps through it the return ran 5 %
     // slow: 2.7 % of the peak angle off the 10 µs reference at the default rtol
     // (bound 1 %), where the tick-by-tick adaptive run is 0.03 % off. A step is now at
     // most 1 ms while a chamber cavitates (sbs-hydraulics
     // `AdaptiveTolerances::cavitating_max_step_s`); every bound of the built-in runs
     // holds here too.
-    let sc = Scenario::parse(
-        r#"
-name = "p1-blind-to-the-stop"
-duration_s = 6.0
-control = "fig5-dc"
-vehicle = "mf135"
-speed_kmh = 5.4
-[[fault]]
-t_s = 0.0
-element = "P1"
-kind = "stuck-closed"
-[[lever]]
-t_s = 0.5
-position = "left"
-[[lever]]
-t_s = 3.0
-position = "neutral"
-"#,
-        "p1-blind-to-the-stop",
-    )
-    .expect("the scenario parses");
+    let sc = Scenario::load("p1-blind-to-the-stop").expect("the built-in scenario");
     let reference = run_of(&sc, None, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
     let skipping = run_skipping_of(&sc, None, sbs_sim::system::DEFAULT_SOLVER_RTOL);
     let (bad, shift) = compare(

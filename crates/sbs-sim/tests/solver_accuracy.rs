@@ -185,11 +185,11 @@ fn trace_error(a: &Run, b: &Run) -> f64 {
 /// bounds (which are on the wheels and the events), a guard on what the trace prints
 /// beside them. The pressures move by tens of bar per millisecond in the switching
 /// transients and ring or chatter after them, so a few microseconds of timing are
-/// bars: on the built-in runs the adaptive ones are at most 1.34 % off the reference
-/// at the default rtol, the fixed step up to 4.07 %; on the return from the end stop
-/// through a cavity (chamber B chattering between vacuum and 11 bar) the fixed step is
-/// 7.5 % off, the run with quiet stretches 4.1 %, the phase of the chatter 0.5 ms
-/// apart.
+/// bars: at the default rtol the adaptive runs are at most 1.34 % off the reference,
+/// the fixed step up to 4.07 %, but for the return from the end stop through a cavity
+/// (`p1-blind-to-the-stop`: chamber B chattering between vacuum and 11 bar), where
+/// the fixed step is 7.5 % off and the run with quiet stretches 4.1 %, the phase of
+/// the chatter 0.5 ms apart.
 const PRESSURE_BOUND: f64 = 0.02;
 
 /// The pressure trace error of `b` against `a`: max |Δ| of the pump's and the two

@@ -353,23 +353,22 @@ fn check(scenario: &str, control: Option<&str>, rtol: f64) -> Verdict {
     )
 }
 
-/// Check every run on two worker threads (the machine's cores), in a fixed order of
-/// results.
-fn check_all(rtol: f64) -> (Vec<String>, [u64; 3]) {
-    let runs = common::builtin_and_ecu_runs();
+/// `job(0)` … `job(n − 1)` on two worker threads (the machine's cores), the results
+/// in the order of their numbers.
+fn on_two_workers<T: Send>(n: usize, job: impl Fn(usize) -> T + Sync) -> Vec<T> {
     let next = std::sync::atomic::AtomicUsize::new(0);
     let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(2);
-    let mut results: Vec<(usize, Verdict)> = std::thread::scope(|s| {
+    let mut results: Vec<(usize, T)> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..workers)
             .map(|_| {
                 s.spawn(|| {
                     let mut out = vec![];
                     loop {
                         let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some((scenario, control)) = runs.get(i) else {
+                        if i >= n {
                             break;
-                        };
-                        out.push((i, check(scenario, *control, rtol)));
+                        }
+                        out.push((i, job(i)));
                     }
                     out
                 })
@@ -381,9 +380,20 @@ fn check_all(rtol: f64) -> (Vec<String>, [u64; 3]) {
             .collect()
     });
     results.sort_by_key(|(i, _)| *i);
+    results.into_iter().map(|(_, r)| r).collect()
+}
+
+/// Check every run on two worker threads (the machine's cores), in a fixed order of
+/// results.
+fn check_all(rtol: f64) -> (Vec<String>, [u64; 3]) {
+    let runs = common::builtin_and_ecu_runs();
+    let results = on_two_workers(runs.len(), |i| {
+        let (scenario, control) = &runs[i];
+        check(scenario, *control, rtol)
+    });
     let mut bad = vec![];
     let mut totals = [0u64; 3];
-    for (_, (b, line, counts)) in results {
+    for (b, line, counts) in results {
         println!("{line}");
         bad.extend(b);
         for (t, c) in totals.iter_mut().zip(counts) {
@@ -636,32 +646,9 @@ fn sweep_check(i: u64) -> (Vec<String>, String) {
 
 /// Runs `from..to` of the sweep on two worker threads: what is outside a bound.
 fn sweep(from: u64, to: u64) -> Vec<String> {
-    let next = std::sync::atomic::AtomicU64::new(from);
-    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(2);
-    let mut results: Vec<(u64, (Vec<String>, String))> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..workers)
-            .map(|_| {
-                s.spawn(|| {
-                    let mut out = vec![];
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        if i >= to {
-                            break;
-                        }
-                        out.push((i, sweep_check(i)));
-                    }
-                    out
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().expect("a run panicked"))
-            .collect()
-    });
-    results.sort_by_key(|(i, _)| *i);
+    let results = on_two_workers((to - from) as usize, |k| sweep_check(from + k as u64));
     let mut bad = vec![];
-    for (_, (b, line)) in results {
+    for (b, line) in results {
         println!("{line}");
         bad.extend(b);
     }
@@ -670,9 +657,9 @@ fn sweep(from: u64, to: u64) -> Vec<String> {
 
 /// Generated runs of the sweep that leave a bound (found by the sweep itself, the
 /// first 300 runs at the default rtol; docs/performance.md, "Generated runs"): open
-/// holes, each with what is off, two of them with a hose burst. The test holds that these still leave a bound and
-/// that no other run does, so a fix shows (take the run off the list) and so does a
-/// new hole.
+/// holes, each with what is off, two of them with a hose burst. The test holds that
+/// these still leave a bound and that no other run does, so a fix shows (take the run
+/// off the list) and so does a new hole.
 const SWEEP_KNOWN_OFF: &[(u64, &str)] = &[
     (
         83,

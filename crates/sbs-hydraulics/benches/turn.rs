@@ -4,8 +4,8 @@
 //! adaptive integrator's two methods over the same turn with the inputs held per
 //! 50 ms window (so that the steps are the integrators' own, as in a quiet
 //! stretch), at the co-simulation's rtol 3e-3: the linearly implicit Euler with
-//! Richardson extrapolation (1.9e-4 of the peak angle off a 1e-5 s run) and the
-//! Rosenbrock-W method ROS34PW2 (5.4e-5 off; test
+//! Richardson extrapolation (1.7e-4 of the peak angle off a 1e-5 s run) and the
+//! Rosenbrock-W method ROS34PW2 (6.9e-5 off; test
 //! `the_rosenbrock_method_follows_the_turn_in_fewer_steps_and_keeps_the_oil_ledger`),
 //! and each at the tolerance where both are about 1.6e-4 off.
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -17,7 +17,10 @@
 //! leaves its overlap is cut as well (to a quarter, down to the smallest step): the
 //! step holds the valve areas of its start, so the edge's opening inside the step is
 //! late by up to the step, in the whole and the halves alike, where the estimate cannot
-//! see it (docs/performance.md, "Adaptive plant solver"). A discontinuity in the inputs (an
+//! see it (docs/performance.md, "Adaptive plant solver"); so is one in which the rod
+//! meets or leaves a cylinder end stop, whose spring and damper the step likewise
+//! takes from its start, or in which the flow control valve starts or stops holding
+//! a path's flow (docs/performance.md, "Generated runs"). A discontinuity in the inputs (an
 //! armature picks up or releases, the engine or the motor voltage changes, the vehicle
 //! speed jumps) restarts the controller at [`AdaptiveTolerances::restart_step_s`], so the
 //! switching transient is not first met with a long step.
@@ -62,8 +65,8 @@ pub struct AdaptiveTolerances {
     /// step: what resolves a switching transient from its start.
     pub restart_step_s: f64,
     /// Largest step while a cylinder chamber cavitates (its gauge pressure below 0 at
-    /// either end of the step), s. Default 1e-3 s, the co-simulation's logic tick:
-    /// the longest step outside a quiet stretch. The cavity's collapse is a jump of
+    /// either end of the step), s. Default 5e-4 s, half the co-simulation's logic
+    /// tick (1 ms, the longest step outside a quiet stretch). The cavity's collapse is a jump of
     /// the chamber's stiffness by 10⁴ ([`crate::components::bulk_modulus`]) that the
     /// error estimate does not see coming over a long step: returning from the end
     /// stop at 5.4 km/h with the limit sensor blind, the rod overruns the oil and
@@ -72,7 +75,12 @@ pub struct AdaptiveTolerances {
     /// the cap; test `a_return_from_the_end_stop_through_a_cavity_stays_on_the_reference`,
     /// sbs-sim). On the plant benchmark's turn in 50 ms windows the cap takes the
     /// extrapolated Euler step at rtol 3e-3 from 1.6e-2 of the peak angle off a fine
-    /// run to 1.9e-4 (its right turn's cavitating reversal), in fewer steps.
+    /// run to 1.9e-4 (its right turn's cavitating reversal), in fewer steps. Half the
+    /// tick since the generated runs of sbs-sim's accuracy test: with hose B burst,
+    /// chamber A cavitates and refills every few milliseconds as the rod surges at the
+    /// start of a turn, and at 1 ms the wheels fell 0.02° behind and a P1 edge came
+    /// 13 ms late (docs/performance.md, "Generated runs"); mixed-60s takes 0.2 % more
+    /// plant evaluations for it, the benchmark turn none.
     pub cavitating_max_step_s: f64,
     /// The method of each step. Default [`AdaptiveMethod::Richardson`].
     pub method: AdaptiveMethod,
@@ -89,8 +97,8 @@ pub enum AdaptiveMethod {
     /// ROS34PW2, the order-3 Rosenbrock-W step with its order-2 estimate
     /// (`plant_rosenbrock.rs`; order 3 with the plant's block Jacobian): five
     /// evaluations per trial (four stages' and the end's, for the outputs and the
-    /// ledger). On the plant alone it keeps the benchmark turn within 5.4e-5 of a
-    /// 1e-5 s run in 40 % fewer steps than the pair, which is 1.9e-4 off at the same
+    /// ledger). On the plant alone it keeps the benchmark turn within 6.9e-5 of a
+    /// 1e-5 s run in 32 % fewer steps than the pair, which is 1.7e-4 off at the same
     /// tolerance (test `the_rosenbrock_method_follows_the_turn_in_fewer_steps_and_keeps_the_oil_ledger`);
     /// at the same accuracy the two cost about the same. Not the co-simulation's:
     /// its rows between two accepted states are read on the line through them,
@@ -107,7 +115,7 @@ impl Default for AdaptiveTolerances {
             min_step_s: 5e-5,
             max_step_s: 0.02,
             restart_step_s: 1e-4,
-            cavitating_max_step_s: 1e-3,
+            cavitating_max_step_s: 5e-4,
             method: AdaptiveMethod::Richardson,
         }
     }
@@ -150,7 +158,8 @@ pub struct AdaptiveStats {
     pub plant_steps: u64,
     /// Restarts at a discontinuity of the inputs.
     pub restarts: u64,
-    /// Trial steps cut because a spool entered or left its overlap inside them.
+    /// Trial steps cut because a spool entered or left its overlap inside them, or the
+    /// rod met or left an end stop ([`Adaptive`]'s module doc).
     pub edge_cuts: u64,
 }
 
@@ -360,7 +369,7 @@ impl Adaptive {
             mid_m.1 - 0.5 * (y0[Y_M] + y[Y_M]),
         );
         let err = self.with_bow(err, sqrt(bow.0 * bow.0 + bow.1 * bow.1));
-        let edges = Edges::between(halves.params(), &y0, &y2);
+        let edges = Edges::between(halves, &y0, &y2);
         match self.verdict(h, err, 2, finite, edges) {
             Verdict::Reject(h_next) => {
                 halves.restore(start);
@@ -409,7 +418,7 @@ impl Adaptive {
             err,
             sqrt(dx * dx + dy * dy) * libm::fabs(y1[HEADING] - y0[HEADING]) / 8.0,
         );
-        let edges = Edges::between(plant.params(), &y0, &y1);
+        let edges = Edges::between(plant, &y0, &y1);
         match self.verdict(h, err, 3, finite, edges) {
             Verdict::Reject(h_next) => {
                 plant.restore(start);
@@ -458,7 +467,7 @@ impl Adaptive {
         // At the smallest step, or stretched from it to the interval's end (by up to
         // 1/0.9, see `advance`): no smaller step will be tried.
         let at_floor = h <= self.tol.min_step_s / 0.9 * (1.0 + 1e-9);
-        if edges.spool && !at_floor {
+        if edges.kink && !at_floor {
             self.stats.edge_cuts += 1;
             return Verdict::Reject((0.25 * h).max(self.tol.min_step_s));
         }
@@ -495,24 +504,43 @@ fn greater(a: f64, b: f64) -> f64 {
 /// What a trial step crossed between its states `y0` and `y1`.
 #[derive(Clone, Copy)]
 struct Edges {
-    /// A spool entered or left its overlap. Its edges open or close there, but the
-    /// Euler step holds the areas of its start (the halves miss the same part of it
-    /// as the whole, so the error estimate cannot see the delay) and a Rosenbrock
-    /// stage sees the kink only where its points fall: such a step is cut until it
-    /// is at the smallest step ([`Adaptive::verdict`]).
-    spool: bool,
+    /// A kink of the plant lies inside the step: a spool entered or left its overlap
+    /// (its edges open or close), the rod met or left an end stop (its position
+    /// crossed the half stroke: the stop's spring and damper take hold or let go), or
+    /// the drop across the P→A or P→B path crossed the flow control valve's
+    /// saturation (`Plant::flow_control_saturation_pa`: the flow held at the setting
+    /// on one side, an orifice's on the other). The Euler step takes the areas, the
+    /// stop and the flow's slope from its start (the halves miss the same part of it
+    /// as the whole, so the error estimate cannot see it) and a Rosenbrock stage sees
+    /// the kink only where its points fall: such a step is cut until it is at the
+    /// smallest step ([`Adaptive::verdict`]). A step may also jump a band whole (the
+    /// drop from +30 to −9 bar over a ±6.3 bar saturation in one 10 ms step), which
+    /// counts as crossing it. Found by the generated runs of sbs-sim's accuracy test
+    /// (docs/performance.md, "Generated runs"): pressed into the end stop, chamber A
+    /// overshot the reference by 3–4 % of the peak pressure in a 10 ms step across
+    /// the saturation; and in `p1-blind-to-the-stop` the run with quiet stretches
+    /// went from 0.110 % of the peak angle and 4.1 % of the peak pressure off the
+    /// reference to 0.007 % and 0.6 % with the stop's contact cut.
+    kink: bool,
     /// A cylinder chamber cavitates (gauge pressure below 0) at either end:
     /// [`AdaptiveTolerances::cavitating_max_step_s`].
     cavitating: bool,
 }
 
 impl Edges {
-    fn between(params: &crate::params::PlantParams, y0: &[f64; N_STATES], y1: &[f64; N_STATES]) -> Self {
-        let hp = &params.hydraulics;
-        let crosses = |x0: f64, x1: f64, overlap: f64| (x0.abs() <= overlap) != (x1.abs() <= overlap);
+    fn between(plant: &Plant, y0: &[f64; N_STATES], y1: &[f64; N_STATES]) -> Self {
+        let hp = &plant.params().hydraulics;
+        // whether x went from one of the three parts of the line that ±band cuts it
+        // into to another (a step may jump the band whole)
+        let part = |x: f64, band: f64| (x > band) as i8 - (x < -band) as i8;
+        let crosses = |x0: f64, x1: f64, band: f64| part(x0, band) != part(x1, band);
+        let (sat_a_pa, sat_b_pa) = plant.flow_control_saturation_pa();
         Self {
-            spool: crosses(y0[6], y1[6], hp.main_valve.overlap_fraction)
-                || crosses(y0[8], y1[8], hp.aux_valve.overlap_fraction),
+            kink: crosses(y0[6], y1[6], hp.main_valve.overlap_fraction)
+                || crosses(y0[8], y1[8], hp.aux_valve.overlap_fraction)
+                || crosses(y0[4], y1[4], hp.cylinder_half_stroke_m)
+                || crosses(y0[0] - y0[2], y1[0] - y1[2], sat_a_pa)
+                || crosses(y0[0] - y0[3], y1[0] - y1[3], sat_b_pa),
             cavitating: y0[2] < 0.0 || y0[3] < 0.0 || y1[2] < 0.0 || y1[3] < 0.0,
         }
     }

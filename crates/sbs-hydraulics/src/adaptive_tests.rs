@@ -297,8 +297,9 @@ fn the_rosenbrock_method_follows_the_turn_in_fewer_steps_and_keeps_the_oil_ledge
     // The plant benchmark's turn (left to the stop, hold, right through a cavitating
     // reversal, ...) with the inputs held over 50 ms windows, so the steps are the
     // integrators' own: ROS34PW2 within 0.1 % of a 1e-5 s fixed run's wheel angle at
-    // every window, closer than the extrapolated Euler step at the same rtol (5.4e-5
-    // against 1.9e-4), in a third fewer steps.
+    // every window, closer than the extrapolated Euler step at the same rtol (6.9e-5
+    // against 1.7e-4), in 32 % fewer steps (38 % before the steps were cut at the end
+    // stop's contact and the flow control valve's saturation).
     let window = 0.05;
     let trace = |advance: &mut dyn FnMut(&mut Plant, &PlantInputs)| -> (Vec<f64>, Plant) {
         let mut plant = Plant::new(PlantParams::default()).unwrap();
@@ -335,7 +336,7 @@ fn the_rosenbrock_method_follows_the_turn_in_fewer_steps_and_keeps_the_oil_ledge
     std::println!("ROS34PW2 {e_ros:.2e} {s_ros:?}; Richardson {e_ric:.2e} {s_ric:?}");
     assert!(e_ros < 1e-3, "ROS34PW2 trace error {e_ros:e}");
     assert!(e_ros < e_ric, "{e_ros:e} against {e_ric:e}");
-    assert!(3 * s_ros.steps < 2 * s_ric.steps, "{s_ros:?} against {s_ric:?}");
+    assert!(4 * s_ros.steps < 3 * s_ric.steps, "{s_ros:?} against {s_ric:?}");
     // The ledger is booked by the trapezoid of the boundary flows, not from the
     // step's own linearised flows, so it closes to the method's error, not to
     // round-off: within 1e-4 of the oil pumped.

@@ -911,6 +911,14 @@ impl Plant {
         &self.params
     }
 
+    /// The pressure drops, Pa, across the P→A and P→B paths beyond which the flow
+    /// control valve holds their flow at its setting (infinite without one, or with
+    /// the path closed), at the valve areas of the present state: where the paths'
+    /// flow has a kink (the adaptive step is cut where a drop crosses one).
+    pub(crate) fn flow_control_saturation_pa(&self) -> (f64, f64) {
+        (self.areas.pa_saturation_pa, self.areas.pb_saturation_pa)
+    }
+
     /// The linkage geometry.
     pub fn linkage(&self) -> &Linkage {
         &self.linkage

@@ -41,11 +41,13 @@
 //! **Beyond the built-ins**, generated runs ([`generated_scenario`]: seeded lever
 //! sequences, speeds and faults, 5 s each) are held to the same bounds, compared up to
 //! a decision taken a tick apart on a sensor crossing within the solvers' accuracy of
-//! the tick ([`TICK_APART_DEG`]: 13 of the first 300 runs; after it the runs are a
+//! the tick ([`TICK_APART_DEG`]: 9 of the first 300 runs; after it the runs are a
 //! tick's rod travel apart, beyond the limit angles' 0.02°, whichever solver is right).
-//! Three of the 300 leave a bound ([`SWEEP_KNOWN_OFF`], each with what is off), which
-//! stand as open holes: the test holds that no other run leaves a bound and that those
-//! still do. `SBS_SWEEP_RUNS=300` runs all 300 (60 by default).
+//! The sweep found three kinks of the plant the adaptive step went over unseen (the end
+//! stop's contact, the flow control valve's saturation, a chamber refilling from a
+//! cavity with a hose burst; sbs-hydraulics `adaptive.rs`); all 300 are within every
+//! bound since. `SBS_SWEEP_RUNS=300` runs all
+//! 300 (100 by default).
 //!
 //! Run time: the reference is 10× a fixed run; the 20 runs take about 8 s on two
 //! threads in the debug build of `cargo test` on the 2-core sandbox.
@@ -185,11 +187,11 @@ fn trace_error(a: &Run, b: &Run) -> f64 {
 /// bounds (which are on the wheels and the events), a guard on what the trace prints
 /// beside them. The pressures move by tens of bar per millisecond in the switching
 /// transients and ring or chatter after them, so a few microseconds of timing are
-/// bars: at the default rtol the adaptive runs are at most 1.34 % off the reference,
-/// the fixed step up to 4.07 %, but for the return from the end stop through a cavity
-/// (`p1-blind-to-the-stop`: chamber B chattering between vacuum and 11 bar), where
-/// the fixed step is 7.5 % off and the run with quiet stretches 4.1 %, the phase of
-/// the chatter 0.5 ms apart.
+/// bars: at the default rtol the adaptive runs are at most 1.35 % off the reference,
+/// the fixed step up to 4.07 %, and 7.46 % on the return from the end stop through a
+/// cavity (`p1-blind-to-the-stop`: chamber B chattering between vacuum and 11 bar),
+/// where the adaptive runs are 0.62 % off (4.1 % before the step was cut at the end
+/// stop's contact). The generated runs: at most 1.43 %.
 const PRESSURE_BOUND: f64 = 0.02;
 
 /// The pressure trace error of `b` against `a`: max |Δ| of the pump's and the two
@@ -470,9 +472,10 @@ fn a_return_from_the_end_stop_through_a_cavity_stays_on_the_reference() {
     // cavity closes. With the quiet stretches' long steps through it the return ran 5 %
     // slow: 2.7 % of the peak angle off the 10 µs reference at the default rtol
     // (bound 1 %), where the tick-by-tick adaptive run is 0.03 % off. A step is now at
-    // most 1 ms while a chamber cavitates (sbs-hydraulics
-    // `AdaptiveTolerances::cavitating_max_step_s`); every bound of the built-in runs
-    // holds here too.
+    // most 0.5 ms while a chamber cavitates (sbs-hydraulics
+    // `AdaptiveTolerances::cavitating_max_step_s`; 0.11 % at 1 ms) and cut where the
+    // rod meets the stop (0.007 %, the pressures 0.62 % of their peak off, from 4.1 %);
+    // every bound of the built-in runs holds here too.
     let sc = Scenario::load("p1-blind-to-the-stop").expect("the built-in scenario");
     let reference = run_of(&sc, None, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
     let skipping = run_skipping_of(&sc, None, sbs_sim::system::DEFAULT_SOLVER_RTOL);
@@ -655,55 +658,11 @@ fn sweep(from: u64, to: u64) -> Vec<String> {
     bad
 }
 
-/// Generated runs of the sweep that leave a bound (found by the sweep itself, the
-/// first 300 runs at the default rtol; docs/performance.md, "Generated runs"): open
-/// holes, each with what is off, two of them with a hose burst. The test holds that
-/// these still leave a bound and that no other run does, so a fix shows (take the run
-/// off the list) and so does a new hole.
-const SWEEP_KNOWN_OFF: &[(u64, &str)] = &[
-    (
-        83,
-        "main spool stuck left: pressures 2.7 % of peak off in the quiet stretches \
-         (the tick-by-tick adaptive and the fixed step 0.6 %)",
-    ),
-    (
-        167,
-        "hose B burst, then a left turn: 0.02° off at the end stop, a P1 edge 13 ms late, \
-         pressures 41 % off (the tick-by-tick adaptive too; the fixed step 3 %)",
-    ),
-    (
-        189,
-        "hose B burst: the turn's peak 0.025° low (the tick-by-tick adaptive 0.02°, \
-         the fixed step on it)",
-    ),
-];
-
 #[test]
 fn generated_runs_beyond_the_built_ins_stay_on_the_reference() {
-    // 60 runs by default (about 17 s of the debug build on two threads);
-    // SBS_SWEEP_RUNS=300 runs every one the list was made from
-    let n = std::env::var("SBS_SWEEP_RUNS").map_or(60, |v| v.parse().expect("a number of runs"));
-    let off = sweep(0, n);
-    let run_of_message = |m: &String| -> u64 {
-        let id = m.trim_start_matches("sweep-");
-        id[..id.find(':').expect("a label")]
-            .parse()
-            .expect("a run number")
-    };
-    let unexpected: Vec<&String> = off
-        .iter()
-        .filter(|m| !SWEEP_KNOWN_OFF.iter().any(|(i, _)| *i == run_of_message(m)))
-        .collect();
-    let fixed: Vec<&(u64, &str)> = SWEEP_KNOWN_OFF
-        .iter()
-        .filter(|(i, _)| *i < n && !off.iter().any(|m| run_of_message(m) == *i))
-        .collect();
-    assert!(
-        unexpected.is_empty(),
-        "new runs off the reference: {unexpected:#?}"
-    );
-    assert!(
-        fixed.is_empty(),
-        "runs listed as off now within every bound: {fixed:#?}"
-    );
+    // 100 runs by default (about 30 s of the debug build on two threads);
+    // SBS_SWEEP_RUNS=300 runs the 300 the plant's kinks were found and checked on
+    let n = std::env::var("SBS_SWEEP_RUNS").map_or(100, |v| v.parse().expect("a number of runs"));
+    let bad = sweep(0, n);
+    assert!(bad.is_empty(), "{bad:#?}");
 }

@@ -47,10 +47,11 @@
 //! stop's contact, the flow control valve's saturation, a chamber refilling from a
 //! cavity with a hose burst; sbs-hydraulics `adaptive.rs`); all 300 are within every
 //! bound since. `SBS_SWEEP_RUNS=300` runs all
-//! 300 (100 by default); `SBS_SWEEP_CONTROL=ecu` runs them on the software ECU, where
-//! 12 of the 300 are outside a bound, open: the auxiliary motor's current falls
-//! through the trace's 0.5 A "on" threshold 2–5 ms early in its coast-down
-//! (docs/performance.md, "Generated runs").
+//! 300 (100 by default). `SBS_SWEEP_CONTROL=<circuit>` runs them on another main
+//! circuit (each of the other six built-ins: all 300 within every bound), and
+//! `SBS_SWEEP_CONTROL=ecu` on the software ECU, where 12 of the 300 are outside a
+//! bound, open: the auxiliary motor's current falls through the trace's 0.5 A "on"
+//! threshold 2–5 ms early in its coast-down (docs/performance.md, "Generated runs").
 //!
 //! Run time: the reference is 10× a fixed run; the 20 runs take about 8 s on two
 //! threads in the debug build of `cargo test` on the 2-core sandbox.
@@ -534,13 +535,13 @@ const SWEEP_FAULTS: &[&str] = &[
     "element = \"supply\"\nkind = \"drop\"\nduration_s = 0.05",
 ];
 
-/// Generated run `i` of the sweep (seeded, so the same runs every time; for the `ecu`
-/// the contactor faults become an open S-A coil, the ECU having no contactors): 5 s on the
-/// paper's circuits at one of five speeds (0 to 15 km/h), one to four lever moves at
+/// Generated run `i` of the sweep (seeded, so the same runs every time; for another
+/// control than Fig 5's, `other_control`, the contactor faults become an open S-A
+/// coil): 5 s on the paper's circuits at one of five speeds (0 to 15 km/h), one to four lever moves at
 /// random times (the first to full travel left or right, the others to any of its
 /// five positions), in half the runs one of
 /// [`SWEEP_FAULTS`] at a random time, in one in six the engine stopping.
-fn generated_scenario(i: u64, ecu: bool) -> Scenario {
+fn generated_scenario(i: u64, other_control: bool) -> Scenario {
     use rand::{rngs::ChaCha8Rng, RngExt as _, SeedableRng};
     let mut rng = ChaCha8Rng::seed_from_u64(0x5b5_0017 + i);
     let speed = [0.0, 2.5, 5.4, 10.0, 15.0][rng.random_range(0..5)];
@@ -561,8 +562,9 @@ fn generated_scenario(i: u64, ecu: bool) -> Scenario {
     }
     if rng.random_range(0..2) == 0 {
         let mut fault = SWEEP_FAULTS[rng.random_range(0..SWEEP_FAULTS.len())];
-        if ecu && (fault.contains("\"C1\"") || fault.contains("\"C2\"")) {
-            // the ECU has no contactors: its main valve coil instead
+        if other_control && (fault.contains("\"C1\"") || fault.contains("\"C2\"")) {
+            // another control need not have these contactors: the main valve coil
+            // instead
             fault = "element = \"SA\"\nkind = \"coil-open\"";
         }
         let t = (rng.random_range(0.0..3.0f64) * 1000.0).round() / 1000.0;
@@ -601,12 +603,9 @@ fn tick_apart(a: &Run, b: &Run) -> Option<usize> {
 /// `sbs simulate`'s default (adaptive, quiet stretches) against the reference on
 /// generated run `i`: what is outside a bound, and the run's line.
 fn sweep_check(i: u64) -> (Vec<String>, String) {
-    // SBS_SWEEP_CONTROL=ecu: the runs on the software ECU instead of their relays
-    let control = std::env::var("SBS_SWEEP_CONTROL")
-        .ok()
-        .filter(|c| c == "ecu")
-        .map(|_| "ecu");
-    let sc = generated_scenario(i, control.is_some());
+    // SBS_SWEEP_CONTROL=ecu (or a built-in circuit): the runs on it instead
+    let control: Option<&str> = std::env::var("SBS_SWEEP_CONTROL").ok().map(|c| &*c.leak());
+    let sc = generated_scenario(i, control.is_some_and(|c| c != "fig5-dc"));
     let label = format!("sweep-{i}");
     let reference = run_of(&sc, control, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
     let fixed = run_of(&sc, control, PlantSolver::Fixed, Steps::default().plant_substeps);

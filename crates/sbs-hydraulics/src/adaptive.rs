@@ -20,7 +20,8 @@
 //! see it (docs/performance.md, "Adaptive plant solver"); so is one in which the rod
 //! meets or leaves a cylinder end stop, whose spring and damper the step likewise
 //! takes from its start, or in which the flow control valve starts or stops holding
-//! a path's flow (docs/performance.md, "Generated runs"). A discontinuity in the inputs (an
+//! a path's flow, or a relief valve cracks or closes (docs/performance.md,
+//! "Generated runs"). A discontinuity in the inputs (an
 //! armature picks up or releases, the engine or the motor voltage changes, the vehicle
 //! speed jumps) restarts the controller at [`AdaptiveTolerances::restart_step_s`], so the
 //! switching transient is not first met with a long step.
@@ -509,7 +510,10 @@ struct Edges {
     /// crossed the half stroke: the stop's spring and damper take hold or let go), or
     /// the drop across the P→A or P→B path crossed the flow control valve's
     /// saturation (`Plant::flow_control_saturation_pa`: the flow held at the setting
-    /// on one side, an orifice's on the other). The Euler step takes the areas, the
+    /// on one side, an orifice's on the other), or the pump's or the auxiliary pump's
+    /// pressure crossed its relief valve's cracking pressure (no flow below, a
+    /// conductance above: at the pump's start-up, a 3.4 ms step across it at rtol
+    /// 5e-3 overshot the reference by 7 bar). The Euler step takes the areas, the
     /// stop and the flow's slope from its start (the halves miss the same part of it
     /// as the whole, so the error estimate cannot see it) and a Rosenbrock stage sees
     /// the kink only where its points fall: such a step is cut until it is at the
@@ -540,7 +544,13 @@ impl Edges {
                 || crosses(y0[8], y1[8], hp.aux_valve.overlap_fraction)
                 || crosses(y0[4], y1[4], hp.cylinder_half_stroke_m)
                 || crosses(y0[0] - y0[2], y1[0] - y1[2], sat_a_pa)
-                || crosses(y0[0] - y0[3], y1[0] - y1[3], sat_b_pa),
+                || crosses(y0[0] - y0[3], y1[0] - y1[3], sat_b_pa)
+                || crosses(y0[0] - hp.relief_pressure_pa, y1[0] - hp.relief_pressure_pa, 0.0)
+                || crosses(
+                    y0[1] - hp.aux_relief_pressure_pa,
+                    y1[1] - hp.aux_relief_pressure_pa,
+                    0.0,
+                ),
             cavitating: y0[2] < 0.0 || y0[3] < 0.0 || y1[2] < 0.0 || y1[3] < 0.0,
         }
     }

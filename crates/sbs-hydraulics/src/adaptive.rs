@@ -67,8 +67,8 @@ pub struct AdaptiveTolerances {
     pub restart_step_s: f64,
     /// Largest step while a cylinder chamber cavitates (its gauge pressure below 0 at
     /// either end of the step), s. Default 5e-4 s, half the co-simulation's logic
-    /// tick (1 ms, the longest step outside a quiet stretch). The cavity's collapse is a jump of
-    /// the chamber's stiffness by 10⁴ ([`crate::components::bulk_modulus`]) that the
+    /// tick (1 ms, the longest step outside a quiet stretch). The cavity's collapse
+    /// is a jump of the chamber's stiffness by 10⁴ ([`crate::components::bulk_modulus`]) that the
     /// error estimate does not see coming over a long step: returning from the end
     /// stop at 5.4 km/h with the limit sensor blind, the rod overruns the oil and
     /// chamber B stands at vacuum for 0.2 s; with longer steps there the return ran
@@ -159,8 +159,10 @@ pub struct AdaptiveStats {
     pub plant_steps: u64,
     /// Restarts at a discontinuity of the inputs.
     pub restarts: u64,
-    /// Trial steps cut because a spool entered or left its overlap inside them, or the
-    /// rod met or left an end stop ([`Adaptive`]'s module doc).
+    /// Trial steps cut because a kink of the plant lay inside them: a spool entered
+    /// or left its overlap, the rod met or left an end stop, the flow control valve
+    /// started or stopped holding a path's flow, a relief cracked or closed (the
+    /// module's doc).
     pub edge_cuts: u64,
 }
 

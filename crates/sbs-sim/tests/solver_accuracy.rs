@@ -46,12 +46,12 @@
 //! The sweep found three kinks of the plant the adaptive step went over unseen (the end
 //! stop's contact, the flow control valve's saturation, a chamber refilling from a
 //! cavity with a hose burst; sbs-hydraulics `adaptive.rs`); all 300 are within every
-//! bound since. `SBS_SWEEP_RUNS=300` runs all
-//! 300 (100 by default). `SBS_SWEEP_CONTROL=<circuit>` runs them on another main
-//! circuit (each of the other six built-ins: all 300 within every bound), and
-//! `SBS_SWEEP_CONTROL=ecu` on the software ECU, where 12 of the 300 are outside a
-//! bound, open: the auxiliary motor's current falls through the trace's 0.5 A "on"
-//! threshold 2–5 ms early in its coast-down (docs/performance.md, "Generated runs").
+//! bound since. `SBS_SWEEP_RUNS=300` runs all 300 (100 by default).
+//! `SBS_SWEEP_CONTROL=<circuit>` runs them on another main circuit (each of the other
+//! six built-ins: all 300 within every bound), and `SBS_SWEEP_CONTROL=ecu` on the
+//! software ECU, where 12 of the 300 are outside a bound, open: the auxiliary motor's
+//! current falls through the trace's 0.5 A "on" threshold 2–5 ms early in its
+//! coast-down (docs/performance.md, "Generated runs").
 //!
 //! Run time: the reference is 10× a fixed run; the 20 runs take about 8 s on two
 //! threads in the debug build of `cargo test` on the 2-core sandbox.
@@ -535,12 +535,12 @@ const SWEEP_FAULTS: &[&str] = &[
     "element = \"supply\"\nkind = \"drop\"\nduration_s = 0.05",
 ];
 
-/// Generated run `i` of the sweep (seeded, so the same runs every time; for another
-/// control than Fig 5's, `other_control`, the contactor faults become an open S-A
-/// coil): 5 s on the paper's circuits at one of five speeds (0 to 15 km/h), one to four lever moves at
-/// random times (the first to full travel left or right, the others to any of its
-/// five positions), in half the runs one of
-/// [`SWEEP_FAULTS`] at a random time, in one in six the engine stopping.
+/// Generated run `i` of the sweep (seeded, so the same runs every time): 5 s on the
+/// paper's circuits at one of five speeds (0 to 15 km/h); one to four lever moves at
+/// random times, the first to full travel left or right, the others to any of its
+/// five positions; in half the runs one of [`SWEEP_FAULTS`] at a random time (for
+/// another control than Fig 5's, `other_control`, the contactor faults become an
+/// open S-A coil); in one in six the engine stopping.
 fn generated_scenario(i: u64, other_control: bool) -> Scenario {
     use rand::{rngs::ChaCha8Rng, RngExt as _, SeedableRng};
     let mut rng = ChaCha8Rng::seed_from_u64(0x5b5_0017 + i);
@@ -581,8 +581,8 @@ fn generated_scenario(i: u64, other_control: bool) -> Scenario {
 /// Largest difference of the wheel angle, degrees, at the tick before the two runs'
 /// first different coil drive or contactor ([`tick_apart`]) for the difference to be
 /// a decision taken a tick apart on a sensor crossing within the solvers' accuracy of
-/// that tick: 0.005°, 4 µm of rod travel, a tenth of the 0.1 ms step's own error
-/// near the limit sensors. The sweep found such flips at P1, P2 and P3 with the wheel
+/// that tick: 0.005°, about 7 µm of rod travel at the limit sensors, a quarter of
+/// the fixed 0.1 ms step's wheel-angle error on turn-and-return (0.019°). The sweep found such flips at P1, P2 and P3 with the wheel
 /// angles 0.0005–0.0025° apart; what follows them is a tick of the rod's travel apart
 /// (up to 0.1° at full speed), beyond the 0.02° bound of the limit angles.
 const TICK_APART_DEG: f64 = 0.005;
@@ -601,10 +601,9 @@ fn tick_apart(a: &Run, b: &Run) -> Option<usize> {
 }
 
 /// `sbs simulate`'s default (adaptive, quiet stretches) against the reference on
-/// generated run `i`: what is outside a bound, and the run's line.
-fn sweep_check(i: u64) -> (Vec<String>, String) {
-    // SBS_SWEEP_CONTROL=ecu (or a built-in circuit): the runs on it instead
-    let control: Option<&str> = std::env::var("SBS_SWEEP_CONTROL").ok().map(|c| &*c.leak());
+/// generated run `i`, on `control` instead of the run's own circuit if given: what is
+/// outside a bound, and the run's line.
+fn sweep_check(i: u64, control: Option<&str>) -> (Vec<String>, String) {
     let sc = generated_scenario(i, control.is_some_and(|c| c != "fig5-dc"));
     let label = format!("sweep-{i}");
     let reference = run_of(&sc, control, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
@@ -661,7 +660,11 @@ fn sweep_check(i: u64) -> (Vec<String>, String) {
 
 /// Runs `from..to` of the sweep on two worker threads: what is outside a bound.
 fn sweep(from: u64, to: u64) -> Vec<String> {
-    let results = on_two_workers((to - from) as usize, |k| sweep_check(from + k as u64));
+    // SBS_SWEEP_CONTROL=ecu (or a built-in circuit): the runs on it instead
+    let control = std::env::var("SBS_SWEEP_CONTROL").ok();
+    let results = on_two_workers((to - from) as usize, |k| {
+        sweep_check(from + k as u64, control.as_deref())
+    });
     let mut bad = vec![];
     for (b, line) in results {
         println!("{line}");

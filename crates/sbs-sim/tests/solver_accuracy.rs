@@ -53,8 +53,9 @@
 //! current falls through the trace's 0.5 A "on" threshold 2–5 ms early in its
 //! coast-down (docs/performance.md, "Generated runs").
 //!
-//! Run time: the reference is 10× a fixed run; the 20 runs take about 8 s on two
-//! threads in the debug build of `cargo test` on the 2-core sandbox.
+//! Run time: the reference is 10× a fixed run; the 20 built-in runs and the 100
+//! generated ones take about 22 s on two threads in the debug build of `cargo test` on
+//! the 2-core sandbox.
 //! `cargo test -p sbs-sim --test solver_accuracy -- --nocapture` prints the figures of
 //! each run.
 
@@ -675,7 +676,7 @@ fn sweep(from: u64, to: u64) -> Vec<String> {
 
 #[test]
 fn generated_runs_beyond_the_built_ins_stay_on_the_reference() {
-    // 100 runs by default (about 30 s of the debug build on two threads);
+    // 100 runs by default (the file's tests about 22 s of the debug build on two threads);
     // SBS_SWEEP_RUNS=300 runs the 300 the plant's kinks were found and checked on
     let n = std::env::var("SBS_SWEEP_RUNS").map_or(100, |v| v.parse().expect("a number of runs"));
     let bad = sweep(0, n);

@@ -1959,6 +1959,9 @@ impl System {
             if c1 == c0 {
                 break;
             }
+            // whether c1 is a tick at which the scan below found a sensor's output
+            // would change (the plant taken back to it): the stretch ends there
+            let mut event_at_c1 = false;
             loop {
                 // Integrate from where the plant is to tick c1, stopping at the first
                 // accepted state in which a photo sensor would see the ring differently:
@@ -2101,6 +2104,7 @@ impl System {
                         snapshots.truncate(at + 1);
                         checked = checked.min(samples.len());
                         c1 = k;
+                        event_at_c1 = true;
                     }
                     _ => {
                         // the windings over the chunk's ticks (Machine::drive with the
@@ -2119,8 +2123,14 @@ impl System {
                                 step_unsettled(&mut self.machine.coils, &voltages_v, dt, &mut settled);
                             }
                         }
-                        // seen in the integrator's own state at c1: the next step senses it
-                        ended = stop.is_some();
+                        // seen in the integrator's own state at c1: the next step senses
+                        // it. Also when the scan found the event at a tick the plant was
+                        // taken back to: the second scan, from an accepted state at the
+                        // tick itself (a ramp piece's or a chunk's end), has nothing left
+                        // to integrate, sees no interval over which a sensor may change,
+                        // and would let the next chunk start at the tick unsensed (test
+                        // `an_event_at_a_tick_an_accepted_state_falls_on_ends_the_stretch`).
+                        ended = stop.is_some() || event_at_c1;
                         let exact = self.plant.outputs();
                         *samples.last_mut().expect("the chunk's start at least") =
                             (self.plant.time_s(), exact);

@@ -515,6 +515,55 @@ fn a_return_from_the_end_stop_through_a_cavity_stays_on_the_reference() {
     );
 }
 
+#[test]
+fn an_event_at_a_tick_an_accepted_state_falls_on_ends_the_stretch() {
+    // Regression: running ahead, a photo sensor's change found at a tick by the scan
+    // of the interpolated ring takes the plant back to the last accepted state before
+    // the tick and on to it; when that state lies on the tick itself (the end of a
+    // speed ramp's 50 ms piece, or of a chunk), nothing was left to integrate, the
+    // second scan saw no interval over which a sensor may change, and the next chunk
+    // started at the tick without sensing it: P1's stop of the left turn came a tick
+    // late, the turn 0.12° past the reference's 63.318° (found by the generated runs
+    // with speed ramps, `SBS_SWEEP_RAMPS`; with ramp pieces of one tick it lost P1 for
+    // 25 ms and ran to the end stop). The stretch now ends at such a tick.
+    let sc = Scenario::parse(
+        r#"
+name = "left-turn-on-a-speed-ramp"
+duration_s = 5.0
+control = "fig5-dc"
+vehicle = "mf135"
+[[speed]]
+t_s = 0.0
+speed_kmh = 0.0
+[[speed]]
+t_s = 1.223
+speed_kmh = 0.0
+[[speed]]
+t_s = 4.458
+speed_kmh = 5.0
+[[lever]]
+t_s = 0.279
+position = "left"
+[[lever]]
+t_s = 2.459
+position = "left-hold"
+"#,
+        "left-turn-on-a-speed-ramp",
+    )
+    .expect("the scenario parses");
+    let reference = run_of(&sc, None, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
+    let skipping = run_skipping_of(&sc, None, sbs_sim::system::DEFAULT_SOLVER_RTOL);
+    let (bad, shift) = compare("left turn on a speed ramp", &reference, &skipping);
+    println!(
+        "max wheel angle {:.4}° against the reference's {:.4}°, largest edge shift {:.0} ms",
+        skipping.summary.max_wheel_angle_deg,
+        reference.summary.max_wheel_angle_deg,
+        1e3 * shift
+    );
+    assert!(skipping.integration.ticks_skipped > 1000, "the turn runs ahead");
+    assert!(bad.is_empty(), "{bad:#?}");
+}
+
 /// Faults a generated run may carry ([`generated_scenario`]): the photo sensors blind
 /// or seeing the ring where it is not, a welded or stuck contactor, an open valve coil,
 /// jammed or burst hydraulics, a lost pump, a stalled auxiliary motor, a supply drop.
@@ -541,14 +590,25 @@ const SWEEP_FAULTS: &[&str] = &[
 /// random times, the first to full travel left or right, the others to any of its
 /// five positions; in half the runs one of [`SWEEP_FAULTS`] at a random time (for
 /// another control than Fig 5's, `other_control`, the contactor faults become an
-/// open S-A coil); in one in six the engine stopping.
-fn generated_scenario(i: u64, other_control: bool) -> Scenario {
+/// open S-A coil); in one in six the engine stopping. With `ramps`, the speed is held
+/// and then ramped to another of four (0 to 20 km/h) instead of held throughout.
+fn generated_scenario(i: u64, other_control: bool, ramps: bool) -> Scenario {
     use rand::{rngs::ChaCha8Rng, RngExt as _, SeedableRng};
     let mut rng = ChaCha8Rng::seed_from_u64(0x5b5_0017 + i);
     let speed = [0.0, 2.5, 5.4, 10.0, 15.0][rng.random_range(0..5)];
-    let mut text = format!(
-        "name = \"sweep-{i}\"\nduration_s = 5.0\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\nspeed_kmh = {speed}\n"
-    );
+    let mut text =
+        format!("name = \"sweep-{i}\"\nduration_s = 5.0\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\n");
+    if ramps {
+        // held, then ramped to another of four speeds (0 to 20 km/h) over 0.5–4.5 s
+        let t0 = (rng.random_range(0.0..2.0f64) * 1000.0).round() / 1000.0;
+        let t1 = (rng.random_range(2.5..4.5f64) * 1000.0).round() / 1000.0;
+        let v1 = [0.0, 5.0, 12.0, 20.0][rng.random_range(0..4)];
+        for (t, v) in [(0.0, speed), (t0, speed), (t1, v1)] {
+            text += &format!("[[speed]]\nt_s = {t}\nspeed_kmh = {v}\n");
+        }
+    } else {
+        text += &format!("speed_kmh = {speed}\n");
+    }
     let mut times: Vec<f64> = (0..rng.random_range(1..5))
         .map(|_| (rng.random_range(0.2..4.2f64) * 1000.0).round() / 1000.0)
         .collect();
@@ -604,8 +664,8 @@ fn tick_apart(a: &Run, b: &Run) -> Option<usize> {
 /// `sbs simulate`'s default (adaptive, quiet stretches) against the reference on
 /// generated run `i`, on `control` instead of the run's own circuit if given: what is
 /// outside a bound, and the run's line.
-fn sweep_check(i: u64, control: Option<&str>) -> (Vec<String>, String) {
-    let sc = generated_scenario(i, control.is_some_and(|c| c != "fig5-dc"));
+fn sweep_check(i: u64, control: Option<&str>, ramps: bool) -> (Vec<String>, String) {
+    let sc = generated_scenario(i, control.is_some_and(|c| c != "fig5-dc"), ramps);
     let label = format!("sweep-{i}");
     let reference = run_of(&sc, control, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
     let fixed = run_of(&sc, control, PlantSolver::Fixed, Steps::default().plant_substeps);
@@ -661,10 +721,12 @@ fn sweep_check(i: u64, control: Option<&str>) -> (Vec<String>, String) {
 
 /// Runs `from..to` of the sweep on two worker threads: what is outside a bound.
 fn sweep(from: u64, to: u64) -> Vec<String> {
-    // SBS_SWEEP_CONTROL=ecu (or a built-in circuit): the runs on it instead
+    // SBS_SWEEP_CONTROL=ecu (or a built-in circuit): the runs on it instead;
+    // SBS_SWEEP_RAMPS=1: with speed ramps
     let control = std::env::var("SBS_SWEEP_CONTROL").ok();
+    let ramps = std::env::var_os("SBS_SWEEP_RAMPS").is_some();
     let results = on_two_workers((to - from) as usize, |k| {
-        sweep_check(from + k as u64, control.as_deref())
+        sweep_check(from + k as u64, control.as_deref(), ramps)
     });
     let mut bad = vec![];
     for (b, line) in results {

@@ -257,12 +257,30 @@ impl Adaptive {
         plant: &mut Plant,
         duration_s: f64,
         u: &PlantInputs,
+        on_step: impl FnMut(&Plant, &PlantSnapshot) -> bool,
+    ) -> (u32, bool) {
+        self.advance_until_ramping(plant, duration_s, u, 0.0, on_step)
+    }
+
+    /// [`Adaptive::advance_until`] with the vehicle speed ramping at
+    /// `speed_rate_m_per_s2` from `u`'s at the plant's present time: each trial step
+    /// takes the speed at its middle (the distance driven over a linear ramp exact,
+    /// and the road load within half a step of the ramp), where a caller that holds
+    /// the speed per piece of a ramp would leave the plant's response to it a
+    /// staircase. At a rate of 0 it is [`Adaptive::advance_until`], bit for bit.
+    pub fn advance_until_ramping(
+        &mut self,
+        plant: &mut Plant,
+        duration_s: f64,
+        u: &PlantInputs,
+        speed_rate_m_per_s2: f64,
         mut on_step: impl FnMut(&Plant, &PlantSnapshot) -> bool,
     ) -> (u32, bool) {
         if !(duration_s > 0.0 && duration_s.is_finite()) {
             return (0, false);
         }
         self.note_inputs(plant, u);
+        let t_start = plant.time_s();
         let t_end = plant.time_s() + duration_s;
         let mut accepted = 0;
         loop {
@@ -278,9 +296,20 @@ impl Adaptive {
                 h = left;
             }
             let start = plant.snapshot();
+            let ramped;
+            let u_step = if speed_rate_m_per_s2 == 0.0 {
+                u
+            } else {
+                ramped = PlantInputs {
+                    vehicle_speed_m_per_s: u.vehicle_speed_m_per_s
+                        + speed_rate_m_per_s2 * (plant.time_s() - t_start + 0.5 * h),
+                    ..*u
+                };
+                &ramped
+            };
             let (ok, h_new) = match self.tol.method {
-                AdaptiveMethod::Richardson => self.trial(plant, h, u, &start),
-                AdaptiveMethod::Ros34pw2 => self.trial_rosenbrock(&ROS34PW2, plant, h, u, &start),
+                AdaptiveMethod::Richardson => self.trial(plant, h, u_step, &start),
+                AdaptiveMethod::Ros34pw2 => self.trial_rosenbrock(&ROS34PW2, plant, h, u_step, &start),
             };
             match ok {
                 true => {

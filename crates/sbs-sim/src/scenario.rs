@@ -292,6 +292,22 @@ impl Speed {
         }
         f64::INFINITY
     }
+
+    /// The linear ramp [`Speed::at_kmh`] has `t_s` on, if any: the end of its segment
+    /// of the timeline, s, and its rate, km/h per s. `t_s` lies at or after the
+    /// segment's start and before its end, in the segment `at_kmh` takes it from (at
+    /// a step's instant it gives the speed before the step: no ramp there); a segment
+    /// between two equal speeds is not a ramp. What the co-simulation's quiet
+    /// stretches give the plant instead of sampling the speed tick by tick
+    /// (`System::run_ahead`).
+    pub fn ramp_at(&self, t_s: f64) -> Option<(f64, f64)> {
+        let Speed::Timeline(pts) = self else {
+            return None;
+        };
+        let w = pts.windows(2).find(|w| t_s <= w[1].0)?;
+        let (a, b) = (w[0], w[1]);
+        (a.0 <= t_s && t_s < b.0 && a.1 != b.1).then(|| (b.0, (b.1 - a.1) / (b.0 - a.0)))
+    }
 }
 
 /// A validated scenario.
@@ -1439,6 +1455,40 @@ engine = false
         assert_eq!(s.at_kmh(0.0), 0.0);
         assert_eq!(s.at_kmh(2.0), 5.0);
         assert_eq!(s.at_kmh(9.0), 10.0);
+    }
+
+    #[test]
+    fn a_ramp_is_found_where_the_speed_lies_on_a_line_and_nowhere_else() {
+        // standstill to 2 s, a ramp to 10 km/h at 4 s, held to 6 s, a step to 5 km/h,
+        // a ramp down to 0 at 8 s
+        let s = Speed::Timeline(vec![
+            (0.0, 0.0),
+            (2.0, 0.0),
+            (4.0, 10.0),
+            (6.0, 10.0),
+            (6.0, 5.0),
+            (8.0, 0.0),
+        ]);
+        // inside the ramps; at a ramp's start at_kmh still gives the segment before
+        let on_a_ramp = |t: f64| (t > 2.0 && t < 4.0) || (t > 6.0 && t < 8.0);
+        for j in 0..=900 {
+            let t = j as f64 * 0.01;
+            match s.ramp_at(t) {
+                Some((end_s, rate)) => {
+                    // on the line from t to the segment's end, as at_kmh interpolates
+                    for k in 0..=20 {
+                        let u = t + (end_s - t) * k as f64 / 20.0;
+                        let on_line = s.at_kmh(t) + rate * (u - t);
+                        assert!((s.at_kmh(u) - on_line).abs() < 1e-9, "{u} s from {t} s");
+                    }
+                    assert!(on_a_ramp(t), "{t} s");
+                }
+                None => assert!(!on_a_ramp(t), "{t} s"),
+            }
+        }
+        assert_eq!(s.ramp_at(3.0), Some((4.0, 5.0)));
+        assert_eq!(s.ramp_at(7.0), Some((8.0, -2.5)));
+        assert_eq!(Speed::Constant(3.0).ramp_at(1.0), None);
     }
 
     #[test]

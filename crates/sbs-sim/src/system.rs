@@ -1818,9 +1818,17 @@ impl System {
     /// and the coil current sense, which may still be settling, is not read. So the
     /// controller is not stepped, and the plant is advanced with its inputs of the
     /// stretch's start, 0.2 s at a time ([`CHUNK_TICKS`]), in runs of one vehicle
-    /// speed (a speed ramp in pieces of [`RAMP_PIECE_TICKS`] at their middle tick's
-    /// speed). That is exact (but for the ramp's pieces) while no armature would
-    /// change: the plant reads the coil currents only through the armatures' latch.
+    /// speed or of one linear ramp of it. On a ramp each plant step takes the speed at
+    /// its middle on the line through the ticks' held speeds at their middles
+    /// ([`sbs_hydraulics::Adaptive::advance_until_ramping`]): the distance the ticks
+    /// drive, to half a tick of the ramp, and the road load within half a step of the
+    /// tick's. (The ramp was first taken in 50 ms pieces, each at its middle tick's
+    /// speed: exact in the distance, but the wheels pressed by the aligning torque
+    /// answered each piece's speed at once, a staircase up to 0.5° off the reference on
+    /// a steep ramp; 40 of 300 generated runs with ramps were outside a bound,
+    /// docs/performance.md, "Generated runs".) Holding the inputs is exact while no
+    /// armature would change: the plant reads the coil currents only through the
+    /// armatures' latch.
     /// The windings are still driven tick by tick until they reach a fixed point of
     /// their update (their currents are in the rows, and a current that crosses a
     /// pick-up or drop-out threshold is an event).
@@ -1879,7 +1887,7 @@ impl System {
         let dt = self.steps.logic_s;
         let voltages_v = Machine::coil_voltages_v(&self.outputs, self.bus_v(), self.aux_bus_v());
         let mut chunks: Vec<AheadChunk> = Vec::new();
-        let mut runs: Vec<(u64, u64, f64)> = Vec::new();
+        let mut runs: Vec<(u64, u64, f64, f64)> = Vec::new();
         // the windings at a fixed point of their update: driving them changes nothing
         let mut settled = [false; sbs_control::COILS];
         let mut ended = false;
@@ -1895,8 +1903,8 @@ impl System {
             let lever_moves = !(self.lever_rate_mm_s == 0.0
                 && self.lever.at(c0 as f64 * dt) == (self.lever_mm, self.lever_rate_mm_s)
                 && self.lever.next_command_after_s(c0 as f64 * dt) >= (c1 - 1) as f64 * dt + 0.5 * dt);
-            // the chunk's ticks in runs of one vehicle speed (first tick, ticks, speed);
-            // a speed ramp in pieces of RAMP_PIECE_TICKS, each at its middle tick's speed
+            // the chunk's ticks in runs of one vehicle speed or one ramp (first tick,
+            // ticks, the first tick's speed, the ramp's rate, m/s per s)
             let speed_at = |k: u64| self.speed_kmh(k as f64 * dt) / 3.6;
             runs.clear();
             let mut j = c0;
@@ -1917,12 +1925,20 @@ impl System {
                     r += 1;
                 }
                 if r > j + 1 || speed_at(j + 1).to_bits() == v.to_bits() {
-                    runs.push((j, r - j, v));
+                    runs.push((j, r - j, v, 0.0));
+                    j = r;
+                } else if let Some((end_s, rate_kmh_per_s)) = self.scenario.speed.ramp_at(j as f64 * dt) {
+                    // the ticks whose time lies on the ramp's segment
+                    let mut r = j + 1;
+                    while r < c1 && (r as f64 * dt) < end_s {
+                        r += 1;
+                    }
+                    runs.push((j, r - j, v, rate_kmh_per_s / 3.6));
                     j = r;
                 } else {
-                    let n = RAMP_PIECE_TICKS.min(c1 - j);
-                    runs.push((j, n, speed_at(j + n / 2)));
-                    j += n;
+                    // a step of the speed: its tick alone
+                    runs.push((j, 1, v, 0.0));
+                    j += 1;
                 }
             }
             // the accepted states from the chunk's start, each with the plant's snapshot
@@ -1979,29 +1995,40 @@ impl System {
                 let mut ring_m = samples
                     .last()
                     .map_or(self.out.ring_position_m, |s| s.1.ring_position_m);
-                for &(r0, n, v) in &runs {
+                for &(r0, n, v, rate) in &runs {
                     let to_tick = (r0 + n).min(c1);
                     let (from_s, to_s) = (plant_t(r0).max(self.plant.time_s()), plant_t(to_tick));
                     if r0 >= c1 || to_s <= from_s {
                         continue;
                     }
+                    // On a ramp, the speed the ticks hold in turn (each its start's)
+                    // made a line through their middles: the plant's speed at its
+                    // present time on it.
+                    let speed_now = |t: f64| {
+                        if rate == 0.0 {
+                            v
+                        } else {
+                            v + rate * (t - plant_t(r0) - 0.5 * dt)
+                        }
+                    };
                     let u = PlantInputs {
-                        vehicle_speed_m_per_s: v,
+                        vehicle_speed_m_per_s: speed_now(self.plant.time_s()),
                         ..held
                     };
                     let duration_s = to_s - self.plant.time_s();
-                    let (_, stopped) = a.advance_until(&mut self.plant, duration_s, &u, |p, before| {
-                        let o = p.outputs();
-                        let holds = machine.photo_holds_over(ring_m, o.ring_position_m);
-                        if may_change || !holds {
-                            // an event's tick may be reached from the step's start
-                            snapshots.push((samples.len() - 1, *before));
-                        }
-                        samples.push((p.time_s(), o));
-                        ring_m = o.ring_position_m;
-                        may_change |= !holds;
-                        edge_at_s.is_some() || holds
-                    });
+                    let (_, stopped) =
+                        a.advance_until_ramping(&mut self.plant, duration_s, &u, rate, |p, before| {
+                            let o = p.outputs();
+                            let holds = machine.photo_holds_over(ring_m, o.ring_position_m);
+                            if may_change || !holds {
+                                // an event's tick may be reached from the step's start
+                                snapshots.push((samples.len() - 1, *before));
+                            }
+                            samples.push((p.time_s(), o));
+                            ring_m = o.ring_position_m;
+                            may_change |= !holds;
+                            edge_at_s.is_some() || holds
+                        });
                     if stopped && edge_at_s.is_none() {
                         let t = self.plant.time_s();
                         edge_at_s = Some(t);
@@ -2010,7 +2037,11 @@ impl System {
                         c1 = c1.min(k.max(c0 + 1));
                         // the rest of this run up to it, without stopping
                         let rest_s = plant_t(c1.min(to_tick)) - self.plant.time_s();
-                        a.advance_until(&mut self.plant, rest_s, &u, |p, before| {
+                        let u = PlantInputs {
+                            vehicle_speed_m_per_s: speed_now(self.plant.time_s()),
+                            ..held
+                        };
+                        a.advance_until_ramping(&mut self.plant, rest_s, &u, rate, |p, before| {
                             snapshots.push((samples.len() - 1, *before));
                             samples.push((p.time_s(), p.outputs()));
                             true
@@ -2315,18 +2346,6 @@ fn with_coil_currents(
         ..u
     }
 }
-
-/// Ticks of a vehicle-speed ramp the plant takes at one speed inside a quiet stretch
-/// (the speed of the piece's middle tick): 50 ms, one of the adaptive solver's longest
-/// steps ([`DEFAULT_MAX_STEP_S`]). Tick by tick, a ramp would cap the plant's steps at
-/// one tick; in pieces at their middle speed the distance driven over a linear ramp is
-/// exact (the midpoint rule) at any piece length, where the tick-by-tick staircase runs
-/// 0.5·a·Δt behind (1.4 mm over mixed-60s's 0–10 km/h in 3 s). The speed the road load
-/// sees is off the tick's by at most 25 ms of the ramp (0.023 m/s on that ramp).
-/// Measured on mixed-60s against `--solver fixed`: the path within 4.3 mm over the
-/// whole run with 10, 25 or 50 ms pieces alike, the wheel-angle trace within 0.013 %
-/// of the 10 µs reference with each; 50 ms takes 7 % fewer plant steps than 10 ms.
-const RAMP_PIECE_TICKS: u64 = 50;
 
 /// Plant ticks advanced at once by the adaptive solver in a quiet stretch: 0.2 s, four
 /// of its longest steps ([`DEFAULT_MAX_STEP_S`]), so a chunk ends on a step of full

@@ -51,7 +51,10 @@
 //! six built-ins: all 300 within every bound), and `SBS_SWEEP_CONTROL=ecu` on the
 //! software ECU, where 12 of the 300 are outside a bound, open: the auxiliary motor's
 //! current falls through the trace's 0.5 A "on" threshold 2–5 ms early in its
-//! coast-down (docs/performance.md, "Generated runs").
+//! coast-down. `SBS_SWEEP_RAMPS=1` gives the runs speed ramps: 4 of 300 outside a
+//! bound, open, as the tick-by-tick adaptive run is too (two hose B bursts, two
+//! decisions a tick apart with the wheels 0.006° apart; docs/performance.md,
+//! "Generated runs").
 //!
 //! Run time: the reference is 10× a fixed run; the 20 built-in runs and the 100
 //! generated ones take about 22 s on two threads in the debug build of `cargo test` on
@@ -561,6 +564,50 @@ position = "left-hold"
         1e3 * shift
     );
     assert!(skipping.integration.ticks_skipped > 1000, "the turn runs ahead");
+    assert!(bad.is_empty(), "{bad:#?}");
+}
+
+#[test]
+fn a_speed_ramp_is_followed_without_a_staircase() {
+    // Regression: in a quiet stretch the speed ramp was taken in 50 ms pieces, each at
+    // its middle tick's speed. The distance was exact, but with the valve closed at the
+    // limit the aligning torque presses the wheels against the oil, and they answered
+    // each piece's speed at once: a staircase, the wheels up to 0.5° off the reference
+    // and P1 crossed late (2.6 % of the peak angle here; 40 of 300 generated runs with
+    // ramps outside a bound, `SBS_SWEEP_RAMPS`). Each plant step now takes the speed
+    // at its middle on the ramp.
+    let sc = Scenario::parse(
+        r#"
+name = "left-turn-speeding-up"
+duration_s = 5.0
+control = "fig5-dc"
+vehicle = "mf135"
+[[speed]]
+t_s = 0.0
+speed_kmh = 2.5
+[[speed]]
+t_s = 1.066
+speed_kmh = 2.5
+[[speed]]
+t_s = 4.24
+speed_kmh = 20.0
+[[lever]]
+t_s = 1.656
+position = "left"
+"#,
+        "left-turn-speeding-up",
+    )
+    .expect("the scenario parses");
+    let reference = run_of(&sc, None, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
+    let skipping = run_skipping_of(&sc, None, sbs_sim::system::DEFAULT_SOLVER_RTOL);
+    let (bad, shift) = compare("left turn speeding up", &reference, &skipping);
+    println!(
+        "trace error {:.3} %, largest edge shift {:.0} ms, {} ticks skipped",
+        100.0 * trace_error(&reference, &skipping),
+        1e3 * shift,
+        skipping.integration.ticks_skipped
+    );
+    assert!(skipping.integration.ticks_skipped > 1000, "the ramp runs ahead");
     assert!(bad.is_empty(), "{bad:#?}");
 }
 

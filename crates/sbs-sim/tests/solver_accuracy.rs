@@ -518,6 +518,25 @@ fn a_return_from_the_end_stop_through_a_cavity_stays_on_the_reference() {
     );
 }
 
+/// A regression scenario (TOML) run as `sbs simulate` runs it against the reference,
+/// its figures printed: the two runs, what is outside a bound, the largest edge shift.
+fn regression_run(toml: &str, label: &str) -> (Run, Run, Vec<String>, f64) {
+    let sc = Scenario::parse(toml, label).expect("the scenario parses");
+    let reference = run_of(&sc, None, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
+    let skipping = run_skipping_of(&sc, None, sbs_sim::system::DEFAULT_SOLVER_RTOL);
+    let (bad, shift) = compare(label, &reference, &skipping);
+    println!(
+        "{label}: trace error {:.3} %, max wheel angle {:.4}° against the reference's {:.4}°, \
+         largest edge shift {:.0} ms, {} ticks skipped",
+        100.0 * trace_error(&reference, &skipping),
+        skipping.summary.max_wheel_angle_deg,
+        reference.summary.max_wheel_angle_deg,
+        1e3 * shift,
+        skipping.integration.ticks_skipped
+    );
+    (reference, skipping, bad, shift)
+}
+
 #[test]
 fn an_event_at_a_tick_an_accepted_state_falls_on_ends_the_stretch() {
     // Regression: running ahead, a photo sensor's change found at a tick by the scan
@@ -529,7 +548,7 @@ fn an_event_at_a_tick_an_accepted_state_falls_on_ends_the_stretch() {
     // late, the turn 0.12° past the reference's 63.318° (found by the generated runs
     // with speed ramps, `SBS_SWEEP_RAMPS`; with ramp pieces of one tick it lost P1 for
     // 25 ms and ran to the end stop). The stretch now ends at such a tick.
-    let sc = Scenario::parse(
+    let (_, skipping, bad, _) = regression_run(
         r#"
 name = "left-turn-on-a-speed-ramp"
 duration_s = 5.0
@@ -552,16 +571,6 @@ t_s = 2.459
 position = "left-hold"
 "#,
         "left-turn-on-a-speed-ramp",
-    )
-    .expect("the scenario parses");
-    let reference = run_of(&sc, None, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
-    let skipping = run_skipping_of(&sc, None, sbs_sim::system::DEFAULT_SOLVER_RTOL);
-    let (bad, shift) = compare("left turn on a speed ramp", &reference, &skipping);
-    println!(
-        "max wheel angle {:.4}° against the reference's {:.4}°, largest edge shift {:.0} ms",
-        skipping.summary.max_wheel_angle_deg,
-        reference.summary.max_wheel_angle_deg,
-        1e3 * shift
     );
     assert!(skipping.integration.ticks_skipped > 1000, "the turn runs ahead");
     assert!(bad.is_empty(), "{bad:#?}");
@@ -576,7 +585,7 @@ fn a_speed_ramp_is_followed_without_a_staircase() {
     // and P1 crossed late (2.6 % of the peak angle here; 40 of 300 generated runs with
     // ramps outside a bound, `SBS_SWEEP_RAMPS`). Each plant step now takes the speed
     // at its middle on the ramp.
-    let sc = Scenario::parse(
+    let (_, skipping, bad, _) = regression_run(
         r#"
 name = "left-turn-speeding-up"
 duration_s = 5.0
@@ -596,16 +605,6 @@ t_s = 1.656
 position = "left"
 "#,
         "left-turn-speeding-up",
-    )
-    .expect("the scenario parses");
-    let reference = run_of(&sc, None, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
-    let skipping = run_skipping_of(&sc, None, sbs_sim::system::DEFAULT_SOLVER_RTOL);
-    let (bad, shift) = compare("left turn speeding up", &reference, &skipping);
-    println!(
-        "trace error {:.3} %, largest edge shift {:.0} ms, {} ticks skipped",
-        100.0 * trace_error(&reference, &skipping),
-        1e3 * shift,
-        skipping.integration.ticks_skipped
     );
     assert!(skipping.integration.ticks_skipped > 1000, "the ramp runs ahead");
     assert!(bad.is_empty(), "{bad:#?}");

@@ -541,38 +541,32 @@ fn regression_run(toml: &str, label: &str) -> (Run, Run, Vec<String>, f64) {
 fn an_event_at_a_tick_an_accepted_state_falls_on_ends_the_stretch() {
     // Regression: running ahead, a photo sensor's change found at a tick by the scan
     // of the interpolated ring takes the plant back to the last accepted state before
-    // the tick and on to it; when that state lies on the tick itself (the end of a
-    // speed ramp's 50 ms piece, or of a chunk), nothing was left to integrate, the
-    // second scan saw no interval over which a sensor may change, and the next chunk
-    // started at the tick without sensing it: P1's stop of the left turn came a tick
-    // late, the turn 0.12° past the reference's 63.318° (found by the generated runs
-    // with speed ramps, `SBS_SWEEP_RAMPS`; with ramp pieces of one tick it lost P1 for
-    // 25 ms and ran to the end stop). The stretch now ends at such a tick.
-    let (_, skipping, bad, _) = regression_run(
-        r#"
-name = "left-turn-on-a-speed-ramp"
-duration_s = 5.0
-control = "fig5-dc"
-vehicle = "mf135"
-[[speed]]
-t_s = 0.0
-speed_kmh = 0.0
-[[speed]]
-t_s = 1.223
-speed_kmh = 0.0
-[[speed]]
-t_s = 4.458
-speed_kmh = 5.0
-[[lever]]
-t_s = 0.279
-position = "left"
-[[lever]]
-t_s = 2.459
-position = "left-hold"
-"#,
-        "left-turn-on-a-speed-ramp",
+    // the tick and on to it; when that state lies on the tick itself (the end of a run
+    // of one speed, or of a chunk), nothing was left to integrate, the second scan saw
+    // no interval over which a sensor may change, and the next chunk started at the
+    // tick without sensing it. Found by the generated runs with speed ramps (then
+    // taken in 50 ms pieces: P1's stop a tick late, the turn 0.12° past the
+    // reference). Here the speed steps by 0.01 km/h at every tick while the left turn
+    // nears P1 (as a host that sends its speed each tick would have it), so every
+    // accepted state lies on a tick: without the fix P1's stop comes a tick late, the
+    // turn 0.11° past the reference's 63.236°. The stretch now ends at such a tick.
+    let mut toml = String::from(
+        "name = \"left-turn-speed-stepping\"\nduration_s = 3.0\ncontrol = \"fig5-dc\"\nvehicle = \"mf135\"\n\
+         [[lever]]\nt_s = 0.3\nposition = \"left\"\n",
     );
+    for k in 0..400 {
+        let t = 1.1 + 0.001 * k as f64;
+        for v in [0.01 * k as f64, 0.01 * (k + 1) as f64] {
+            toml += &format!("[[speed]]\nt_s = {t:.3}\nspeed_kmh = {v:.2}\n");
+        }
+    }
+    let (reference, skipping, bad, _) = regression_run(&toml, "left-turn-speed-stepping");
     assert!(skipping.integration.ticks_skipped > 1000, "the turn runs ahead");
+    assert!(
+        reference.summary.max_wheel_angle_deg < 63.5,
+        "P1 stops the turn short of the end stop: {}",
+        reference.summary.max_wheel_angle_deg
+    );
     assert!(bad.is_empty(), "{bad:#?}");
 }
 

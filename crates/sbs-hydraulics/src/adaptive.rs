@@ -133,6 +133,16 @@ pub const ABS_TOL: [f64; N_STATES] = [
     1e3, 1e3, 1e3, 1e3, 1e-5, 1e-4, 1e-4, 1e-2, 1e-4, 1e-2, 1e-4, 1e-4, 1e-1, 1e-8, 1e-3, 1e-3, 1e-5,
 ];
 
+/// Indices in [`PlantState::to_array`] of the pump's and the auxiliary pump's
+/// pressure, of chambers A and B, the rod's position, the main and the aux spool
+/// (what [`Edges::between`] reads).
+const PUMP_PA: usize = 0;
+const AUX_PA: usize = 1;
+const CHAMBER_A_PA: usize = 2;
+const CHAMBER_B_PA: usize = 3;
+const ROD_M: usize = 4;
+const MAIN_SPOOL: usize = 6;
+const AUX_SPOOL: usize = 8;
 /// Index of the vehicle's x in [`PlantState::to_array`], and of its y.
 const X_M: usize = 14;
 const Y_M: usize = 15;
@@ -281,7 +291,7 @@ impl Adaptive {
         }
         self.note_inputs(plant, u);
         let t_start = plant.time_s();
-        let t_end = plant.time_s() + duration_s;
+        let t_end = t_start + duration_s;
         let mut accepted = 0;
         loop {
             let left = t_end - plant.time_s();
@@ -570,19 +580,20 @@ impl Edges {
         let part = |x: f64, band: f64| (x > band) as i8 - (x < -band) as i8;
         let crosses = |x0: f64, x1: f64, band: f64| part(x0, band) != part(x1, band);
         let (sat_a_pa, sat_b_pa) = plant.flow_control_saturation_pa();
+        // the drop from P to a chamber, and a pressure above its relief's cracking
+        let drop = |y: &[f64; N_STATES], k: usize| y[PUMP_PA] - y[k];
+        let (relief, aux_relief) = (hp.relief_pressure_pa, hp.aux_relief_pressure_pa);
         Self {
-            kink: crosses(y0[6], y1[6], hp.main_valve.overlap_fraction)
-                || crosses(y0[8], y1[8], hp.aux_valve.overlap_fraction)
-                || crosses(y0[4], y1[4], hp.cylinder_half_stroke_m)
-                || crosses(y0[0] - y0[2], y1[0] - y1[2], sat_a_pa)
-                || crosses(y0[0] - y0[3], y1[0] - y1[3], sat_b_pa)
-                || crosses(y0[0] - hp.relief_pressure_pa, y1[0] - hp.relief_pressure_pa, 0.0)
-                || crosses(
-                    y0[1] - hp.aux_relief_pressure_pa,
-                    y1[1] - hp.aux_relief_pressure_pa,
-                    0.0,
-                ),
-            cavitating: y0[2] < 0.0 || y0[3] < 0.0 || y1[2] < 0.0 || y1[3] < 0.0,
+            kink: crosses(y0[MAIN_SPOOL], y1[MAIN_SPOOL], hp.main_valve.overlap_fraction)
+                || crosses(y0[AUX_SPOOL], y1[AUX_SPOOL], hp.aux_valve.overlap_fraction)
+                || crosses(y0[ROD_M], y1[ROD_M], hp.cylinder_half_stroke_m)
+                || crosses(drop(y0, CHAMBER_A_PA), drop(y1, CHAMBER_A_PA), sat_a_pa)
+                || crosses(drop(y0, CHAMBER_B_PA), drop(y1, CHAMBER_B_PA), sat_b_pa)
+                || crosses(y0[PUMP_PA] - relief, y1[PUMP_PA] - relief, 0.0)
+                || crosses(y0[AUX_PA] - aux_relief, y1[AUX_PA] - aux_relief, 0.0),
+            cavitating: [y0, y1]
+                .iter()
+                .any(|y| y[CHAMBER_A_PA] < 0.0 || y[CHAMBER_B_PA] < 0.0),
         }
     }
 }

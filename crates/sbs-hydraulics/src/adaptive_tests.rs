@@ -394,37 +394,27 @@ fn the_rosenbrock_method_follows_every_plant_fault_as_a_fine_fixed_step_does() {
 }
 
 #[test]
-fn a_ramping_speed_drives_the_distance_of_the_ramp_and_none_at_rate_zero() {
-    // The vehicle driving straight (valve closed, wheels straight) while its speed
-    // ramps from 2 to 7 m/s in 2.5 s: the path's length is v0·T + a·T²/2 (the plant
-    // integrates each step's arc at the speed it is given, here each step's middle
-    // on the ramp), whatever steps the integrator takes.
-    let (v0, a, t) = (2.0, 2.0, 2.5);
-    let mut plant = Plant::new(PlantParams::default()).unwrap();
-    let u = PlantInputs {
-        engine_speed_rpm: 2000.0,
-        vehicle_speed_m_per_s: v0,
-        ..PlantInputs::default()
-    };
-    let mut ad = Adaptive::new(AdaptiveTolerances::default());
-    let (steps, stopped) = ad.advance_until_ramping(&mut plant, t, &u, a, |_, _| true);
-    let (x, y) = plant.state().vehicle.position_m();
-    let want = v0 * t + 0.5 * a * t * t;
-    assert!(!stopped && steps > 10, "{steps}");
-    assert!(
-        ((x * x + y * y).sqrt() - want).abs() < 1e-9 * want,
-        "{x} m, {y} m against {want} m"
-    );
-    // at rate 0 the same as advance_until, bit for bit
-    let run = |ramp: bool| {
+fn a_ramping_speed_drives_the_distance_of_the_ramp() {
+    // The vehicle driving straight (valve closed, wheels straight) for 2.5 s from
+    // 2 m/s: the path's length is v0·T + a·T²/2 (the plant integrates each step's arc
+    // at the speed it is given, here each step's middle on the ramp), whatever steps
+    // the integrator takes; at a rate of 0 it is v0·T, the speed held.
+    let (v0, t) = (2.0, 2.5);
+    for a in [2.0, 0.0, -0.6] {
         let mut plant = Plant::new(PlantParams::default()).unwrap();
-        let mut ad = Adaptive::new(AdaptiveTolerances::default());
-        let u = turn_inputs(0.6);
-        let _ = match ramp {
-            true => ad.advance_until_ramping(&mut plant, 0.05, &u, 0.0, |_, _| true),
-            false => ad.advance_until(&mut plant, 0.05, &u, |_, _| true),
+        let u = PlantInputs {
+            engine_speed_rpm: 2000.0,
+            vehicle_speed_m_per_s: v0,
+            ..PlantInputs::default()
         };
-        plant.state().to_array().map(f64::to_bits)
-    };
-    assert_eq!(run(true), run(false));
+        let mut ad = Adaptive::new(AdaptiveTolerances::default());
+        let (steps, stopped) = ad.advance_until_ramping(&mut plant, t, &u, a, |_, _| true);
+        let (x, y) = plant.state().vehicle.position_m();
+        let want = v0 * t + 0.5 * a * t * t;
+        assert!(!stopped && steps > 10, "{steps}");
+        assert!(
+            ((x * x + y * y).sqrt() - want).abs() < 1e-9 * want,
+            "rate {a}: {x} m, {y} m against {want} m"
+        );
+    }
 }

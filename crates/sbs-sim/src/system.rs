@@ -96,7 +96,9 @@ pub const DEFAULT_SOLVER_RTOL: f64 = 3e-3;
 /// the 50 ms it was, the longer step takes 7 % fewer plant evaluations on `mixed-60s`
 /// (11 % on the benchmark's turn, at rest) with the accuracy test's figures unchanged
 /// to their printed digits. What it costs is in the rows' path: `mixed-60s`'s stays
-/// within 6.4 mm of the fixed run's (4.3 mm at 50 ms), and `circle-10kmh`'s
+/// within 13 mm of the fixed run's over its 75 m (the largest distance between the
+/// two traces' x, y; 9.8 mm before the fifth stage's cuts of the plant's kinks,
+/// docs/performance.md), and `circle-10kmh`'s
 /// `path_radius_m`, the rows' polyline length over the heading change, is 4.78616 m
 /// against the fixed run's 4.78677 m (4.78668 m at 50 ms): 1.3e-4 short, the chords'
 /// length against the arc's.
@@ -2002,19 +2004,17 @@ impl System {
                         continue;
                     }
                     // On a ramp, the speed the ticks hold in turn (each its start's)
-                    // made a line through their middles: the plant's speed at its
-                    // present time on it.
-                    let speed_now = |t: f64| {
-                        if rate == 0.0 {
+                    // made a line through their middles: the plant's inputs at time t,
+                    // the speed on it.
+                    let inputs_at = |t: f64| PlantInputs {
+                        vehicle_speed_m_per_s: if rate == 0.0 {
                             v
                         } else {
                             v + rate * (t - plant_t(r0) - 0.5 * dt)
-                        }
-                    };
-                    let u = PlantInputs {
-                        vehicle_speed_m_per_s: speed_now(self.plant.time_s()),
+                        },
                         ..held
                     };
+                    let u = inputs_at(self.plant.time_s());
                     let duration_s = to_s - self.plant.time_s();
                     let (_, stopped) =
                         a.advance_until_ramping(&mut self.plant, duration_s, &u, rate, |p, before| {
@@ -2037,10 +2037,7 @@ impl System {
                         c1 = c1.min(k.max(c0 + 1));
                         // the rest of this run up to it, without stopping
                         let rest_s = plant_t(c1.min(to_tick)) - self.plant.time_s();
-                        let u = PlantInputs {
-                            vehicle_speed_m_per_s: speed_now(self.plant.time_s()),
-                            ..held
-                        };
+                        let u = inputs_at(self.plant.time_s());
                         a.advance_until_ramping(&mut self.plant, rest_s, &u, rate, |p, before| {
                             snapshots.push((samples.len() - 1, *before));
                             samples.push((p.time_s(), p.outputs()));
@@ -2157,7 +2154,7 @@ impl System {
                         // seen in the integrator's own state at c1: the next step senses
                         // it. Also when the scan found the event at a tick the plant was
                         // taken back to: the second scan, from an accepted state at the
-                        // tick itself (a ramp piece's or a chunk's end), has nothing left
+                        // tick itself (the end of a run of one speed, or of a chunk), has nothing left
                         // to integrate, sees no interval over which a sensor may change,
                         // and would let the next chunk start at the tick unsensed (test
                         // `an_event_at_a_tick_an_accepted_state_falls_on_ends_the_stretch`).

@@ -374,7 +374,8 @@ pub fn size(
         let mut t = 0.0;
         for i in 0..n {
             let s = s_w * (i as f64 + 0.5) / n as f64;
-            let w = w0 - r_m * d * pressure_at(s) / (k * k);
+            // the motor's torque k·(V − k·ω)/R carries the pump's d·p and the drag
+            let w = w0 - r_m * (d * pressure_at(s) + h.aux_motor_friction_torque_n_m) / (k * k);
             if w <= 0.0 {
                 return None;
             }
@@ -416,7 +417,7 @@ pub fn size(
     steps.push(Step {
         what: "auxiliary pump on motor M",
         rule: format!(
-            "smallest R10 pump with ∫ds·A/(d·(ω0 − R·d·p(s)/k²)) ≤ {}·t_W, d = D/2π, k = V/ω0",
+            "smallest R10 pump with ∫ds·A/(d·(ω0 − R·(d·p(s) + T_drag)/k²)) ≤ {}·t_W, d = D/2π, k = V/ω0",
             opts.aux_time_factor
         ),
         result: format!("{aux_disp} cm³/rev"),
@@ -570,8 +571,8 @@ mod tests {
         let k = h.aux_motor_rated_voltage_v / h.aux_motor_no_load_speed_rad_per_s;
         let t_w = PlantParams::default().linkage.standstill_kingpin_torque_nm();
         let p_light = (t_w / 0.155 + h.seal_coulomb_friction_n) / s.force_area_m2 + 2e5;
-        let w =
-            h.aux_motor_no_load_speed_rad_per_s - h.aux_motor_resistance_ohm * smaller * p_light / (k * k);
+        let w = h.aux_motor_no_load_speed_rad_per_s
+            - h.aux_motor_resistance_ohm * (smaller * p_light + h.aux_motor_friction_torque_n_m) / (k * k);
         let fastest = s.flow_area_m2 * s.stroke_to_angle_m / (smaller * w);
         assert!(fastest > o.aux_time_factor * 1.0, "{fastest}");
     }

@@ -403,9 +403,75 @@ fn check_valve_stuck_closed_gives_no_aux_delivery_and_the_motor_runs_unloaded() 
     let o = plant.outputs();
     assert_eq!(o.aux_pump_flow_m3_per_s, 0.0);
     assert!(wheel_deg(&plant).abs() < 0.01);
-    // No pump torque: the motor reaches its no-load speed (τ ≈ 17 ms).
-    let w0 = h.aux_motor_no_load_speed_rad_per_s;
-    assert!((o.aux_motor_speed_rad_per_s - w0).abs() < 1e-3 * w0);
+    // No pump torque: the motor reaches its no-load speed (τ ≈ 17 ms), where its
+    // torque k·(V − k·ω)/R carries the drag alone: ω = V/k − R·T_drag/k².
+    let k = h.aux_motor_emf_constant_v_s();
+    let w0 = h.aux_motor_rated_voltage_v / k
+        - h.aux_motor_resistance_ohm * h.aux_motor_friction_torque_n_m / (k * k);
+    assert!(w0 < h.aux_motor_no_load_speed_rad_per_s - 1.0);
+    assert!(
+        (o.aux_motor_speed_rad_per_s - w0).abs() < 1e-3 * w0,
+        "{} against {w0}",
+        o.aux_motor_speed_rad_per_s
+    );
+}
+
+#[test]
+fn a_motor_switched_off_carries_no_current_and_its_drag_brings_it_to_rest() {
+    // The check valve stuck closed takes the pump's torque away, so the rotor, once
+    // its circuit opens, slows on the drag alone at T_drag/J: from ω₀ it stops at
+    // t = J·ω₀/T_drag (1.24 s for the defaults) and stays there. Through a circuit
+    // left closed at 0 V (a short) the same rotor would brake at once, −k·ω/R.
+    let d = PlantParams::default();
+    let h = &d.hydraulics;
+    let on = PlantInputs {
+        aux_motor_voltage_v: h.aux_motor_rated_voltage_v,
+        ..PlantInputs::default()
+    };
+    let spun_up = || {
+        let mut plant = Plant::new(d.clone()).unwrap();
+        plant.set_fault(PlantFault::CheckValveStuckClosed);
+        run(&mut plant, 0.3, on);
+        plant
+    };
+    let k = h.aux_motor_emf_constant_v_s();
+    let mut shorted = spun_up();
+    let w0 = shorted.outputs().aux_motor_speed_rad_per_s;
+    shorted.step(DT, &PlantInputs::default());
+    let braking = shorted.outputs().aux_motor_current_a;
+    assert!(
+        braking < -0.9 * k * w0 / h.aux_motor_resistance_ohm,
+        "{braking} A"
+    );
+
+    let mut plant = spun_up();
+    let off = PlantInputs {
+        aux_motor_circuit_open: true,
+        ..PlantInputs::default()
+    };
+    let decel = h.aux_motor_friction_torque_n_m / h.aux_motor_inertia_kg_m2;
+    let stop_s = w0 / decel;
+    assert!(stop_s > 1.0 && stop_s < 1.5, "{stop_s} s");
+    let mut t = 0.0;
+    let mut last_w = w0;
+    while t < stop_s + 0.05 {
+        plant.step(DT, &off);
+        t += DT;
+        let o = plant.outputs();
+        assert_eq!(o.aux_motor_current_a, 0.0, "at {t} s");
+        let w = o.aux_motor_speed_rad_per_s;
+        assert!(w <= last_w, "the rotor sped up at {t} s");
+        last_w = w;
+        if t < stop_s - 1e-3 {
+            // a constant deceleration: the explicit step is exact to round-off
+            let expected = w0 - decel * t;
+            assert!(
+                (w - expected).abs() < 1e-6 * w0,
+                "{w} against {expected} at {t} s"
+            );
+        }
+    }
+    assert_eq!(plant.outputs().aux_motor_speed_rad_per_s, 0.0);
 }
 
 #[test]
@@ -447,7 +513,7 @@ fn shutoff_valve_stuck_closed_blocks_its_line_and_stuck_open_ignores_its_coil() 
         angles[i] = wheel_deg(&plant);
         assert_ledger_closes(&plant);
     }
-    assert!(angles[0] < -20.0 && angles[1].abs() < 1.0, "{angles:?}");
+    assert!(angles[0] < -15.0 && angles[1].abs() < 1.0, "{angles:?}");
 }
 
 #[test]

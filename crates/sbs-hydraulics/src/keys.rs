@@ -522,6 +522,14 @@ pub const PLANT_KEYS: &[PlantKey] = &[
         "auxiliary motor and pump inertia",
     ),
     k(
+        "hydraulics.aux_motor_friction_torque_n_m",
+        "N·m",
+        1.0,
+        NONNEG,
+        NOMAX,
+        "auxiliary motor and pump drag (Coulomb)",
+    ),
+    k(
         "hydraulics.secondary_reservoir_l",
         "L",
         LITRE,
@@ -755,6 +763,7 @@ impl PlantParams {
             "hydraulics.aux_motor_no_load_speed_rpm" => &mut h.aux_motor_no_load_speed_rad_per_s,
             "hydraulics.aux_motor_resistance_ohm" => &mut h.aux_motor_resistance_ohm,
             "hydraulics.aux_motor_inertia_kg_m2" => &mut h.aux_motor_inertia_kg_m2,
+            "hydraulics.aux_motor_friction_torque_n_m" => &mut h.aux_motor_friction_torque_n_m,
             "hydraulics.secondary_reservoir_l" => &mut h.secondary_reservoir_volume_m3,
             "linkage.scrub_residual_fraction" => &mut l.scrub_residual_fraction,
             "linkage.scrub_decay_speed_m_per_s" => &mut l.scrub_decay_speed_m_per_s,

@@ -340,6 +340,14 @@ pub struct HydraulicsParams {
     /// constant J·R/k² ≈ 17 ms, so the pump is up to speed within the 0.1 s of
     /// DESIGN.md §6.
     pub aux_motor_inertia_kg_m2: f64,
+    /// Auxiliary motor and pump drag, a Coulomb torque against the rotor's turning, N·m.
+    /// Default 0.05 N·m (assumed, as the paper gives no motor data: a no-load current
+    /// of ≈ 0.65 A at the default EMF constant, 0.076 V·s; brushes and bearings of a
+    /// 0.5 kW class motor and the pump's mechanical losses at no pressure). It is what
+    /// stops a rotor left unpowered: switched off, the armature's circuit opens and
+    /// carries no current, the pump's load brakes the rotor down to the speed at which
+    /// its leakage takes all its delivery, and the drag brings it to rest.
+    pub aux_motor_friction_torque_n_m: f64,
     /// Initial oil in the secondary reservoir, m³. Default 2 L.
     pub secondary_reservoir_volume_m3: f64,
 }
@@ -397,6 +405,7 @@ impl Default for HydraulicsParams {
             aux_motor_no_load_speed_rad_per_s: 3000.0 * 2.0 * PI / 60.0,
             aux_motor_resistance_ohm: 0.5,
             aux_motor_inertia_kg_m2: 2.0e-4,
+            aux_motor_friction_torque_n_m: 0.05,
             secondary_reservoir_volume_m3: 2.0e-3,
         }
     }
@@ -817,6 +826,10 @@ impl PlantParams {
         )?;
         positive(h.aux_motor_resistance_ohm, "hydraulics.aux_motor_resistance")?;
         positive(h.aux_motor_inertia_kg_m2, "hydraulics.aux_motor_inertia")?;
+        non_negative(
+            h.aux_motor_friction_torque_n_m,
+            "hydraulics.aux_motor_friction_torque",
+        )?;
         non_negative(
             h.secondary_reservoir_volume_m3,
             "hydraulics.secondary_reservoir_volume",

@@ -63,8 +63,15 @@ pub struct PlantInputs {
     /// Current in shut-off solenoid V2, A. Energised = the main line to chamber B
     /// closed.
     pub v2_current_a: f64,
-    /// Voltage across the auxiliary DC motor M, V (0 = off).
+    /// Voltage the drive puts across the auxiliary DC motor M's armature, V, while its
+    /// circuit is closed.
     pub aux_motor_voltage_v: f64,
+    /// The auxiliary motor's armature circuit is open: no current flows whatever the
+    /// voltage or the rotor's speed (the ECU's motor relay or Fig 8's diodes off, the
+    /// winding broken). Closed (`false`, the default), the armature carries
+    /// (V − k·ω)/R either way; 0 V through a closed circuit is a short that brakes a
+    /// turning rotor.
+    pub aux_motor_circuit_open: bool,
     /// Engine speed driving the main pump, rpm (0 = engine off).
     pub engine_speed_rpm: f64,
     /// Vehicle forward speed, m/s.
@@ -320,6 +327,10 @@ struct Consts {
     mass: f64,
     torque_scrub_standstill: f64,
     motor_k: f64,
+    /// The aux motor's drag torque, N·m ([`HydraulicsParams::aux_motor_friction_torque_n_m`]).
+    motor_drag_nm: f64,
+    /// 1 / the aux motor's and pump's inertia, 1/(kg·m²).
+    inv_motor_inertia: f64,
     inv_beta: f64,
     inv_resistance: f64,
     inv_wheelbase: f64,
@@ -333,6 +344,68 @@ struct Consts {
     vol_floor: f64,
     /// ε² of the friction's smooth sign, (m/s)².
     friction_eps_sq: f64,
+}
+
+impl Consts {
+    /// The auxiliary motor's armature current at the rotor speed `w_rad_per_s`, A:
+    /// (V − k·ω)/R through a closed circuit, none through an open one
+    /// ([`PlantInputs::aux_motor_circuit_open`]).
+    #[inline(always)]
+    fn armature_current_a(&self, u: &PlantInputs, w_rad_per_s: f64) -> f64 {
+        if u.aux_motor_circuit_open {
+            0.0
+        } else {
+            (u.aux_motor_voltage_v - self.motor_k * w_rad_per_s) * self.inv_resistance
+        }
+    }
+
+    /// The auxiliary motor-pump's speed after a step `h_s` from `w_rad_per_s`, rad/s:
+    /// J·ω̇ = k·i − T_pump − T_drag. Through a closed circuit i = (V − k·ω)/R is taken
+    /// at the new speed (implicit in the back-EMF: `closed_inv_den` is
+    /// 1/(J + h·k²/R)); through an open one i = 0. Never below 0: the inlet check
+    /// valve holds the pump against turning backwards, and a rotor at rest stays there
+    /// until the motor's torque exceeds the pump's and the drag.
+    #[inline(always)]
+    fn motor_speed_after(
+        &self,
+        h_s: f64,
+        w_rad_per_s: f64,
+        u: &PlantInputs,
+        pump_torque_nm: f64,
+        inertia_kg_m2: f64,
+        closed_inv_den: f64,
+    ) -> f64 {
+        let (drive_nm, inv_den) = if u.aux_motor_circuit_open {
+            (0.0, self.inv_motor_inertia)
+        } else {
+            (
+                self.motor_k * u.aux_motor_voltage_v * self.inv_resistance,
+                closed_inv_den,
+            )
+        };
+        let w =
+            (inertia_kg_m2 * w_rad_per_s + h_s * (drive_nm - pump_torque_nm - self.motor_drag_nm)) * inv_den;
+        // written so that a NaN stays a NaN for the sanity checks
+        if w < 0.0 {
+            0.0
+        } else {
+            w
+        }
+    }
+
+    /// The auxiliary motor-pump's acceleration at the speed `w_rad_per_s` with the
+    /// armature current `current_a` and the pump's torque, rad/s²: the motor's torque
+    /// less the pump's and the drag; at rest, none unless that is positive (the stop
+    /// of [`Self::motor_speed_after`]).
+    #[inline(always)]
+    fn motor_acceleration(&self, w_rad_per_s: f64, current_a: f64, pump_torque_nm: f64) -> f64 {
+        let net_nm = self.motor_k * current_a - pump_torque_nm - self.motor_drag_nm;
+        if w_rad_per_s > 0.0 || net_nm > 0.0 {
+            net_nm * self.inv_motor_inertia
+        } else {
+            0.0
+        }
+    }
 }
 
 /// The road's load on the rod at one vehicle speed (recomputed when it changes).
@@ -800,6 +873,8 @@ impl Plant {
             mass: h.piston_mass_kg + params.linkage.steered_mass_kg,
             torque_scrub_standstill: params.linkage.standstill_kingpin_torque_nm(),
             motor_k: h.aux_motor_emf_constant_v_s(),
+            motor_drag_nm: h.aux_motor_friction_torque_n_m,
+            inv_motor_inertia: 1.0 / h.aux_motor_inertia_kg_m2,
             inv_beta: 1.0 / h.bulk_modulus_pa,
             inv_resistance: 1.0 / h.aux_motor_resistance_ohm,
             inv_wheelbase: 1.0 / params.vehicle.wheelbase_m,
@@ -1139,7 +1214,7 @@ impl Plant {
             relief(px, h.aux_relief_pressure_pa, c.aux_relief_g)
         };
         e.pump_torque = if flowing { c.aux_pump_m3_per_rad * px } else { 0.0 };
-        e.motor_current = (u.aux_motor_voltage_v - c.motor_k * w) * c.inv_resistance;
+        e.motor_current = c.armature_current_a(u, w);
     }
 
     /// Capacitances V/β of the four nodes (β falling below 0 bar gauge: cavitation),
@@ -1479,7 +1554,7 @@ impl Plant {
             if self.fx.stalled {
                 0.0
             } else {
-                (c.motor_k * e.motor_current - e.pump_torque) / h.aux_motor_inertia_kg_m2
+                c.motor_acceleration(state.aux_motor_speed_rad_per_s, e.motor_current, e.pump_torque)
             },
             e.q_xrel.q + e.q_axt.q + e.q_bxt.q - e.q_xp.q,
             speed * libm::cos(psi),
@@ -1521,7 +1596,7 @@ impl Plant {
         self.integrate_general(dt_s, &u);
         if self.fx.stalled {
             self.state.aux_motor_speed_rad_per_s = 0.0;
-            self.last.motor_current = u.aux_motor_voltage_v * self.c.inv_resistance;
+            self.last.motor_current = self.c.armature_current_a(&u, 0.0);
         }
     }
 
@@ -1823,15 +1898,15 @@ impl Plant {
         lag(&mut st.v2_closure, u2);
     }
 
-    /// The auxiliary motor J·ω̇ = k·(V − k·ω)/R − T_pump, implicit in the back-EMF;
-    /// returns its current at the new speed, A.
+    /// The auxiliary motor over a step ([`Consts::motor_speed_after`]); returns its
+    /// current at the new speed, A.
     fn advance_aux_motor(&mut self, h: f64, u: &PlantInputs, e: &Eval) -> f64 {
-        let (km, ir) = (self.c.motor_k, self.c.inv_resistance);
         let j = self.params.hydraulics.aux_motor_inertia_kg_m2;
         let w = &mut self.state.aux_motor_speed_rad_per_s;
-        *w =
-            (j * *w + h * (km * u.aux_motor_voltage_v * ir - e.pump_torque)) * self.step_consts.motor_inv_den;
-        (u.aux_motor_voltage_v - km * *w) * ir
+        *w = self
+            .c
+            .motor_speed_after(h, *w, u, e.pump_torque, j, self.step_consts.motor_inv_den);
+        self.c.armature_current_a(u, *w)
     }
 
     /// The vehicle's kinematic single-track path over the step, with the curvature

@@ -396,7 +396,7 @@ impl Plant {
             relief(px, h.aux_relief_pressure_pa, c.aux_relief_g)
         };
         let pump_torque = if flowing { c.aux_pump_m3_per_rad * px } else { 0.0 };
-        let motor_current = (u.aux_motor_voltage_v - c.motor_k * w) * c.inv_resistance;
+        let motor_current = c.armature_current_a(u, w);
 
         // Capacitances V/β.
         let beta = h.bulk_modulus_pa;
@@ -842,15 +842,20 @@ impl Plant {
         lag(&mut ns.v1_closure, u1);
         lag(&mut ns.v2_closure, u2);
 
-        // Auxiliary motor: J ω̇ = k (V − k ω)/R − T_pump, implicit in the back-EMF.
-        let hp = &self.params.hydraulics;
-        let (km, ir, j) = (self.c.motor_k, self.c.inv_resistance, hp.aux_motor_inertia_kg_m2);
+        // Auxiliary motor: J ω̇ = k·i − T_pump − T_drag, implicit in the back-EMF.
+        let j = self.params.hydraulics.aux_motor_inertia_kg_m2;
         // AUX_IDLE: ω = 0, V = 0, no pump torque: the update gives 0.
         ns.aux_motor_speed_rad_per_s = if AUX_IDLE {
             0.0
         } else {
-            (j * ns.aux_motor_speed_rad_per_s + h * (km * u.aux_motor_voltage_v * ir - e.pump_torque))
-                * self.step_consts.motor_inv_den
+            self.c.motor_speed_after(
+                h,
+                ns.aux_motor_speed_rad_per_s,
+                u,
+                e.pump_torque,
+                j,
+                self.step_consts.motor_inv_den,
+            )
         };
 
         let new_pose = PoseTerms::new(&self.linkage.pose(ns.rod_position_m));
@@ -869,7 +874,7 @@ impl Plant {
             motor_current: if AUX_IDLE {
                 0.0
             } else {
-                (u.aux_motor_voltage_v - km * ns.aux_motor_speed_rad_per_s) * ir
+                self.c.armature_current_a(u, ns.aux_motor_speed_rad_per_s)
             },
         };
 

@@ -127,6 +127,8 @@ struct Linear {
     gh: f64,
     beta: [f64; PRESSURES],
     volume_m3: [f64; PRESSURES],
+    /// The aux motor's armature circuit is open ([`PlantInputs::aux_motor_circuit_open`]).
+    motor_circuit_open: bool,
 }
 
 impl Plant {
@@ -173,6 +175,7 @@ impl Plant {
             gh,
             beta,
             volume_m3: core::array::from_fn(|i| cap[i] * beta[i]),
+            motor_circuit_open: u.aux_motor_circuit_open,
         };
         let f0 = self.rates_stored(&st0, u, &e0);
         // the stages: u_i from f at z + Σ a_ij·u_j (a stage whose argument is the
@@ -208,7 +211,8 @@ impl Plant {
         y_new[13] = y_new[13].max(0.0);
         y_new[10] = y_new[10].clamp(0.0, 1.0);
         y_new[11] = y_new[11].clamp(0.0, 1.0);
-        if self.fx.stalled {
+        // the aux rotor: held at rest by a stall, never backwards (the check valve)
+        if self.fx.stalled || y_new[12] < 0.0 {
             y_new[12] = 0.0;
         }
         let estimate: Z = core::array::from_fn(|i| {
@@ -291,9 +295,12 @@ impl Plant {
         let tau = hp.shutoff_time_constant_s;
         k[10] = r[10] / (a + 1.0 / tau);
         k[11] = r[11] / (a + 1.0 / tau);
-        // The aux motor, implicit in its back-EMF (J·ω̇ = k·(V − k·ω)/R − T).
+        // The aux motor, implicit in its back-EMF (J·ω̇ = k·(V − k·ω)/R − T) through a
+        // closed circuit; an open one carries no current and has no such slope.
         k[12] = if self.fx.stalled {
             0.0
+        } else if lin.motor_circuit_open {
+            r[12] / a
         } else {
             r[12] / (a + c.motor_k * c.motor_k * c.inv_resistance / hp.aux_motor_inertia_kg_m2)
         };
@@ -339,7 +346,7 @@ impl Plant {
         lg.displaced_m3 += (aa - ab) * ds_m;
         lg.swept_a_m3 += aa * ds_m;
         let motor_current = if self.fx.stalled {
-            u.aux_motor_voltage_v * self.c.inv_resistance
+            self.c.armature_current_a(u, 0.0)
         } else {
             e1.motor_current
         };

@@ -532,12 +532,22 @@ fn auxiliary_circuit_steers_with_main_pump_stopped() {
         "v {v} q/A {}",
         q / h.area_a_m2()
     );
-    // The motor is up to speed well inside 0.1 s (DESIGN.md §6) and draws current.
+    // The motor is up to speed well inside 0.1 s (DESIGN.md §6) and draws current:
+    // at the speed where its torque k·(V − k·ω)/R carries the pump's D·p_X and the
+    // drag, ω = (V − R·(D·p_X + T_drag)/k)/k.
     let mut pl2 = Plant::new(PlantParams::default()).unwrap();
     run(&mut pl2, DT, 0.1, |_| aux_left, |_| {});
-    let no_load = h.aux_motor_no_load_speed_rad_per_s;
-    assert!(pl2.outputs().aux_motor_speed_rad_per_s > 0.8 * no_load);
-    assert!(pl2.outputs().aux_motor_current_a > 1.0);
+    let o = pl2.outputs();
+    let k = h.aux_motor_emf_constant_v_s();
+    let load_nm = h.aux_pump_displacement_m3_per_rev / (2.0 * PI) * pl2.state().aux_pressure_pa
+        + h.aux_motor_friction_torque_n_m;
+    let loaded = (24.0 - h.aux_motor_resistance_ohm * load_nm / k) / k;
+    assert!(
+        (o.aux_motor_speed_rad_per_s - loaded).abs() < 0.02 * loaded,
+        "{} rad/s against {loaded}",
+        o.aux_motor_speed_rad_per_s
+    );
+    assert!(o.aux_motor_current_a > 1.0);
 }
 
 #[test]
@@ -941,6 +951,8 @@ fn random_input_sequences_stay_finite_and_conserve_oil() {
                     v1_current_a: coil(next()),
                     v2_current_a: coil(next()),
                     aux_motor_voltage_v: if next() < 0.5 { 0.0 } else { 24.0 },
+                    // switched off, or (the last draw) through a relay left closed
+                    aux_motor_circuit_open: next() < 0.5,
                     engine_speed_rpm: if next() < 0.3 {
                         0.0
                     } else {
@@ -1086,6 +1098,7 @@ fn random_case(plant: &Plant, path: usize, r: &mut dyn FnMut() -> f64) -> (Plant
         v1_current_a: coil(r()),
         v2_current_a: coil(r()),
         aux_motor_voltage_v: if aux_idle { 0.0 } else { 24.0 * r() },
+        aux_motor_circuit_open: !aux_idle && r() < 0.3,
         engine_speed_rpm: if r() < 0.2 { 0.0 } else { 2500.0 * r() },
         vehicle_speed_m_per_s: 5.0 * r(),
     };

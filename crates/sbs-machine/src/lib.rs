@@ -89,6 +89,8 @@ pub struct Machine {
     pub main_pressure: Option<PressureSensor>,
     /// Voltage across the motor over the last tick, V.
     motor_voltage_v: f64,
+    /// Whether the motor's armature circuit was open over the last tick.
+    motor_circuit_open: bool,
 }
 
 impl Machine {
@@ -111,6 +113,7 @@ impl Machine {
             was: None,
             main_pressure: None,
             motor_voltage_v: 0.0,
+            motor_circuit_open: true,
         }
     }
 
@@ -200,6 +203,9 @@ impl Machine {
         } else {
             0.0
         };
+        // A drive of no level is an open contact (the ECU's motor relay, Fig 8's diodes
+        // blocking), not a short across the armature: the motor carries no current.
+        self.motor_circuit_open = !self.motor_fitted || out.aux_motor.level() == 0.0;
     }
 
     /// The voltage [`Machine::drive`] puts across each coil's winding for the drives
@@ -232,6 +238,12 @@ impl Machine {
     /// Voltage across the auxiliary motor over the last tick, V.
     pub fn motor_voltage_v(&self) -> f64 {
         self.motor_voltage_v
+    }
+
+    /// Whether the auxiliary motor's armature circuit was open over the last tick: no
+    /// motor fitted, or its drive off (no current flows, whatever the rotor's speed).
+    pub fn motor_circuit_open(&self) -> bool {
+        self.motor_circuit_open
     }
 }
 

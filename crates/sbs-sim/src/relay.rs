@@ -41,6 +41,12 @@ use sbs_machine::{
     WasParams, WindingParams,
 };
 
+/// Current through the netlist's motor above which its circuit conducts, A. An open
+/// circuit carries the leak conductance's nanoamperes
+/// ([`sbs_circuit::LEAK_CONDUCTANCE_S`]: < 25 nA at 24 V); a closed one,
+/// (V − k·ω)/R through half an ohm, which is this much only within 0.5 µV of the EMF.
+const MOTOR_CONDUCTING_A: f64 = 1e-6;
+
 fn circuit_err(n: &Netlist, what: String) -> SystemError {
     SystemError::Circuit {
         circuit: n.name.clone(),
@@ -243,7 +249,20 @@ impl Controller for RelayController {
             };
             out.set_coil(c, level(circuit, self.coils[c as usize], supply_v));
         }
-        out.aux_motor = level(&self.aux, self.motor, inputs.aux_supply_voltage_v);
+        // M is fed through the diodes d1/d2: with both blocking (no switch pressed, or the
+        // back-EMF above the feed) the network carries no current through it and its
+        // terminals float at the EMF. That is an open circuit, not a voltage, for the
+        // plant, whose rotor slows over the tick (a voltage equal to the EMF at its
+        // start would drive a small current through the plant's armature).
+        let motor_conducts = self
+            .motor
+            .and_then(|m| self.aux.current_a(m))
+            .is_some_and(|i| i.abs() > MOTOR_CONDUCTING_A);
+        out.aux_motor = if motor_conducts {
+            level(&self.aux, self.motor, inputs.aux_supply_voltage_v)
+        } else {
+            Drive::Off
+        };
 
         // contactor timers, fuses: transitions at the end of the tick (a transition
         // re-solves the network: the solve count tells)

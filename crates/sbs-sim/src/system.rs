@@ -1379,6 +1379,8 @@ impl System {
                 } else {
                     m.motor_voltage_v().max(0.0)
                 },
+                // an open winding (a fault) or a drive that is off: no current
+                aux_motor_circuit_open: self.motor_open || m.motor_circuit_open(),
                 engine_speed_rpm: if self.engine_on {
                     self.engine_speed_rpm
                 } else {

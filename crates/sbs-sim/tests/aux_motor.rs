@@ -80,3 +80,44 @@ fn the_circuit_and_the_plant_carry_one_motor_current() {
         "the 30 A fuse takes the inrush"
     );
 }
+
+/// The ECU stops the auxiliary motor through a relay: an open contact, not a short.
+/// From the tick its drive goes off the armature carries no current (the plant once
+/// took the drive's 0 V as a short and braked the rotor with −k·ω/R, −41 A), and the
+/// rotor, still turning, slows on the pump's load and its drag to rest.
+#[test]
+fn a_motor_the_ecu_switches_off_carries_no_current_and_coasts_to_rest() {
+    use sbs_control::Drive;
+    let sc = Scenario::load("engine-stall-mid-turn").unwrap();
+    let p = sbs_sim::runner::prepare(&sc, None, Some("ecu")).unwrap();
+    let mut sys = p.system(Steps::default()).unwrap();
+    let mut was_on = false;
+    let mut off_at_rad_per_s = None;
+    let mut last_w = f64::INFINITY;
+    let mut rest_ticks = 0;
+    for _ in 0..5000 {
+        sys.step();
+        let on = sys.controller_outputs().aux_motor != Drive::Off;
+        let o = sys.plant().outputs();
+        if was_on && !on && off_at_rad_per_s.is_none() {
+            off_at_rad_per_s = Some(o.aux_motor_speed_rad_per_s);
+        }
+        was_on |= on;
+        if on {
+            last_w = f64::INFINITY;
+        } else if off_at_rad_per_s.is_some() {
+            assert_eq!(
+                o.aux_motor_current_a,
+                0.0,
+                "an open circuit at {} s",
+                sys.time_s()
+            );
+            assert!(o.aux_motor_speed_rad_per_s <= last_w, "no drive, yet faster");
+            last_w = o.aux_motor_speed_rad_per_s;
+            rest_ticks += usize::from(last_w == 0.0);
+        }
+    }
+    let w_off = off_at_rad_per_s.expect("the ECU ran the motor and stopped it");
+    assert!(w_off > 100.0, "it was turning when stopped: {w_off} rad/s");
+    assert!(rest_ticks > 100, "and came to rest: {rest_ticks} ticks at 0");
+}

@@ -46,12 +46,14 @@
 //! The sweep found three kinks of the plant the adaptive step went over unseen (the end
 //! stop's contact, the flow control valve's saturation, a chamber refilling from a
 //! cavity with a hose burst; sbs-hydraulics `adaptive.rs`); all 300 are within every
-//! bound since. `SBS_SWEEP_RUNS=300` runs all 300 (100 by default).
+//! bound since. `SBS_SWEEP_RUNS=300` runs all 300 (100 by default);
+//! `SBS_SWEEP_PRINT=<i>` prints run i's scenario file, to run it with `sbs simulate`.
 //! `SBS_SWEEP_CONTROL=<circuit>` runs them on another main circuit (each of the other
 //! six built-ins: all 300 within every bound), and `SBS_SWEEP_CONTROL=ecu` on the
-//! software ECU, where 12 of the 300 are outside a bound, open: the auxiliary motor's
-//! current falls through the trace's 0.5 A "on" threshold 2–5 ms early in its
-//! coast-down. `SBS_SWEEP_RAMPS=1` gives the runs speed ramps: 4 of 300 outside a
+//! software ECU: all 300 within every bound since the motor's circuit opens when the
+//! ECU stops it (12 were outside one while the plant shorted the armature at 0 V: its
+//! braking current fell through the trace's 0.5 A "on" threshold 2–5 ms apart; the
+//! ECU's decisions a tick apart now count the motor too). `SBS_SWEEP_RAMPS=1` gives the runs speed ramps: 4 of 300 outside a
 //! bound, open, as the tick-by-tick adaptive run is too (two hose B bursts, two
 //! decisions a tick apart with the wheels 0.006° apart; docs/performance.md,
 //! "Generated runs").
@@ -675,6 +677,9 @@ fn generated_scenario(i: u64, other_control: bool, ramps: bool) -> Scenario {
         let t = (rng.random_range(0.5..4.0f64) * 1000.0).round() / 1000.0;
         text += &format!("[[set]]\nt_s = {t}\nengine = false\n");
     }
+    if std::env::var("SBS_SWEEP_PRINT").is_ok_and(|v| v == i.to_string()) {
+        eprintln!("{text}");
+    }
     Scenario::parse(&text, &format!("sweep-{i}"))
         .unwrap_or_else(|e| panic!("generated run {i} parses: {e}\n{text}"))
 }
@@ -688,8 +693,9 @@ fn generated_scenario(i: u64, other_control: bool, ramps: bool) -> Scenario {
 /// (up to 0.1° at full speed), beyond the 0.02° bound of the limit angles.
 const TICK_APART_DEG: f64 = 0.005;
 
-/// The row at which `b` first drives a valve coil or holds a contactor differently
-/// from `a`, if the wheel angles at the row before are within [`TICK_APART_DEG`].
+/// The row at which `b` first drives a main valve coil, holds a contactor or runs the
+/// auxiliary motor differently from `a` (the ECU's failover stops the motor on the
+/// same sensor edges), if the wheel angles at the row before are within [`TICK_APART_DEG`].
 fn tick_apart(a: &Run, b: &Run) -> Option<usize> {
     let k = (1..a.rows.len()).find(|&k| {
         let (x, y) = (&a.rows[k], &b.rows[k]);
@@ -697,6 +703,7 @@ fn tick_apart(a: &Run, b: &Run) -> Option<usize> {
             || (x.sb_a - y.sb_a).abs() > 0.05
             || x.c1_on != y.c1_on
             || x.c2_on != y.c2_on
+            || x.aux_motor_on != y.aux_motor_on
     })?;
     ((a.rows[k - 1].wheel_angle_deg - b.rows[k - 1].wheel_angle_deg).abs() <= TICK_APART_DEG).then_some(k)
 }
@@ -774,6 +781,20 @@ fn sweep(from: u64, to: u64) -> Vec<String> {
         bad.extend(b);
     }
     bad
+}
+
+#[test]
+fn a_motor_the_ecu_switches_off_is_not_shorted_so_its_edges_stay_on_the_reference() {
+    // Generated runs 38 and 39 on the ECU fail over to the auxiliary circuit and stop
+    // its motor. While the plant took the drive's 0 V for a short across the armature,
+    // the braking current (−41 A, decaying) fell through the trace's 0.5 A "on"
+    // threshold 2–5 ms apart in the adaptive run and the reference; the circuit opens
+    // now and carries nothing from the tick the ECU stops the motor.
+    let bad: Vec<String> = [38, 39]
+        .into_iter()
+        .flat_map(|i| sweep_check(i, Some("ecu"), false).0)
+        .collect();
+    assert!(bad.is_empty(), "{bad:#?}");
 }
 
 #[test]

@@ -1465,6 +1465,39 @@ impl Circuit {
         Some(volt(&self.v, a.0) - volt(&self.v, b.0))
     }
 
+    /// What drives a load: the rest of the network at its terminals as a Thévenin
+    /// source, linearised at the last solve (each diode as it conducts there): its
+    /// open-circuit voltage from → to, V, and its resistance, Ω. A co-simulation whose
+    /// load moves within a tick (a motor's back-EMF) takes its current from these
+    /// rather than from the terminal voltage of the tick's start. The resistance is
+    /// the driving-point resistance at the terminals (one more solve of the last
+    /// matrix, a unit current in) with the load's own conductance taken out of it.
+    /// `None` for an element that is not a load, after a failed solve, or when only
+    /// the leak conductances ([`LEAK_CONDUCTANCE_S`]) reach the load, less than
+    /// 1 µS: an open circuit.
+    pub fn thevenin_at(&self, id: ElementId) -> Option<(f64, f64)> {
+        let Some(ElemRt::Load { st, emf_v, .. }) = self.rt.get(id.0) else {
+            return None;
+        };
+        let b = self.statics[*st];
+        let mut x = DVector::zeros(self.v.len());
+        inject(&mut x, b.a, 1.0);
+        inject(&mut x, b.b, -1.0);
+        if !self.work.clone().lu().solve_mut(&mut x) {
+            return None;
+        }
+        // the load in parallel with the rest: 1/R_dp = g_load + g_th
+        let g_th = 1.0 / (volt(&x, b.a) - volt(&x, b.b)) - b.g;
+        // a NaN is an open circuit too
+        if g_th.is_nan() || g_th < 1e-6 {
+            return None;
+        }
+        let r_th = 1.0 / g_th;
+        let v_term = volt(&self.v, b.a) - volt(&self.v, b.b);
+        let i = b.g * (v_term - emf_v);
+        Some((v_term + r_th * i, r_th))
+    }
+
     /// Element ids in netlist order.
     pub fn element_ids(&self) -> impl Iterator<Item = ElementId> {
         (0..self.rt.len()).map(ElementId)
@@ -1502,6 +1535,53 @@ mod tests {
     fn fig5() -> Circuit {
         let n = crate::builtin::load("fig5-dc").unwrap().unwrap();
         Circuit::from_netlist(&n)
+    }
+
+    #[test]
+    fn the_thevenin_source_at_the_motor_gives_the_current_of_a_full_solve_at_any_emf() {
+        // Fig 8 with b1 pressed: M fed through the supply, the fuse and d1 (the shut-off
+        // solenoids beside it, S-A beside d1). The source the rest of the network is at
+        // M's terminals, found from one solve, must give the current that full solves
+        // find at other back-EMFs: i = (V_th − e)/(R_a + R_th), the network being linear
+        // while its diodes keep their states.
+        let n = crate::builtin::load("fig8-auxiliary").unwrap().unwrap();
+        let mut c = Circuit::from_netlist(&n);
+        c.set_coil_lag(false);
+        let m = c.element("M").unwrap();
+        let b1 = c.element("b1").unwrap();
+        c.set_button_contact(b1, 0, true);
+        let r_a = 0.5;
+        c.set_motor_armature(m, r_a, 5.0).unwrap();
+        c.settle();
+        let (v_th, r_th) = c.thevenin_at(m).expect("fed");
+        assert!(v_th > 20.0 && v_th < 24.0, "{v_th} V");
+        assert!(r_th > 0.02 && r_th < 0.2, "{r_th} Ω");
+        for emf in [0.0, 5.0, 12.0, 18.0] {
+            c.set_motor_armature(m, r_a, emf).unwrap();
+            c.settle();
+            let i = c.current_a(m).unwrap();
+            let predicted = (v_th - emf) / (r_a + r_th);
+            assert!(
+                (i - predicted).abs() < 1e-9 * (1.0 + i.abs()),
+                "at {emf} V: {i} A against {predicted}"
+            );
+        }
+        // Released with the rotor turning: d1 and d2 block, the motor is a generator
+        // across V1 and V2 (18 Ω each): no source voltage behind 9 Ω.
+        c.set_button_contact(b1, 0, false);
+        c.set_motor_armature(m, r_a, 15.0).unwrap();
+        c.settle();
+        let (v_th, r_th) = c.thevenin_at(m).expect("the solenoids load it");
+        assert!(v_th.abs() < 1e-6, "{v_th} V");
+        assert!((r_th - 9.0).abs() < 1e-6, "{r_th} Ω");
+        assert!(c.current_a(m).unwrap() < -1.0);
+        // S-A now: b1 open and d1 blocking leave its node to the leak conductances, an
+        // open circuit; and only a load has a source (not a button, not a fuse).
+        let sa = c.element("SA").unwrap();
+        assert!(c.thevenin_at(sa).is_none());
+        assert!(c.thevenin_at(b1).is_none());
+        let fuse = c.element("e").unwrap();
+        assert!(c.thevenin_at(fuse).is_none());
     }
 
     /// Step 1 ms at a time until S-A sees a voltage (C1 picked up, L1→T1 closed);

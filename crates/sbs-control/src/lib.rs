@@ -442,6 +442,17 @@ pub trait Controller {
     /// motor through a relay of the machine ignores it, which the default does.
     fn motor_terminals(&mut self, _armature_resistance_ohm: f64, _back_emf_v: f64) {}
 
+    /// The other half of that coupling: what the controller's own wiring puts behind
+    /// the motor after its last step, the rest of its network at the motor's terminals
+    /// as a Thévenin source (open-circuit voltage, V; resistance, Ω), so that the
+    /// armature's current follows the speed the rotor reaches within the tick instead
+    /// of the terminal voltage at its start. `None`, the default: the machine drives
+    /// the motor from [`ControllerOutputs::aux_motor`] (through its relay), or the
+    /// wiring leaves the motor's circuit open.
+    fn motor_source(&self) -> Option<(f64, f64)> {
+        None
+    }
+
     /// The skip rule (issue 17): asked right after a [`Controller::step`], true is the
     /// controller's promise that, as long as each further call gets inputs equal to
     /// those of that step (`ControllerInputs == ` the last ones, the guidance frame
@@ -485,6 +496,9 @@ impl<C: Controller + ?Sized> Controller for &mut C {
     }
     fn motor_terminals(&mut self, armature_resistance_ohm: f64, back_emf_v: f64) {
         (**self).motor_terminals(armature_resistance_ohm, back_emf_v)
+    }
+    fn motor_source(&self) -> Option<(f64, f64)> {
+        (**self).motor_source()
     }
     fn quiet(&self) -> bool {
         (**self).quiet()

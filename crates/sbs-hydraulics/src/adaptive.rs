@@ -182,7 +182,7 @@ pub struct AdaptiveStats {
 pub struct Adaptive {
     tol: AdaptiveTolerances,
     h_next_s: f64,
-    last_inputs: Option<((Armatures, [u64; 3]), f64)>,
+    last_inputs: Option<((Armatures, [u64; 4]), f64)>,
     stats: AdaptiveStats,
 }
 
@@ -346,7 +346,7 @@ impl Adaptive {
 
     /// Restart at a small step if the inputs jumped since the last call: an armature
     /// would change (the latch, [`Plant::armatures_after`]), the engine speed, the
-    /// aux motor voltage or its circuit differ, or the vehicle speed differs by more than
+    /// aux motor's drive (voltage, source resistance, circuit) differ, or the vehicle speed differs by more than
     /// [`SPEED_JUMP_M_PER_S`] (less is a speed ramp sampled at the caller's ticks,
     /// which the error control follows without a restart).
     fn note_inputs(&mut self, plant: &Plant, u: &PlantInputs) {
@@ -355,6 +355,7 @@ impl Adaptive {
             [
                 u.engine_speed_rpm.to_bits(),
                 u.aux_motor_voltage_v.to_bits(),
+                u.aux_motor_source_resistance_ohm.to_bits(),
                 u64::from(u.aux_motor_circuit_open),
             ],
         );

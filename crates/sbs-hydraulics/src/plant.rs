@@ -63,9 +63,15 @@ pub struct PlantInputs {
     /// Current in shut-off solenoid V2, A. Energised = the main line to chamber B
     /// closed.
     pub v2_current_a: f64,
-    /// Voltage the drive puts across the auxiliary DC motor M's armature, V, while its
-    /// circuit is closed.
+    /// Voltage of the drive behind the auxiliary DC motor M's armature while its circuit
+    /// is closed, V: the drive's open-circuit (Thévenin) voltage, behind
+    /// [`Self::aux_motor_source_resistance_ohm`].
     pub aux_motor_voltage_v: f64,
+    /// Resistance of the drive in series with the armature, Ω: 0 for a relay straight
+    /// across the supply (the default); the Thévenin resistance of a relay network
+    /// that feeds the motor through its fuse, diodes and other loads (Fig 8), so the
+    /// current follows the rotor's speed within a tick as the network's would.
+    pub aux_motor_source_resistance_ohm: f64,
     /// The auxiliary motor's armature circuit is open: no current flows whatever the
     /// voltage or the rotor's speed (the ECU's motor relay or Fig 8's diodes off, the
     /// winding broken). Closed (`false`, the default), the armature carries
@@ -331,6 +337,8 @@ struct Consts {
     motor_drag_nm: f64,
     /// 1 / the aux motor's and pump's inertia, 1/(kg·m²).
     inv_motor_inertia: f64,
+    /// The aux motor's armature resistance, Ω.
+    motor_resistance_ohm: f64,
     inv_beta: f64,
     inv_resistance: f64,
     inv_wheelbase: f64,
@@ -348,21 +356,30 @@ struct Consts {
 
 impl Consts {
     /// The auxiliary motor's armature current at the rotor speed `w_rad_per_s`, A:
-    /// (V − k·ω)/R through a closed circuit, none through an open one
+    /// (V − k·ω)/(R + R_source) through a closed circuit, none through an open one
     /// ([`PlantInputs::aux_motor_circuit_open`]).
     #[inline(always)]
     fn armature_current_a(&self, u: &PlantInputs, w_rad_per_s: f64) -> f64 {
+        (u.aux_motor_voltage_v - self.motor_k * w_rad_per_s) * self.armature_conductance_s(u)
+    }
+
+    /// The conductance of the auxiliary motor's armature circuit, S: 1/(R + R_source)
+    /// closed, 0 open.
+    #[inline(always)]
+    pub(crate) fn armature_conductance_s(&self, u: &PlantInputs) -> f64 {
         if u.aux_motor_circuit_open {
             0.0
+        } else if u.aux_motor_source_resistance_ohm == 0.0 {
+            self.inv_resistance
         } else {
-            (u.aux_motor_voltage_v - self.motor_k * w_rad_per_s) * self.inv_resistance
+            1.0 / (self.motor_resistance_ohm + u.aux_motor_source_resistance_ohm)
         }
     }
 
     /// The auxiliary motor-pump's speed after a step `h_s` from `w_rad_per_s`, rad/s:
-    /// J·ω̇ = k·i − T_pump − T_drag. Through a closed circuit i = (V − k·ω)/R is taken
-    /// at the new speed (implicit in the back-EMF: `closed_inv_den` is
-    /// 1/(J + h·k²/R)); through an open one i = 0. Never below 0: the inlet check
+    /// J·ω̇ = k·i − T_pump − T_drag. Through a closed circuit i = (V − k·ω)/(R + R_s)
+    /// is taken at the new speed (implicit in the back-EMF: `closed_inv_den` is
+    /// 1/(J + h·k²/R), the step's constant for R_s = 0); through an open one i = 0. Never below 0: the inlet check
     /// valve holds the pump against turning backwards, and a rotor at rest stays there
     /// until the motor's torque exceeds the pump's and the drag.
     #[inline(always)]
@@ -375,14 +392,13 @@ impl Consts {
         inertia_kg_m2: f64,
         closed_inv_den: f64,
     ) -> f64 {
-        let (drive_nm, inv_den) = if u.aux_motor_circuit_open {
-            (0.0, self.inv_motor_inertia)
+        let g = self.armature_conductance_s(u);
+        let inv_den = if g == self.inv_resistance {
+            closed_inv_den
         } else {
-            (
-                self.motor_k * u.aux_motor_voltage_v * self.inv_resistance,
-                closed_inv_den,
-            )
+            1.0 / (inertia_kg_m2 + h_s * self.motor_k * self.motor_k * g)
         };
+        let drive_nm = self.motor_k * u.aux_motor_voltage_v * g;
         let w =
             (inertia_kg_m2 * w_rad_per_s + h_s * (drive_nm - pump_torque_nm - self.motor_drag_nm)) * inv_den;
         // written so that a NaN stays a NaN for the sanity checks
@@ -875,6 +891,7 @@ impl Plant {
             motor_k: h.aux_motor_emf_constant_v_s(),
             motor_drag_nm: h.aux_motor_friction_torque_n_m,
             inv_motor_inertia: 1.0 / h.aux_motor_inertia_kg_m2,
+            motor_resistance_ohm: h.aux_motor_resistance_ohm,
             inv_beta: 1.0 / h.bulk_modulus_pa,
             inv_resistance: 1.0 / h.aux_motor_resistance_ohm,
             inv_wheelbase: 1.0 / params.vehicle.wheelbase_m,

@@ -127,8 +127,8 @@ struct Linear {
     gh: f64,
     beta: [f64; PRESSURES],
     volume_m3: [f64; PRESSURES],
-    /// The aux motor's armature circuit is open ([`PlantInputs::aux_motor_circuit_open`]).
-    motor_circuit_open: bool,
+    /// The aux motor's armature conductance, S (0: its circuit open).
+    motor_conductance_s: f64,
 }
 
 impl Plant {
@@ -175,7 +175,7 @@ impl Plant {
             gh,
             beta,
             volume_m3: core::array::from_fn(|i| cap[i] * beta[i]),
-            motor_circuit_open: u.aux_motor_circuit_open,
+            motor_conductance_s: self.c.armature_conductance_s(u),
         };
         let f0 = self.rates_stored(&st0, u, &e0);
         // the stages: u_i from f at z + Σ a_ij·u_j (a stage whose argument is the
@@ -295,14 +295,12 @@ impl Plant {
         let tau = hp.shutoff_time_constant_s;
         k[10] = r[10] / (a + 1.0 / tau);
         k[11] = r[11] / (a + 1.0 / tau);
-        // The aux motor, implicit in its back-EMF (J·ω̇ = k·(V − k·ω)/R − T) through a
-        // closed circuit; an open one carries no current and has no such slope.
+        // The aux motor, implicit in its back-EMF (J·ω̇ = k·(V − k·ω)·g − T, g the
+        // circuit's conductance, 0 when it is open).
         k[12] = if self.fx.stalled {
             0.0
-        } else if lin.motor_circuit_open {
-            r[12] / a
         } else {
-            r[12] / (a + c.motor_k * c.motor_k * c.inv_resistance / hp.aux_motor_inertia_kg_m2)
+            r[12] / (a + c.motor_k * c.motor_k * lin.motor_conductance_s / hp.aux_motor_inertia_kg_m2)
         };
         // The reservoir and the vehicle: explicit.
         for i in 13..N_STATES {

@@ -953,6 +953,8 @@ fn random_input_sequences_stay_finite_and_conserve_oil() {
                     aux_motor_voltage_v: if next() < 0.5 { 0.0 } else { 24.0 },
                     // switched off, or (the last draw) through a relay left closed
                     aux_motor_circuit_open: next() < 0.5,
+                    // a relay network's source resistance, or none
+                    aux_motor_source_resistance_ohm: if next() < 0.5 { 0.0 } else { 0.3 },
                     engine_speed_rpm: if next() < 0.3 {
                         0.0
                     } else {
@@ -1099,6 +1101,7 @@ fn random_case(plant: &Plant, path: usize, r: &mut dyn FnMut() -> f64) -> (Plant
         v2_current_a: coil(r()),
         aux_motor_voltage_v: if aux_idle { 0.0 } else { 24.0 * r() },
         aux_motor_circuit_open: !aux_idle && r() < 0.3,
+        aux_motor_source_resistance_ohm: if aux_idle || r() < 0.5 { 0.0 } else { 9.0 * r() },
         engine_speed_rpm: if r() < 0.2 { 0.0 } else { 2500.0 * r() },
         vehicle_speed_m_per_s: 5.0 * r(),
     };

@@ -41,12 +41,6 @@ use sbs_machine::{
     WasParams, WindingParams,
 };
 
-/// Current through the netlist's motor above which its circuit conducts, A. An open
-/// circuit carries the leak conductance's nanoamperes
-/// ([`sbs_circuit::LEAK_CONDUCTANCE_S`]: < 25 nA at 24 V); a closed one,
-/// (V − k·ω)/R through half an ohm, which is this much only within 0.5 µV of the EMF.
-const MOTOR_CONDUCTING_A: f64 = 1e-6;
-
 fn circuit_err(n: &Netlist, what: String) -> SystemError {
     SystemError::Circuit {
         circuit: n.name.clone(),
@@ -103,6 +97,11 @@ pub struct RelayController {
     /// The last tick's transitions (contactors, fuses) changed nothing: the outputs it
     /// returned come from the solution the circuits hold now.
     unchanged_by_last_tick: bool,
+    /// The auxiliary network at the motor's terminals after the last step, as a
+    /// Thévenin source (V, Ω; an infinite resistance: no path, an open circuit), and
+    /// the auxiliary circuit's solve it was found from (found again only after a
+    /// re-solve).
+    motor_source: Option<((f64, f64), u64)>,
 }
 
 impl RelayController {
@@ -132,6 +131,7 @@ impl RelayController {
             aux: lagless(aux),
             tick_s,
             unchanged_by_last_tick: false,
+            motor_source: None,
         })
     }
 
@@ -218,6 +218,16 @@ impl Controller for RelayController {
         self.unchanged_by_last_tick && self.main.at_rest() && self.aux.at_rest()
     }
 
+    /// The auxiliary network behind M as the last step left it: M is fed through the
+    /// diodes d1/d2 and sits beside the shut-off solenoids V1/V2, so a switch held
+    /// feeds it from the supply through the fuse and a diode, and a switch released
+    /// leaves a turning rotor generating into V1 and V2 (about 9 Ω, no source
+    /// voltage); with nothing across it (both diodes blocking, no solenoid) the
+    /// resistance is infinite: an open circuit. `None` without a motor in the netlist.
+    fn motor_source(&self) -> Option<(f64, f64)> {
+        self.motor_source.map(|(s, _)| s)
+    }
+
     /// The relay circuits have no current sense: `step` reads contacts, sensors and
     /// supplies only.
     fn reads_coil_currents(&self) -> bool {
@@ -249,19 +259,17 @@ impl Controller for RelayController {
             };
             out.set_coil(c, level(circuit, self.coils[c as usize], supply_v));
         }
-        // M is fed through the diodes d1/d2: with both blocking (no switch pressed, or the
-        // back-EMF above the feed) the network carries no current through it and its
-        // terminals float at the EMF. That is an open circuit, not a voltage, for the
-        // plant, whose rotor slows over the tick (a voltage equal to the EMF at its
-        // start would drive a small current through the plant's armature).
-        let motor_conducts = self
-            .motor
-            .and_then(|m| self.aux.current_a(m))
-            .is_some_and(|i| i.abs() > MOTOR_CONDUCTING_A);
-        out.aux_motor = if motor_conducts {
-            level(&self.aux, self.motor, inputs.aux_supply_voltage_v)
-        } else {
-            Drive::Off
+        // the motor's source from this solution (found again only after a re-solve)
+        if let Some(m) = self.motor {
+            let solve = self.aux.solve_count();
+            if self.motor_source.is_none_or(|(_, at)| at != solve) {
+                let source = self.aux.thevenin_at(m).unwrap_or((0.0, f64::INFINITY));
+                self.motor_source = Some((source, solve));
+            }
+        }
+        out.aux_motor = match self.motor_source() {
+            Some((_, r)) if r < f64::INFINITY => level(&self.aux, self.motor, inputs.aux_supply_voltage_v),
+            _ => Drive::Off,
         };
 
         // contactor timers, fuses: transitions at the end of the tick (a transition

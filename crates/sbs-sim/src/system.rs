@@ -576,23 +576,29 @@ impl Control {
         }
     }
 
+    fn controller_ref(&self) -> &dyn Controller {
+        match self {
+            Control::Relay(r) => r.as_ref(),
+            Control::Ecu(e) => e.as_ref(),
+            Control::Other(c) => c.as_ref(),
+        }
+    }
+
     /// The controller's skip promise after its last step ([`Controller::quiet`]).
     fn quiet(&self) -> bool {
-        match self {
-            Control::Relay(r) => r.quiet(),
-            Control::Ecu(e) => e.quiet(),
-            Control::Other(c) => c.quiet(),
-        }
+        self.controller_ref().quiet()
     }
 
     /// Whether the controller reads the coil current sense
     /// ([`Controller::reads_coil_currents`]).
     fn reads_coil_currents(&self) -> bool {
-        match self {
-            Control::Relay(r) => r.reads_coil_currents(),
-            Control::Ecu(e) => e.reads_coil_currents(),
-            Control::Other(c) => c.reads_coil_currents(),
-        }
+        self.controller_ref().reads_coil_currents()
+    }
+
+    /// What the controller's wiring puts behind the auxiliary motor
+    /// ([`Controller::motor_source`]).
+    fn motor_source(&self) -> Option<(f64, f64)> {
+        self.controller_ref().motor_source()
     }
 
     /// A copy, when the controller's type is known (the relay circuits, the ECU).
@@ -1371,16 +1377,21 @@ impl System {
     fn plant_inputs(&self, t: f64) -> PlantInputs {
         // valve → hydraulics → linkage → vehicle
         let m = &self.machine;
+        // The motor: fed by the controller's own wiring where it has a source for it
+        // (the relay network's Thévenin source, an infinite resistance an open
+        // circuit), else through the machine's relay (its drive off: open); an open
+        // winding (a fault) or no motor fitted: open.
+        let (source_v, source_ohm, source_open) = match self.control.motor_source() {
+            Some((v, r)) => (v, r, r.is_nan() || r == f64::INFINITY),
+            None => (m.motor_voltage_v().max(0.0), 0.0, m.motor_circuit_open()),
+        };
+        let motor_open = self.motor_open || !m.motor_fitted || source_open;
         with_coil_currents(
             &m.coils,
             PlantInputs {
-                aux_motor_voltage_v: if self.motor_open {
-                    0.0
-                } else {
-                    m.motor_voltage_v().max(0.0)
-                },
-                // an open winding (a fault) or a drive that is off: no current
-                aux_motor_circuit_open: self.motor_open || m.motor_circuit_open(),
+                aux_motor_voltage_v: if motor_open { 0.0 } else { source_v },
+                aux_motor_source_resistance_ohm: if motor_open { 0.0 } else { source_ohm },
+                aux_motor_circuit_open: motor_open,
                 engine_speed_rpm: if self.engine_on {
                     self.engine_speed_rpm
                 } else {

@@ -31,9 +31,12 @@ fn the_circuit_and_the_plant_carry_one_motor_current() {
     let mut first_on = None;
     let mut peak_a: f64 = 0.0;
     let mut compared = 0;
+    let mut agreeing = 0;
     for _ in 0..1000 {
-        // the circuit's current at the speed the plant starts this step from
+        // the circuit's current at the speed the plant starts this step from, and the
+        // plant's current at the end of the last step, at that same speed
         let w = sys.plant().outputs().aux_motor_speed_rad_per_s;
+        let plant_a_at_w = sys.plant().outputs().aux_motor_current_a;
         sys.step();
         let relay = sys.relay().unwrap();
         let m = relay.aux().element("M").unwrap();
@@ -59,6 +62,12 @@ fn the_circuit_and_the_plant_carry_one_motor_current() {
         } else if compared < 500 {
             // the plant's current at the end of the step, from the same voltage; the
             // speed moved over the step, so the two differ by k·Δω/R at most
+            // the plant took its current from the network's Thévenin source at the
+            // last tick: at the same speed the two agree to round-off, unless a
+            // contact or a diode changed the network between the two solves
+            if (plant_a_at_w - circuit_a).abs() <= 1e-9 * (1.0 + circuit_a.abs()) {
+                agreeing += 1;
+            }
             let plant = sys.plant().outputs();
             let dw = (plant.aux_motor_speed_rad_per_s - w).abs();
             let bound = k * dw / h.aux_motor_resistance_ohm + 1e-6;
@@ -71,6 +80,10 @@ fn the_circuit_and_the_plant_carry_one_motor_current() {
         }
     }
     assert!(compared > 400, "the motor ran: {compared} steps compared");
+    assert!(
+        agreeing + 2 >= compared,
+        "{agreeing} of {compared} ticks agree with the network"
+    );
     // running current, once up to speed, well below the inrush and the 30 A fuse
     let relay = sys.relay().unwrap();
     let running = relay.aux().current_a(relay.aux().element("M").unwrap()).unwrap();

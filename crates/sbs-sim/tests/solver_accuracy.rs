@@ -421,7 +421,7 @@ fn check_all(rtol: f64) -> (Vec<String>, [u64; 3]) {
 
 #[test]
 fn adaptive_solver_matches_fixed_and_a_fine_reference_on_every_builtin_scenario() {
-    let (bad, [fixed_steps, _, evaluations]) = check_all(sbs_sim::system::DEFAULT_SOLVER_RTOL);
+    let (bad, [fixed_steps, _, evaluations]) = check_all(rtol_under_test());
     assert!(bad.is_empty(), "{} differences:\n{}", bad.len(), bad.join("\n"));
     assert!(
         evaluations < fixed_steps,
@@ -716,7 +716,7 @@ fn sweep_check(i: u64, control: Option<&str>, ramps: bool) -> (Vec<String>, Stri
     let label = format!("sweep-{i}");
     let reference = run_of(&sc, control, PlantSolver::Fixed, REFERENCE_SUBSTEPS);
     let fixed = run_of(&sc, control, PlantSolver::Fixed, Steps::default().plant_substeps);
-    let skipping = run_skipping_of(&sc, control, sbs_sim::system::DEFAULT_SOLVER_RTOL);
+    let skipping = run_skipping_of(&sc, control, rtol_under_test());
     // A decision a tick apart on a crossing that falls within the solvers' accuracy
     // of a tick: the runs are compared up to it
     let (reference, fixed, skipping, flipped_at_s) = match tick_apart(&reference, &skipping) {
@@ -764,6 +764,14 @@ fn sweep_check(i: u64, control: Option<&str>, ramps: bool) -> (Vec<String>, Stri
         flipped_at_s.map_or(String::new(), |t| format!("; compared up to {t:.3} s, a decision a tick apart"))
     );
     (bad, line)
+}
+
+/// The adaptive solver's rtol the built-in and the generated runs are held at:
+/// `sbs simulate`'s default, or `SBS_ACCURACY_RTOL` (to measure another).
+fn rtol_under_test() -> f64 {
+    std::env::var("SBS_ACCURACY_RTOL").map_or(sbs_sim::system::DEFAULT_SOLVER_RTOL, |v| {
+        v.parse().expect("SBS_ACCURACY_RTOL: a number")
+    })
 }
 
 /// Runs `from..to` of the sweep on two worker threads: what is outside a bound.

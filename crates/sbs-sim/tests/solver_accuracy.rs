@@ -47,7 +47,9 @@
 //! stop's contact, the flow control valve's saturation, a chamber refilling from a
 //! cavity with a hose burst; sbs-hydraulics `adaptive.rs`); all 300 are within every
 //! bound since. `SBS_SWEEP_RUNS=300` runs all 300 (100 by default);
-//! `SBS_SWEEP_PRINT=<i>` prints run i's scenario file, to run it with `sbs simulate`.
+//! `SBS_SWEEP_PRINT=<i>` prints run i's scenario file, to run it with `sbs simulate`;
+//! `SBS_ACCURACY_RTOL=<rtol>` holds the built-in and the generated runs at another
+//! tolerance than `sbs simulate`'s default (to measure one).
 //! `SBS_SWEEP_CONTROL=<circuit>` runs them on another main circuit (each of the other
 //! six built-ins: all 300 within every bound), and `SBS_SWEEP_CONTROL=ecu` on the
 //! software ECU: all 300 within every bound since the motor's circuit opens when the

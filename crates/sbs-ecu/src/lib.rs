@@ -213,7 +213,7 @@ pub fn wheel_angle_rad(inputs: &ControllerInputs) -> Option<f64> {
 }
 
 /// The ECU.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Ecu {
     p: EcuParams,
     started: bool,
@@ -327,11 +327,13 @@ pub struct Ecu {
     guidance: GuidanceState,
     /// The centring trim (docs/ecu.md, "Centring trim").
     trim: TrimState,
+    /// The last step ended settled ([`Ecu::settled`]).
+    settled: bool,
 }
 
 /// The centring trim's state: a short pulse of the main valve towards centre when the
 /// wheels have come to rest just outside it after a return.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct TrimState {
     /// The pulse under way: its direction, when it was asked for, its on-time after
     /// the pull, s, and when the coil pulled.
@@ -349,7 +351,7 @@ struct TrimState {
     gain_rad_per_s: f64,
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct TrimPulse {
     dir: Dir,
     from_rad: f64,
@@ -359,7 +361,7 @@ struct TrimPulse {
 }
 
 /// The guidance channel's state.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct GuidanceState {
     /// The last accepted sequence number.
     seq: Option<u32>,
@@ -454,6 +456,7 @@ impl Ecu {
                 gain_rad_per_s: params.trim_gain_rad_per_s,
                 ..TrimState::default()
             },
+            settled: false,
         }
     }
 
@@ -1736,6 +1739,80 @@ impl Controller for Ecu {
     }
 
     fn step(&mut self, now_s: f64, inputs: &ControllerInputs) -> ControllerOutputs {
+        let out = self.tick(now_s, inputs);
+        self.settled = self.settled_at(now_s, inputs, &out);
+        out
+    }
+}
+
+impl Ecu {
+    /// Whether the last step left the ECU settled: nothing it does can depend on the
+    /// time while its inputs stand still ([`Ecu::settled_at`]). Half of the skip
+    /// promise ([`Controller::quiet`]): a caller that also finds that the step left
+    /// the state as it found it (`==` on the whole `Ecu`, which a copy taken before
+    /// the step tells) knows that every further step with the same inputs finds the
+    /// same state and the same inputs and returns the same outputs, except for what it
+    /// reads of `now_s`, and in a settled state every comparison with `now_s` has gone
+    /// one way for good. The ECU does not take that copy itself: a board never skips a
+    /// tick, and its stack need not hold a second state (the co-simulation does it,
+    /// sbs-sim's `EcuRun`).
+    pub fn settled(&self) -> bool {
+        self.settled
+    }
+
+    /// Whether, after a step at `now_s` with `inputs` giving `out`, nothing the ECU
+    /// does can depend on the time while the inputs stand still: steering done (no
+    /// drive, no pre-excitation, no coil driven or decaying, each coil's level steady
+    /// for the diagnostics' settling time), the self-test over, the trim and the stop
+    /// watch idle, and every timer of the state either unarmed or past the longest
+    /// time it is compared with: the supply's under-voltage (detection and failover),
+    /// the switches' inconsistency, the pre-excitation window, the engine's start
+    /// grace, the pressure's loss, the coast and the interlock dead time after the
+    /// last drive, the guidance stream's timeout. No promise with a WAS reading (its
+    /// tracker extrapolates with the time) or a guidance frame (its age is checked
+    /// against the time) in the inputs. Conservative: a state left out here is one
+    /// the ECU is stepped through tick by tick.
+    fn settled_at(&self, now_s: f64, inputs: &ControllerInputs, out: &ControllerOutputs) -> bool {
+        let p = &self.p;
+        // a timer compared as `now − since ≥ after − 1e-9` has fired for good
+        let past = |since: Option<f64>, after_s: f64| since.is_none_or(|t| now_s - t >= after_s);
+        let coils_idle = Coil::ALL.iter().all(|&c| {
+            out.coil(c) == Drive::Off
+                && !self.releasing.get(c)
+                && now_s - self.steady_since_s.get(c) >= p.coil_settle_s
+        });
+        self.started
+            && self.selftest_done
+            && self.drive.is_none()
+            && self.preexcited.is_none()
+            && coils_idle
+            && out.aux_motor == Drive::Off
+            && wheel_angle_rad(inputs).is_none()
+            && inputs.guidance.is_none()
+            && self.trim.pulse.is_none()
+            && self.stop_watch.is_none()
+            && self.held_since_s.is_none()
+            && past(self.under_since_s, p.undervoltage_detect_s.max(p.supply_failover_s))
+            && self
+                .switch_bad_since_s
+                .iter()
+                .all(|&s| past(s, p.switch_inconsistent_detect_s))
+            && self
+                .hold_from_rest_since_s
+                .iter()
+                .all(|&s| past(s, p.preexcite_max_s))
+            && past(self.engine_on_since_s, p.engine_start_grace_s)
+            && past(self.pressure_low_since_s, p.pressure_lost_detect_s)
+            // compared as `≤ coast` and `< dead time`: past once strictly beyond
+            && now_s - self.released_at_s > p.coast_s.max(p.interlock_dead_time_s)
+            && self
+                .guidance
+                .last_valid_s
+                .is_none_or(|t| now_s - t > p.guidance_timeout_s + 1e-9)
+    }
+
+    /// One tick of the ECU's logic ([`Controller::step`]).
+    fn tick(&mut self, now_s: f64, inputs: &ControllerInputs) -> ControllerOutputs {
         self.supervise_supply(now_s, inputs);
         let was = self.was(now_s, inputs);
         if !self.started {

@@ -561,10 +561,53 @@ enum Control {
     /// C1, C2).
     Relay(Box<RelayController>),
     /// The software ECU, held by its type so that the system can be copied
-    /// ([`System::try_clone`]).
-    Ecu(Box<sbs_ecu::Ecu>),
+    /// ([`System::try_clone`]), with the skip promise made on its behalf.
+    Ecu(Box<EcuRun>),
     /// Any other controller.
     Other(Box<dyn Controller>),
+}
+
+/// The software ECU in the co-simulation, with the skip promise
+/// ([`Controller::quiet`]) the ECU leaves to its caller: its last step left it settled
+/// ([`sbs_ecu::Ecu::settled`]) and left its whole state as it found it (a copy taken
+/// before the step, when the step before had ended settled, compares equal). The
+/// fast-forward then skips its steps as it does the relay circuits'; the test
+/// `fast_forward_with_the_fixed_solver_is_the_tick_by_tick_run_bit_for_bit` and the
+/// generated runs of `the_ecu_s_quiet_stretches_keep_generated_runs_bit_for_bit_with_the_fixed_step`
+/// hold the runs to the tick-by-tick ones bit for bit.
+#[derive(Debug, Clone)]
+pub(crate) struct EcuRun {
+    ecu: sbs_ecu::Ecu,
+    quiet: bool,
+}
+
+impl Controller for EcuRun {
+    fn tick_s(&self) -> f64 {
+        self.ecu.tick_s()
+    }
+
+    fn step(&mut self, now_s: f64, inputs: &ControllerInputs) -> ControllerOutputs {
+        let before = self.ecu.settled().then(|| self.ecu.clone());
+        let out = self.ecu.step(now_s, inputs);
+        self.quiet = self.ecu.settled() && before.is_some_and(|b| b == self.ecu);
+        out
+    }
+
+    fn quiet(&self) -> bool {
+        self.quiet
+    }
+
+    fn reads_coil_currents(&self) -> bool {
+        self.ecu.reads_coil_currents()
+    }
+
+    fn motor_terminals(&mut self, armature_resistance_ohm: f64, back_emf_v: f64) {
+        self.ecu.motor_terminals(armature_resistance_ohm, back_emf_v)
+    }
+
+    fn motor_source(&self) -> Option<(f64, f64)> {
+        self.ecu.motor_source()
+    }
 }
 
 impl Control {
@@ -756,7 +799,7 @@ impl System {
         Self::with_control(
             scenario,
             hardware,
-            Control::Ecu(Box::new(ecu)),
+            Control::Ecu(Box::new(EcuRun { ecu, quiet: false })),
             plant_params,
             spring_n_per_m,
             steps,
@@ -888,7 +931,7 @@ impl System {
     /// (read-only).
     pub fn ecu(&self) -> Option<&sbs_ecu::Ecu> {
         match &self.control {
-            Control::Ecu(e) => Some(e),
+            Control::Ecu(e) => Some(&e.ecu),
             Control::Relay(_) | Control::Other(_) => None,
         }
     }

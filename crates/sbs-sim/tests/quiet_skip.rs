@@ -1,8 +1,7 @@
 //! The quiet-stretch fast-forward (issue 17, items 2 and 4, first part) against the
 //! same run stepped tick by tick with the same solver, on every built-in scenario with
 //! its own relay circuits and on the scenarios the software ECU is documented on
-//! (docs/ecu.md; the ECU makes no skip promise, so those runs only check that nothing
-//! changes without one).
+//! (docs/ecu.md; the ECU promises quiet only when settled, `Ecu::settled_at`).
 //!
 //! With the fixed solver the fast-forward skips only the controller's steps (the
 //! plant keeps its 0.1 ms sub-steps), so the run must be the tick-by-tick one bit for
@@ -40,7 +39,7 @@ fn label(scenario: &str, control: Option<&str>) -> String {
 
 #[test]
 fn fast_forward_with_the_fixed_solver_is_the_tick_by_tick_run_bit_for_bit() {
-    let mut skipped = 0;
+    let (mut skipped, mut skipped_ecu) = (0, 0);
     for (scenario, control) in common::builtin_and_ecu_runs() {
         let l = label(&scenario, control);
         let a = run(&scenario, None, control, with(PlantSolver::Fixed, false));
@@ -52,7 +51,7 @@ fn fast_forward_with_the_fixed_solver_is_the_tick_by_tick_run_bit_for_bit() {
         assert_eq!(a.integration.steps, b.integration.steps, "{l}");
         assert_eq!(a.integration.ticks_skipped, 0, "{l}: off means off");
         if control == Some("ecu") {
-            assert_eq!(b.integration.ticks_skipped, 0, "{l}: the ECU makes no promise");
+            skipped_ecu += b.integration.ticks_skipped;
         }
         println!(
             "{l}: {} of {} ticks skipped in {} stretches, {} rolled back",
@@ -66,6 +65,10 @@ fn fast_forward_with_the_fixed_solver_is_the_tick_by_tick_run_bit_for_bit() {
     assert!(
         skipped > 10_000,
         "the relay runs have quiet stretches: {skipped} ticks skipped"
+    );
+    assert!(
+        skipped_ecu > 5_000,
+        "so do the ECU's, settled: {skipped_ecu} ticks skipped"
     );
 }
 

@@ -808,6 +808,65 @@ fn a_motor_the_ecu_switches_off_is_not_shorted_so_its_edges_stay_on_the_referenc
 }
 
 #[test]
+fn the_ecu_s_quiet_stretches_keep_generated_runs_bit_for_bit_with_the_fixed_step() {
+    // The ECU promises quiet only when settled (sbs-ecu `Ecu::settled_at`: no drive,
+    // every timer unarmed or past the longest time it is compared with) and when its
+    // last step left its state as it found it. With the fixed step the fast-forward
+    // skips only the controller's steps, so a promise broken anywhere (a timer left
+    // out, a state that still moves) is a row that differs from the tick-by-tick run.
+    // 40 generated runs by default (lever moves, faults, engine stops), SBS_SWEEP_RUNS
+    // for more; each with the engine stopped and started again and the main supply
+    // dropped and back, at seeded times, for the timers those arm (the engine's start
+    // grace, the under-voltage's detection and failover).
+    let n = std::env::var("SBS_SWEEP_RUNS").map_or(40, |v| v.parse().expect("a number of runs"));
+    let results = on_two_workers(n, |i| {
+        use rand::{rngs::ChaCha8Rng, RngExt as _, SeedableRng};
+        let mut sc = generated_scenario(i as u64, true, false);
+        let mut rng = ChaCha8Rng::seed_from_u64(0xec0_0017 + i as u64);
+        let mut at = |from: f64, to: f64| (rng.random_range(from..to) * 1000.0f64).round() / 1000.0;
+        let (engine_off, supply_off) = (at(0.5, 3.0), at(0.5, 4.0));
+        let (engine_on, supply_on) = (engine_off + at(0.05, 1.5), supply_off + at(0.01, 0.8));
+        let set = |t_s, engine, supply| sbs_sim::scenario::SetEvent {
+            t_s,
+            engine,
+            supply,
+            aux_supply: None,
+        };
+        sc.set.extend([
+            set(engine_off, Some(false), None),
+            set(engine_on, Some(true), None),
+            set(supply_off, None, Some(false)),
+            set(supply_on, None, Some(true)),
+        ]);
+        sc.set.sort_by(|x, y| x.t_s.total_cmp(&y.t_s));
+        let p = prepare(&sc, None, Some("ecu")).expect("prepares");
+        let run = |skip_quiet| {
+            p.run(
+                Steps {
+                    skip_quiet,
+                    ..Steps::default()
+                },
+                |_| {},
+            )
+            .expect("runs")
+        };
+        let (a, b) = (run(false), run(true));
+        let first_difference = a.rows.iter().zip(b.rows.iter()).position(|(x, y)| x != y);
+        (
+            first_difference.map(|k| format!("sweep-{i}: row {k} differs")),
+            b.integration.ticks_skipped,
+        )
+    });
+    let bad: Vec<String> = results.iter().filter_map(|(d, _)| d.clone()).collect();
+    let skipped: u64 = results.iter().map(|(_, s)| s).sum();
+    assert!(bad.is_empty(), "{bad:#?}");
+    assert!(
+        skipped > 20 * n as u64 * 100,
+        "the runs have quiet stretches: {skipped} ticks skipped in {n} runs"
+    );
+}
+
+#[test]
 fn generated_runs_beyond_the_built_ins_stay_on_the_reference() {
     // 100 runs by default (the file's tests about 22 s of the debug build on two threads);
     // SBS_SWEEP_RUNS=300 runs the 300 the plant's kinks were found and checked on

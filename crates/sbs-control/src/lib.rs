@@ -446,9 +446,9 @@ pub trait Controller {
     /// the motor after its last step, the rest of its network at the motor's terminals
     /// as a Thévenin source (open-circuit voltage, V; resistance, Ω), so that the
     /// armature's current follows the speed the rotor reaches within the tick instead
-    /// of the terminal voltage at its start. `None`, the default: the machine drives
-    /// the motor from [`ControllerOutputs::aux_motor`] (through its relay), or the
-    /// wiring leaves the motor's circuit open.
+    /// of the terminal voltage at its start; an infinite resistance where the wiring
+    /// leaves the motor's circuit open. `None`, the default: the machine drives the
+    /// motor from [`ControllerOutputs::aux_motor`] (through its relay).
     fn motor_source(&self) -> Option<(f64, f64)> {
         None
     }

@@ -75,8 +75,8 @@ pub struct PlantInputs {
     /// The auxiliary motor's armature circuit is open: no current flows whatever the
     /// voltage or the rotor's speed (the ECU's motor relay or Fig 8's diodes off, the
     /// winding broken). Closed (`false`, the default), the armature carries
-    /// (V − k·ω)/R either way; 0 V through a closed circuit is a short that brakes a
-    /// turning rotor.
+    /// (V − k·ω)/(R + R_s) either way; 0 V through a closed circuit is a short that
+    /// brakes a turning rotor.
     pub aux_motor_circuit_open: bool,
     /// Engine speed driving the main pump, rpm (0 = engine off).
     pub engine_speed_rpm: f64,
@@ -379,9 +379,10 @@ impl Consts {
     /// The auxiliary motor-pump's speed after a step `h_s` from `w_rad_per_s`, rad/s:
     /// J·ω̇ = k·i − T_pump − T_drag. Through a closed circuit i = (V − k·ω)/(R + R_s)
     /// is taken at the new speed (implicit in the back-EMF: `closed_inv_den` is
-    /// 1/(J + h·k²/R), the step's constant for R_s = 0); through an open one i = 0. Never below 0: the inlet check
-    /// valve holds the pump against turning backwards, and a rotor at rest stays there
-    /// until the motor's torque exceeds the pump's and the drag.
+    /// 1/(J + h·k²/R), the step's constant for R_s = 0); through an open one i = 0.
+    /// Never below 0: the inlet check valve holds the pump against turning backwards,
+    /// and a rotor at rest stays there until the motor's torque exceeds the pump's and
+    /// the drag.
     #[inline(always)]
     fn motor_speed_after(
         &self,

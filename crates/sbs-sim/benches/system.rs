@@ -4,7 +4,8 @@
 //! is at least 1,000× real time on one core. And the built-in 60 s `mixed-60s`
 //! (issue 17 item 4: ≥ 10,000× asked), both solvers, timed as `sbs simulate`'s
 //! `realtime_factor` times it (`Prepared::run`: the run, every 1 ms row recorded, the
-//! summary; not the files).
+//! summary; not the files). And `mixed-60s` on the software ECU, stepped tick by tick
+//! and running ahead while it is settled (`_ecu`, `_ecu_skip`).
 //!
 //! Run: `cargo bench -p sbs-sim --bench system`
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -19,6 +20,7 @@ fn bench(c: &mut Criterion) {
     let scenario = Scenario::parse(SCENARIO, "bench").unwrap();
     let turn = prepare(&scenario, None, None).unwrap();
     let mixed = prepare(&Scenario::load("mixed-60s").unwrap(), None, None).unwrap();
+    let mixed_ecu = prepare(&Scenario::load("mixed-60s").unwrap(), None, Some("ecu")).unwrap();
     let mut g = c.benchmark_group("system");
     g.sample_size(20);
     let adaptive = PlantSolver::adaptive(sbs_sim::system::DEFAULT_SOLVER_RTOL);
@@ -31,6 +33,8 @@ fn bench(c: &mut Criterion) {
         ("mixed_60s", &mixed, PlantSolver::Fixed, false),
         ("mixed_60s_adaptive", &mixed, adaptive, false),
         ("mixed_60s_adaptive_skip", &mixed, adaptive, true),
+        ("mixed_60s_ecu_adaptive", &mixed_ecu, adaptive, false),
+        ("mixed_60s_ecu_adaptive_skip", &mixed_ecu, adaptive, true),
     ] {
         let steps = Steps {
             solver,

@@ -32,18 +32,28 @@ async fn state_frames_arrive_at_fifty_per_second() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_lever_command_turns_the_wheels_and_release_returns_them() {
+    // The waits are on the simulated clock of the frames (`t_s`), not the wall's: the
+    // server paces the run at ×1 of the wall clock, but a loaded machine lets it fall
+    // behind, and 1.2 s of wall time was then less than 1.2 s of steering.
+    async fn state_after(ws: &mut Ws, t_s: f64) -> serde_json::Value {
+        loop {
+            let f = next_of(ws, "state", 10.0).await;
+            if f["t_s"].as_f64().unwrap() >= t_s {
+                return f;
+            }
+        }
+    }
     let srv = server(sbs_live::Options::default()).await;
     let mut ws = connect(srv.http, "").await;
-    next_of(&mut ws, "state", 5.0).await;
+    let t0 = latest_state(&mut ws).await["t_s"].as_f64().unwrap();
     send(&mut ws, r#"{"lever":"left"}"#).await;
-    tokio::time::sleep(Duration::from_millis(1200)).await;
-    let f = latest_state(&mut ws).await;
+    let f = state_after(&mut ws, t0 + 1.2).await;
     let a = f["columns"]["wheel_angle_deg"].as_f64().unwrap();
     assert!(a > 20.0, "left for 1.2 s: {a}°: {f}");
     assert!(f["columns"]["lever_travel_mm"].as_f64().unwrap() > 5.0);
+    let t1 = f["t_s"].as_f64().unwrap();
     send(&mut ws, r#"{"lever":"neutral"}"#).await;
-    tokio::time::sleep(Duration::from_millis(2500)).await;
-    let f = latest_state(&mut ws).await;
+    let f = state_after(&mut ws, t1 + 2.5).await;
     let back = f["columns"]["wheel_angle_deg"].as_f64().unwrap();
     assert!(back.abs() < 3.0, "released: back to straight, {back}°");
     srv.stop();

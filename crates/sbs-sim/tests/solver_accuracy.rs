@@ -817,8 +817,20 @@ fn the_ecu_s_quiet_stretches_keep_generated_runs_bit_for_bit_with_the_fixed_step
     // 40 generated runs by default (lever moves, faults, engine stops), SBS_SWEEP_RUNS
     // for more; each with the engine stopped and started again and the main supply
     // dropped and back, at seeded times, for the timers those arm (the engine's start
-    // grace, the under-voltage's detection and failover).
+    // grace, the under-voltage's detection and failover); the odd runs on the tractor
+    // with a main-line pressure transducer and no WAS (the pressure-loss timer: the WAS
+    // would keep the ECU from settling).
     let n = std::env::var("SBS_SWEEP_RUNS").map_or(40, |v| v.parse().expect("a number of runs"));
+    let mf135 = include_str!("../../../vehicles/mf135.toml");
+    let with_transducer = mf135.replace(
+        "main_pressure_sensor = \"none\"",
+        "main_pressure_sensor = \"transducer\"",
+    );
+    assert_ne!(with_transducer, mf135, "the pressure sensor's line");
+    let transducer_file =
+        std::env::temp_dir().join(format!("sbs-mf135-transducer-{}.toml", std::process::id()));
+    std::fs::write(&transducer_file, with_transducer).expect("writes the vehicle file");
+    let transducer_path = transducer_file.to_str().expect("a UTF-8 path");
     let results = on_two_workers(n, |i| {
         use rand::{rngs::ChaCha8Rng, RngExt as _, SeedableRng};
         let mut sc = generated_scenario(i as u64, true, false);
@@ -839,7 +851,8 @@ fn the_ecu_s_quiet_stretches_keep_generated_runs_bit_for_bit_with_the_fixed_step
             set(supply_on, None, Some(true)),
         ]);
         sc.set.sort_by(|x, y| x.t_s.total_cmp(&y.t_s));
-        let p = prepare(&sc, None, Some("ecu")).expect("prepares");
+        let vehicle = (i % 2 == 1).then_some(transducer_path);
+        let p = prepare(&sc, vehicle, Some("ecu")).expect("prepares");
         let run = |skip_quiet| {
             p.run(
                 Steps {
@@ -857,11 +870,12 @@ fn the_ecu_s_quiet_stretches_keep_generated_runs_bit_for_bit_with_the_fixed_step
             b.integration.ticks_skipped,
         )
     });
+    let _ = std::fs::remove_file(&transducer_file);
     let bad: Vec<String> = results.iter().filter_map(|(d, _)| d.clone()).collect();
     let skipped: u64 = results.iter().map(|(_, s)| s).sum();
     assert!(bad.is_empty(), "{bad:#?}");
     assert!(
-        skipped > 20 * n as u64 * 100,
+        skipped > 10 * n as u64 * 100,
         "the runs have quiet stretches: {skipped} ticks skipped in {n} runs"
     );
 }

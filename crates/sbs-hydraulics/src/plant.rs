@@ -335,8 +335,8 @@ struct Consts {
     motor_k: f64,
     /// The aux motor's drag torque, N·m ([`HydraulicsParams::aux_motor_friction_torque_n_m`]).
     motor_drag_nm: f64,
-    /// 1 / the aux motor's and pump's inertia, 1/(kg·m²).
-    inv_motor_inertia: f64,
+    /// The aux motor's and pump's inertia, kg·m².
+    motor_inertia_kg_m2: f64,
     /// The aux motor's armature resistance, Ω.
     motor_resistance_ohm: f64,
     inv_beta: f64,
@@ -390,9 +390,9 @@ impl Consts {
         w_rad_per_s: f64,
         u: &PlantInputs,
         pump_torque_nm: f64,
-        inertia_kg_m2: f64,
         closed_inv_den: f64,
     ) -> f64 {
+        let inertia_kg_m2 = self.motor_inertia_kg_m2;
         let g = self.armature_conductance_s(u);
         let inv_den = if g == self.inv_resistance {
             closed_inv_den
@@ -418,7 +418,7 @@ impl Consts {
     fn motor_acceleration(&self, w_rad_per_s: f64, current_a: f64, pump_torque_nm: f64) -> f64 {
         let net_nm = self.motor_k * current_a - pump_torque_nm - self.motor_drag_nm;
         if w_rad_per_s > 0.0 || net_nm > 0.0 {
-            net_nm * self.inv_motor_inertia
+            net_nm / self.motor_inertia_kg_m2
         } else {
             0.0
         }
@@ -891,7 +891,7 @@ impl Plant {
             torque_scrub_standstill: params.linkage.standstill_kingpin_torque_nm(),
             motor_k: h.aux_motor_emf_constant_v_s(),
             motor_drag_nm: h.aux_motor_friction_torque_n_m,
-            inv_motor_inertia: 1.0 / h.aux_motor_inertia_kg_m2,
+            motor_inertia_kg_m2: h.aux_motor_inertia_kg_m2,
             motor_resistance_ohm: h.aux_motor_resistance_ohm,
             inv_beta: 1.0 / h.bulk_modulus_pa,
             inv_resistance: 1.0 / h.aux_motor_resistance_ohm,
@@ -1919,11 +1919,10 @@ impl Plant {
     /// The auxiliary motor over a step ([`Consts::motor_speed_after`]); returns its
     /// current at the new speed, A.
     fn advance_aux_motor(&mut self, h: f64, u: &PlantInputs, e: &Eval) -> f64 {
-        let j = self.params.hydraulics.aux_motor_inertia_kg_m2;
         let w = &mut self.state.aux_motor_speed_rad_per_s;
         *w = self
             .c
-            .motor_speed_after(h, *w, u, e.pump_torque, j, self.step_consts.motor_inv_den);
+            .motor_speed_after(h, *w, u, e.pump_torque, self.step_consts.motor_inv_den);
         self.c.armature_current_a(u, *w)
     }
 

@@ -843,7 +843,6 @@ impl Plant {
         lag(&mut ns.v2_closure, u2);
 
         // Auxiliary motor: J ω̇ = k·i − T_pump − T_drag, implicit in the back-EMF.
-        let j = self.params.hydraulics.aux_motor_inertia_kg_m2;
         // AUX_IDLE: ω = 0, V = 0, no pump torque: the update gives 0.
         ns.aux_motor_speed_rad_per_s = if AUX_IDLE {
             0.0
@@ -853,7 +852,6 @@ impl Plant {
                 ns.aux_motor_speed_rad_per_s,
                 u,
                 e.pump_torque,
-                j,
                 self.step_consts.motor_inv_den,
             )
         };

@@ -821,16 +821,6 @@ fn the_ecu_s_quiet_stretches_keep_generated_runs_bit_for_bit_with_the_fixed_step
     // with a main-line pressure transducer and no WAS (the pressure-loss timer: the WAS
     // would keep the ECU from settling).
     let n = std::env::var("SBS_SWEEP_RUNS").map_or(40, |v| v.parse().expect("a number of runs"));
-    let mf135 = include_str!("../../../vehicles/mf135.toml");
-    let with_transducer = mf135.replace(
-        "main_pressure_sensor = \"none\"",
-        "main_pressure_sensor = \"transducer\"",
-    );
-    assert_ne!(with_transducer, mf135, "the pressure sensor's line");
-    let transducer_file =
-        std::env::temp_dir().join(format!("sbs-mf135-transducer-{}.toml", std::process::id()));
-    std::fs::write(&transducer_file, with_transducer).expect("writes the vehicle file");
-    let transducer_path = transducer_file.to_str().expect("a UTF-8 path");
     let results = on_two_workers(n, |i| {
         use rand::{rngs::ChaCha8Rng, RngExt as _, SeedableRng};
         let mut sc = generated_scenario(i as u64, true, false);
@@ -851,8 +841,15 @@ fn the_ecu_s_quiet_stretches_keep_generated_runs_bit_for_bit_with_the_fixed_step
             set(supply_on, None, Some(true)),
         ]);
         sc.set.sort_by(|x, y| x.t_s.total_cmp(&y.t_s));
-        let vehicle = (i % 2 == 1).then_some(transducer_path);
-        let p = prepare(&sc, vehicle, Some("ecu")).expect("prepares");
+        let mut p = prepare(&sc, None, Some("ecu")).expect("prepares");
+        if i % 2 == 1 {
+            p.plant.sensors.main_pressure_sensor = sbs_hydraulics::params::PressureSensorKind::Transducer;
+            let sys = p.system(Steps::default()).expect("builds");
+            assert!(
+                sys.controller_inputs().main_pressure.is_some(),
+                "the transducer is read"
+            );
+        }
         let run = |skip_quiet| {
             p.run(
                 Steps {
@@ -870,7 +867,6 @@ fn the_ecu_s_quiet_stretches_keep_generated_runs_bit_for_bit_with_the_fixed_step
             b.integration.ticks_skipped,
         )
     });
-    let _ = std::fs::remove_file(&transducer_file);
     let bad: Vec<String> = results.iter().filter_map(|(d, _)| d.clone()).collect();
     let skipped: u64 = results.iter().map(|(_, s)| s).sum();
     assert!(bad.is_empty(), "{bad:#?}");
